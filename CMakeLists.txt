@@ -1,0 +1,43 @@
+# Felis: trajectory planning for a falling-cat robot (engine, session I/O, CLI, UI).
+cmake_minimum_required(VERSION 3.22)
+project(felis VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FELIS_BUILD_TESTS "Build the test suite" ON)
+option(FELIS_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(FELIS_BUILD_UI "Build the ImGui renderer and workbench" ON)
+option(FELIS_WERROR "Treat warnings as errors" OFF)
+
+# Warnings on everywhere; results must not depend on the build machine's instruction set, so no
+# -march=native and no floating-point contraction: a session reproduces bit for bit on any x86-64.
+set(FELIS_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(FELIS_WERROR)
+  list(APPEND FELIS_WARNINGS -Werror)
+endif()
+add_compile_options(-ffp-contract=off)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_subdirectory(engine)
+if(FELIS_BUILD_UI)
+  add_subdirectory(ui)
+endif()
+add_subdirectory(app)
+
+if(FELIS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FELIS_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

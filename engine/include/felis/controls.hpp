@@ -1,0 +1,97 @@
+// Control parametrisations (MODEL.md "Controls"): a decision vector of free coefficients maps
+// linearly to the three joint torques u(t). Natural cubic splines (the paper's method) and a
+// Fourier basis (the comparison of Sec. V.B) implement one interface.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+
+#include "felis/model.hpp"
+
+namespace felis {
+
+enum class BasisKind { kSpline, kFourier };
+
+// Every basis here is linear: u_j(t) = Σ_k w_k(t) c_{j,k}, with the same n = coefficients_per_input()
+// weights for each of the three inputs. The decision vector stacks the inputs' coefficients:
+// [c_{1,0..n-1}, c_{2,0..n-1}, c_{3,0..n-1}].
+class ControlBasis {
+ public:
+  virtual ~ControlBasis() = default;
+
+  [[nodiscard]] virtual BasisKind kind() const = 0;
+  [[nodiscard]] virtual double duration() const = 0;  // T [s]
+  [[nodiscard]] virtual int coefficients_per_input() const = 0;
+  [[nodiscard]] int dimension() const { return kInputDim * coefficients_per_input(); }
+
+  // The n weights at time t ∈ [0, T] (t is clamped to [0, T]).
+  virtual void weights(double t, double* out) const = 0;
+  [[nodiscard]] Eigen::VectorXd weights(double t) const;
+
+  // Gram matrix G_kl = ∫_0^T w_k w_l dt, exact: the energy ∫u·u dt = Σ_j c_jᵀ G c_j.
+  [[nodiscard]] virtual const Eigen::MatrixXd& gram() const = 0;
+
+  // u(t) for a decision vector of size dimension().
+  [[nodiscard]] Input evaluate(const Eigen::VectorXd& decision, double t) const;
+  // ∫_0^T u·u dt in closed form.
+  [[nodiscard]] double energy(const Eigen::VectorXd& decision) const;
+
+  [[nodiscard]] virtual std::unique_ptr<ControlBasis> clone() const = 0;
+};
+
+// Natural cubic spline per input through N+1 uniform knots t_k = kT/N with S'' = 0 at both ends.
+// With zero_ends (the paper's choice) the end knot values are fixed at 0 and the N−1 interior values
+// are free; otherwise all N+1 knot values are free. Requires N ≥ 2 and T > 0 (throws otherwise).
+class CubicSplineBasis final : public ControlBasis {
+ public:
+  CubicSplineBasis(double duration, int intervals, bool zero_ends);
+
+  [[nodiscard]] BasisKind kind() const override { return BasisKind::kSpline; }
+  [[nodiscard]] double duration() const override { return duration_; }
+  [[nodiscard]] int coefficients_per_input() const override;
+  using ControlBasis::weights;
+  void weights(double t, double* out) const override;
+  [[nodiscard]] const Eigen::MatrixXd& gram() const override { return gram_; }
+  [[nodiscard]] std::unique_ptr<ControlBasis> clone() const override;
+
+  [[nodiscard]] int intervals() const { return intervals_; }
+  [[nodiscard]] bool zero_ends() const { return zero_ends_; }
+  [[nodiscard]] double knot_time(int k) const { return duration_ * k / intervals_; }
+  // Maps the free coefficients of one input to all N+1 knot values (zeros at the ends if fixed).
+  [[nodiscard]] Eigen::VectorXd knot_values(const Eigen::VectorXd& free_values) const;
+  // Inverse of knot_values: the free coefficients from N+1 knot values (ends dropped if fixed).
+  [[nodiscard]] Eigen::VectorXd free_values(const Eigen::VectorXd& knot_values) const;
+
+ private:
+  double duration_;
+  int intervals_;
+  bool zero_ends_;
+  // Column k: second derivatives at the N+1 knots of the cardinal natural spline of knot k.
+  Eigen::MatrixXd second_derivatives_;
+  Eigen::MatrixXd gram_;
+};
+
+// u_j(t) = a_j0 + Σ_{k=1..K} (a_jk cos(2πkt/T) + b_jk sin(2πkt/T)), coefficients ordered
+// [a_0, a_1, b_1, …, a_K, b_K]. Requires K ≥ 0 and T > 0.
+class FourierBasis final : public ControlBasis {
+ public:
+  FourierBasis(double duration, int harmonics);
+
+  [[nodiscard]] BasisKind kind() const override { return BasisKind::kFourier; }
+  [[nodiscard]] double duration() const override { return duration_; }
+  [[nodiscard]] int coefficients_per_input() const override { return 2 * harmonics_ + 1; }
+  using ControlBasis::weights;
+  void weights(double t, double* out) const override;
+  [[nodiscard]] const Eigen::MatrixXd& gram() const override { return gram_; }
+  [[nodiscard]] std::unique_ptr<ControlBasis> clone() const override;
+
+  [[nodiscard]] int harmonics() const { return harmonics_; }
+
+ private:
+  double duration_;
+  int harmonics_;
+  Eigen::MatrixXd gram_;
+};
+
+}  // namespace felis

@@ -1,0 +1,94 @@
+// The flip as an optimisation problem (paper eq. 9): J(ζ) = ∫u·u dt + τ‖x(T) − x_f‖², with the
+// controls given by a ControlBasis and x(T) from the integrator. fitness() is the optimiser's hot
+// path: RK4 with inputs precomputed at every stage time, no allocation.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "felis/controls.hpp"
+#include "felis/integrate.hpp"
+#include "felis/model.hpp"
+
+namespace felis {
+
+// The paper's Table I: x0 = [7π/12, 0…], intended target x_f = [5π/6, −2π, −2π, 0, π, 0, 0, 0, 0].
+State paper_initial_state();
+State paper_target_state();          // the intended target (MODEL.md, inconsistency 1)
+State paper_printed_target_state();  // as printed in Table I: π on χ1
+
+struct ProblemSettings {
+  double duration = 2.5;  // T [s]
+  double dt = 0.05;       // ΔT, the RK4 step [s]
+  State initial = paper_initial_state();
+  State target = paper_target_state();
+  double penalty = 194.85;  // τ
+  Integrator integrator = Integrator::kRk4;
+  Dopri5Settings dopri5;
+};
+
+// Throws std::invalid_argument naming the field (duration, dt, initial[3], penalty, …).
+void validate(const ProblemSettings& settings);
+
+// A candidate that leaves the domain costs kInfeasibleCost·(2 − t_v/T) + energy: finite, larger
+// than any feasible cost seen in practice, and smaller the later the violation happens.
+inline constexpr double kInfeasibleCost = 1e10;
+
+struct Evaluation {
+  double cost = 0.0;    // J
+  double energy = 0.0;  // ∫u·u dt
+  State final_state = State::Zero();     // x(T), or the last state before a violation
+  State terminal_error = State::Zero();  // x(T) − x_f
+  std::optional<DomainViolation> violation;
+  bool step_underflow = false;
+  [[nodiscard]] bool feasible() const { return !violation && !step_underflow; }
+};
+
+class FlipProblem {
+ public:
+  // Scratch space for fitness(); one per thread.
+  struct Workspace {
+    Eigen::MatrixXd stage_inputs;  // (2·steps + 1) × 3
+  };
+
+  FlipProblem(const ModelParams& model, const ProblemSettings& settings,
+              std::shared_ptr<const ControlBasis> basis);
+
+  [[nodiscard]] int dimension() const { return basis_->dimension(); }
+  [[nodiscard]] const ModelParams& model() const { return model_; }
+  [[nodiscard]] const ProblemSettings& settings() const { return settings_; }
+  [[nodiscard]] const ControlBasis& basis() const { return *basis_; }
+  [[nodiscard]] std::shared_ptr<const ControlBasis> basis_ptr() const { return basis_; }
+  [[nodiscard]] int steps() const { return steps_; }
+
+  [[nodiscard]] Workspace make_workspace() const;
+
+  // J for a decision vector of size dimension(); kInfeasibleCost-graded when the domain is left.
+  [[nodiscard]] double fitness(const double* decision, Workspace& work) const;
+  [[nodiscard]] double fitness(const Eigen::VectorXd& decision) const;
+
+  // The full report: J, energy, x(T), error per component, violation.
+  [[nodiscard]] Evaluation evaluate(const Eigen::VectorXd& decision) const;
+
+  // Samples of the motion for plots and CSV, with the problem's integrator unless one is given.
+  [[nodiscard]] Trajectory simulate(const Eigen::VectorXd& decision,
+                                    std::optional<Integrator> integrator = std::nullopt) const;
+
+  // u at the RK4 stage times t = j·dt/2, j = 0 … 2·steps: row j = W.row(j) · C.
+  [[nodiscard]] const Eigen::MatrixXd& stage_weights() const { return stage_weights_; }
+
+ private:
+  [[nodiscard]] Evaluation finish(double energy, const State& x_end,
+                                  const std::optional<DomainViolation>& violation,
+                                  bool underflow) const;
+
+  ModelParams model_;
+  ProblemSettings settings_;
+  std::shared_ptr<const ControlBasis> basis_;
+  int steps_ = 0;
+  Eigen::MatrixXd stage_weights_;  // (2·steps + 1) × coefficients_per_input
+};
+
+}  // namespace felis

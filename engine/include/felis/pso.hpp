@@ -1,0 +1,93 @@
+// Particle swarm optimisation (paper Sec. IV, eqs. 10–11) as an algorithm that advances a swarm of
+// plain data one iteration at a time. Deterministic by construction: the random numbers of an
+// iteration are a pure function of (seed, iteration, particle, dimension), drawn before the
+// evaluations, which run in parallel and are reduced in particle order. So the thread count never
+// changes a result, run(n) equals n steps, and a saved and restored swarm continues exactly.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "felis/problem.hpp"
+
+namespace felis {
+
+struct PsoSettings {
+  int particles = 20;          // M
+  double inertia = 0.729;      // ω
+  double cognitive = 1.494;    // c1
+  double social = 1.494;       // c2
+  double init_low = -8.0;      // initial box for every coefficient
+  double init_high = 8.0;
+  // Initial velocities are uniform in ±initial_velocity·(init_high − init_low).
+  double initial_velocity = 0.5;
+  // Optional hard bounds on positions (a particle is clamped and that velocity component zeroed)
+  // and an optional clamp |V| ≤ max_velocity per component. Both off by default, as the paper.
+  std::optional<double> bound_low;
+  std::optional<double> bound_high;
+  std::optional<double> max_velocity;
+  std::uint64_t seed = 1;
+  int threads = 0;  // 0: all cores
+
+  bool operator==(const PsoSettings&) const = default;
+};
+
+// Throws std::invalid_argument naming the setting ("particles must be ≥ 1, got 0").
+void validate(const PsoSettings& settings);
+
+// The whole state of a run. Column i of each matrix is particle i.
+struct Swarm {
+  int iteration = 0;             // completed iterations after the initial evaluation
+  std::uint64_t seed = 1;        // the counter-based generator's key; with iteration, its state
+  Eigen::MatrixXd positions;     // D × M
+  Eigen::MatrixXd velocities;    // D × M
+  Eigen::VectorXd costs;         // M, J at the current positions
+  Eigen::MatrixXd best_positions;  // D × M, personal bests P_i
+  Eigen::VectorXd best_costs;      // M
+  Eigen::VectorXd global_best;     // D, P_g
+  double global_best_cost = 0.0;
+  std::vector<double> history;     // global best J after the initial evaluation and each iteration
+  std::int64_t evaluations = 0;
+
+  [[nodiscard]] bool empty() const { return positions.size() == 0; }
+  [[nodiscard]] int particles() const { return static_cast<int>(positions.cols()); }
+  [[nodiscard]] int dimension() const { return static_cast<int>(positions.rows()); }
+  bool operator==(const Swarm& other) const;
+};
+
+// Uniform double in [0, 1) from a key and four counters (splitmix64 finaliser over the words).
+// Used instead of std distributions, whose output is not specified across standard libraries.
+double counter_uniform(std::uint64_t seed, std::uint64_t a, std::uint64_t b, std::uint64_t c,
+                       std::uint64_t d);
+
+class Pso {
+ public:
+  explicit Pso(const PsoSettings& settings);  // validates
+
+  [[nodiscard]] const PsoSettings& settings() const { return settings_; }
+
+  // Random positions in the initial box and random velocities, evaluated: iteration 0.
+  // With a warm start, particle 0 starts at that decision vector (e.g. the current knots).
+  [[nodiscard]] Swarm initialize(const FlipProblem& problem,
+                                 const std::optional<Eigen::VectorXd>& warm_start = {}) const;
+
+  // One iteration of eqs. (10)–(11) and the personal/global best updates.
+  void step(const FlipProblem& problem, Swarm& swarm) const;
+  // Exactly n calls of step().
+  void run(const FlipProblem& problem, Swarm& swarm, int iterations) const;
+
+  // Throws std::invalid_argument when the swarm does not fit the problem and these settings.
+  void check_compatible(const FlipProblem& problem, const Swarm& swarm) const;
+
+ private:
+  void evaluate(const FlipProblem& problem, Swarm& swarm) const;
+
+  PsoSettings settings_;
+};
+
+// Number of threads actually used for a requested count (0 → hardware concurrency).
+int resolve_threads(int requested);
+
+}  // namespace felis

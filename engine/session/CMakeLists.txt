@@ -1,0 +1,1 @@
+# Session I/O library (filled by the sessions work).

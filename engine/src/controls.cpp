@@ -1,0 +1,177 @@
+// Natural cubic spline and Fourier control bases with exact Gram matrices (closed-form energy).
+#include "felis/controls.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace felis {
+
+// [SECTION] Shared
+
+Eigen::VectorXd ControlBasis::weights(double t) const {
+  Eigen::VectorXd w(coefficients_per_input());
+  weights(t, w.data());
+  return w;
+}
+
+Input ControlBasis::evaluate(const Eigen::VectorXd& decision, double t) const {
+  const int n = coefficients_per_input();
+  if (decision.size() != dimension()) {
+    throw std::invalid_argument("decision vector has " + std::to_string(decision.size()) +
+                                " values, the controls need " + std::to_string(dimension()));
+  }
+  const Eigen::VectorXd w = weights(t);
+  const Eigen::Map<const Eigen::MatrixXd> coefficients(decision.data(), n, kInputDim);
+  return coefficients.transpose() * w;
+}
+
+double ControlBasis::energy(const Eigen::VectorXd& decision) const {
+  const int n = coefficients_per_input();
+  if (decision.size() != dimension()) {
+    throw std::invalid_argument("decision vector has " + std::to_string(decision.size()) +
+                                " values, the controls need " + std::to_string(dimension()));
+  }
+  const Eigen::Map<const Eigen::MatrixXd> coefficients(decision.data(), n, kInputDim);
+  return (coefficients.transpose() * gram() * coefficients).trace();
+}
+
+namespace {
+
+void check_duration(double duration) {
+  if (!std::isfinite(duration) || duration <= 0.0) {
+    throw std::invalid_argument("control duration T must be a finite number > 0, got " +
+                                std::to_string(duration));
+  }
+}
+
+// 4-point Gauss–Legendre on [0, 1]: exact for polynomials of degree ≤ 7, so for products of cubics.
+constexpr double kGaussNodes[4] = {0.0694318442029737, 0.3300094782075719, 0.6699905217924281,
+                                   0.9305681557970263};
+constexpr double kGaussWeights[4] = {0.1739274225337269, 0.3260725774662731, 0.3260725774662731,
+                                     0.1739274225337269};
+
+}  // namespace
+
+// [SECTION] Natural cubic spline
+
+CubicSplineBasis::CubicSplineBasis(double duration, int intervals, bool zero_ends)
+    : duration_(duration), intervals_(intervals), zero_ends_(zero_ends) {
+  check_duration(duration);
+  if (intervals < 2) {
+    throw std::invalid_argument("spline needs N >= 2 intervals, got " + std::to_string(intervals));
+  }
+  const int knots = intervals + 1;
+  const double h = duration / intervals;
+  // Second derivatives M of the cardinal natural spline of each knot: M_0 = M_N = 0 and
+  // M_{i−1} + 4 M_i + M_{i+1} = 6 (y_{i−1} − 2 y_i + y_{i+1}) / h² inside (Thomas algorithm).
+  second_derivatives_ = Eigen::MatrixXd::Zero(knots, knots);
+  const int inner = intervals - 1;
+  Eigen::VectorXd c_prime(inner);
+  Eigen::VectorXd d_prime(inner);
+  for (int k = 0; k < knots; ++k) {
+    for (int i = 0; i < inner; ++i) {
+      const int node = i + 1;
+      const double rhs = 6.0 / (h * h) *
+                         ((node - 1 == k ? 1.0 : 0.0) - 2.0 * (node == k ? 1.0 : 0.0) +
+                          (node + 1 == k ? 1.0 : 0.0));
+      const double denom = i == 0 ? 4.0 : 4.0 - c_prime[i - 1];
+      c_prime[i] = 1.0 / denom;
+      d_prime[i] = (rhs - (i == 0 ? 0.0 : d_prime[i - 1])) / denom;
+    }
+    for (int i = inner - 1; i >= 0; --i) {
+      const double next = i + 1 < inner ? second_derivatives_(i + 2, k) : 0.0;
+      second_derivatives_(i + 1, k) = d_prime[i] - c_prime[i] * next;
+    }
+  }
+  // Exact Gram matrix by Gauss–Legendre on every interval.
+  const int n = coefficients_per_input();
+  gram_ = Eigen::MatrixXd::Zero(n, n);
+  Eigen::VectorXd w(n);
+  for (int i = 0; i < intervals; ++i) {
+    for (int q = 0; q < 4; ++q) {
+      weights((i + kGaussNodes[q]) * h, w.data());
+      gram_.noalias() += (kGaussWeights[q] * h) * (w * w.transpose());
+    }
+  }
+}
+
+int CubicSplineBasis::coefficients_per_input() const {
+  return zero_ends_ ? intervals_ - 1 : intervals_ + 1;
+}
+
+void CubicSplineBasis::weights(double t, double* out) const {
+  const double h = duration_ / intervals_;
+  const double tc = std::clamp(t, 0.0, duration_);
+  const int i = std::min(static_cast<int>(tc / h), intervals_ - 1);
+  const double b = (tc - i * h) / h;  // weight of the right knot
+  const double a = 1.0 - b;
+  const double ca = (a * a * a - a) * h * h / 6.0;
+  const double cb = (b * b * b - b) * h * h / 6.0;
+  const int first = zero_ends_ ? 1 : 0;
+  const int n = coefficients_per_input();
+  for (int j = 0; j < n; ++j) {
+    const int k = first + j;
+    double value = ca * second_derivatives_(i, k) + cb * second_derivatives_(i + 1, k);
+    if (k == i) value += a;
+    if (k == i + 1) value += b;
+    out[j] = value;
+  }
+}
+
+std::unique_ptr<ControlBasis> CubicSplineBasis::clone() const {
+  return std::make_unique<CubicSplineBasis>(*this);
+}
+
+Eigen::VectorXd CubicSplineBasis::knot_values(const Eigen::VectorXd& free) const {
+  if (free.size() != coefficients_per_input()) {
+    throw std::invalid_argument("expected " + std::to_string(coefficients_per_input()) +
+                                " free knot values, got " + std::to_string(free.size()));
+  }
+  if (!zero_ends_) return free;
+  Eigen::VectorXd all = Eigen::VectorXd::Zero(intervals_ + 1);
+  all.segment(1, intervals_ - 1) = free;
+  return all;
+}
+
+Eigen::VectorXd CubicSplineBasis::free_values(const Eigen::VectorXd& knots) const {
+  if (knots.size() != intervals_ + 1) {
+    throw std::invalid_argument("expected " + std::to_string(intervals_ + 1) +
+                                " knot values, got " + std::to_string(knots.size()));
+  }
+  if (!zero_ends_) return knots;
+  return knots.segment(1, intervals_ - 1);
+}
+
+// [SECTION] Fourier
+
+FourierBasis::FourierBasis(double duration, int harmonics)
+    : duration_(duration), harmonics_(harmonics) {
+  check_duration(duration);
+  if (harmonics < 0) {
+    throw std::invalid_argument("Fourier basis needs K >= 0 harmonics, got " +
+                                std::to_string(harmonics));
+  }
+  // The functions 1, cos(2πkt/T), sin(2πkt/T) are orthogonal on [0, T].
+  const int n = coefficients_per_input();
+  gram_ = Eigen::MatrixXd::Zero(n, n);
+  gram_(0, 0) = duration;
+  for (int j = 1; j < n; ++j) gram_(j, j) = duration / 2.0;
+}
+
+void FourierBasis::weights(double t, double* out) const {
+  const double tc = std::clamp(t, 0.0, duration_);
+  out[0] = 1.0;
+  for (int k = 1; k <= harmonics_; ++k) {
+    const double angle = 2.0 * kPi * k * tc / duration_;
+    out[2 * k - 1] = std::cos(angle);
+    out[2 * k] = std::sin(angle);
+  }
+}
+
+std::unique_ptr<ControlBasis> FourierBasis::clone() const {
+  return std::make_unique<FourierBasis>(*this);
+}
+
+}  // namespace felis

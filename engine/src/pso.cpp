@@ -1,0 +1,211 @@
+// Particle swarm optimisation, paper eqs. (10)–(11), deterministic for any thread count.
+#include "felis/pso.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+namespace felis {
+
+namespace {
+
+std::string number(double value) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%g", value);
+  return buffer;
+}
+
+void require(bool ok, const std::string& message) {
+  if (!ok) throw std::invalid_argument(message);
+}
+
+// Streams of the counter-based generator: one per use, so no two draws share counters.
+enum Stream : std::uint64_t { kInitPosition = 1, kInitVelocity = 2, kCognitive = 3, kSocial = 4 };
+
+std::uint64_t mix64(std::uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+}  // namespace
+
+double counter_uniform(std::uint64_t seed, std::uint64_t a, std::uint64_t b, std::uint64_t c,
+                       std::uint64_t d) {
+  constexpr std::uint64_t kGolden = 0x9e3779b97f4a7c15ULL;
+  std::uint64_t z = mix64(seed + kGolden);
+  z = mix64(z ^ (a + 1 * kGolden));
+  z = mix64(z ^ (b + 2 * kGolden));
+  z = mix64(z ^ (c + 3 * kGolden));
+  z = mix64(z ^ (d + 4 * kGolden));
+  return static_cast<double>(z >> 11) * 0x1.0p-53;
+}
+
+int resolve_threads(int requested) {
+  if (requested > 0) return requested;
+  const unsigned hardware = std::thread::hardware_concurrency();
+  return hardware == 0 ? 1 : static_cast<int>(hardware);
+}
+
+void validate(const PsoSettings& s) {
+  require(s.particles >= 1, "particles must be >= 1, got " + std::to_string(s.particles));
+  require(s.particles <= 100000,
+          "particles must be <= 100000, got " + std::to_string(s.particles));
+  require(std::isfinite(s.inertia) && s.inertia >= 0.0,
+          "inertia (omega) must be a finite number >= 0, got " + number(s.inertia));
+  require(std::isfinite(s.cognitive) && s.cognitive >= 0.0,
+          "cognitive (c1) must be a finite number >= 0, got " + number(s.cognitive));
+  require(std::isfinite(s.social) && s.social >= 0.0,
+          "social (c2) must be a finite number >= 0, got " + number(s.social));
+  require(std::isfinite(s.init_low) && std::isfinite(s.init_high) && s.init_low < s.init_high,
+          "initial box must have finite init_low < init_high, got [" + number(s.init_low) + ", " +
+              number(s.init_high) + "]");
+  require(std::isfinite(s.initial_velocity) && s.initial_velocity >= 0.0,
+          "initial_velocity must be a finite number >= 0, got " + number(s.initial_velocity));
+  if (s.bound_low || s.bound_high) {
+    require(s.bound_low.has_value() && s.bound_high.has_value(),
+            "bounds need both bound_low and bound_high");
+    require(std::isfinite(*s.bound_low) && std::isfinite(*s.bound_high) &&
+                *s.bound_low < *s.bound_high,
+            "bounds must have finite bound_low < bound_high, got [" + number(*s.bound_low) +
+                ", " + number(*s.bound_high) + "]");
+  }
+  if (s.max_velocity) {
+    require(std::isfinite(*s.max_velocity) && *s.max_velocity > 0.0,
+            "max_velocity must be a finite number > 0, got " + number(*s.max_velocity));
+  }
+  require(s.threads >= 0 && s.threads <= 1024,
+          "threads must be in [0, 1024] (0: all cores), got " + std::to_string(s.threads));
+}
+
+bool Swarm::operator==(const Swarm& o) const {
+  return iteration == o.iteration && seed == o.seed && positions == o.positions &&
+         velocities == o.velocities && costs == o.costs && best_positions == o.best_positions &&
+         best_costs == o.best_costs && global_best == o.global_best &&
+         global_best_cost == o.global_best_cost && history == o.history &&
+         evaluations == o.evaluations;
+}
+
+Pso::Pso(const PsoSettings& settings) : settings_(settings) { validate(settings_); }
+
+void Pso::check_compatible(const FlipProblem& problem, const Swarm& swarm) const {
+  const int d = problem.dimension();
+  const int m = swarm.particles();
+  require(!swarm.empty(), "the swarm is empty: initialise it first");
+  require(swarm.dimension() == d, "the swarm has dimension " + std::to_string(swarm.dimension()) +
+                                      ", the problem needs " + std::to_string(d));
+  require(m == settings_.particles, "the swarm has " + std::to_string(m) +
+                                        " particles, the settings ask for " +
+                                        std::to_string(settings_.particles));
+  require(swarm.velocities.rows() == d && swarm.velocities.cols() == m &&
+              swarm.best_positions.rows() == d && swarm.best_positions.cols() == m &&
+              swarm.costs.size() == m && swarm.best_costs.size() == m &&
+              swarm.global_best.size() == d,
+          "the swarm's arrays do not agree in size");
+  require(swarm.iteration >= 0, "the swarm's iteration is negative");
+}
+
+void Pso::evaluate(const FlipProblem& problem, Swarm& swarm) const {
+  const int m = swarm.particles();
+  const int threads = std::min(resolve_threads(settings_.threads), m);
+#pragma omp parallel num_threads(threads)
+  {
+    FlipProblem::Workspace work = problem.make_workspace();
+#pragma omp for schedule(dynamic, 1)
+    for (int i = 0; i < m; ++i) {
+      swarm.costs[i] = problem.fitness(swarm.positions.col(i).data(), work);
+    }
+  }
+  swarm.evaluations += m;
+}
+
+Swarm Pso::initialize(const FlipProblem& problem,
+                      const std::optional<Eigen::VectorXd>& warm_start) const {
+  const int d = problem.dimension();
+  const int m = settings_.particles;
+  Swarm swarm;
+  swarm.seed = settings_.seed;
+  swarm.positions.resize(d, m);
+  swarm.velocities.resize(d, m);
+  swarm.costs.resize(m);
+  const double width = settings_.init_high - settings_.init_low;
+  for (int i = 0; i < m; ++i) {
+    for (int j = 0; j < d; ++j) {
+      const double r = counter_uniform(swarm.seed, kInitPosition, 0, i, j);
+      const double v = counter_uniform(swarm.seed, kInitVelocity, 0, i, j);
+      swarm.positions(j, i) = settings_.init_low + width * r;
+      swarm.velocities(j, i) = (2.0 * v - 1.0) * settings_.initial_velocity * width;
+    }
+  }
+  if (warm_start) {
+    require(warm_start->size() == d, "warm start has " + std::to_string(warm_start->size()) +
+                                         " values, the problem needs " + std::to_string(d));
+    swarm.positions.col(0) = *warm_start;
+  }
+  if (settings_.bound_low) {
+    swarm.positions = swarm.positions.cwiseMax(*settings_.bound_low).cwiseMin(*settings_.bound_high);
+  }
+  evaluate(problem, swarm);
+  swarm.best_positions = swarm.positions;
+  swarm.best_costs = swarm.costs;
+  Eigen::Index best = 0;
+  swarm.best_costs.minCoeff(&best);  // first index among equals
+  swarm.global_best = swarm.best_positions.col(best);
+  swarm.global_best_cost = swarm.best_costs[best];
+  swarm.history.assign(1, swarm.global_best_cost);
+  return swarm;
+}
+
+void Pso::step(const FlipProblem& problem, Swarm& swarm) const {
+  check_compatible(problem, swarm);
+  const int d = swarm.dimension();
+  const int m = swarm.particles();
+  const auto iteration = static_cast<std::uint64_t>(swarm.iteration + 1);
+  // Eqs. (10)–(11), with the global best of the previous iteration (synchronous update).
+  for (int i = 0; i < m; ++i) {
+    for (int j = 0; j < d; ++j) {
+      const double r1 = counter_uniform(swarm.seed, kCognitive, iteration, i, j);
+      const double r2 = counter_uniform(swarm.seed, kSocial, iteration, i, j);
+      const double x = swarm.positions(j, i);
+      double v = settings_.inertia * swarm.velocities(j, i) +
+                 settings_.cognitive * r1 * (swarm.best_positions(j, i) - x) +
+                 settings_.social * r2 * (swarm.global_best[j] - x);
+      if (settings_.max_velocity) v = std::clamp(v, -*settings_.max_velocity, *settings_.max_velocity);
+      double x_new = x + v;
+      if (settings_.bound_low) {
+        if (x_new < *settings_.bound_low || x_new > *settings_.bound_high) {
+          x_new = std::clamp(x_new, *settings_.bound_low, *settings_.bound_high);
+          v = 0.0;
+        }
+      }
+      swarm.velocities(j, i) = v;
+      swarm.positions(j, i) = x_new;
+    }
+  }
+  evaluate(problem, swarm);
+  for (int i = 0; i < m; ++i) {
+    if (swarm.costs[i] < swarm.best_costs[i]) {
+      swarm.best_costs[i] = swarm.costs[i];
+      swarm.best_positions.col(i) = swarm.positions.col(i);
+    }
+  }
+  for (int i = 0; i < m; ++i) {
+    if (swarm.best_costs[i] < swarm.global_best_cost) {
+      swarm.global_best_cost = swarm.best_costs[i];
+      swarm.global_best = swarm.best_positions.col(i);
+    }
+  }
+  swarm.iteration += 1;
+  swarm.history.push_back(swarm.global_best_cost);
+}
+
+void Pso::run(const FlipProblem& problem, Swarm& swarm, int iterations) const {
+  require(iterations >= 0, "iterations must be >= 0, got " + std::to_string(iterations));
+  for (int k = 0; k < iterations; ++k) step(problem, swarm);
+}
+
+}  // namespace felis

@@ -1,0 +1,108 @@
+// The cost of paper eq. (9): the paper's printed optimum replayed (MODEL.md inconsistency 2), the
+// fast path against the general one, and infeasible candidates.
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "felis/problem.hpp"
+
+namespace felis {
+namespace {
+
+std::shared_ptr<const ControlBasis> paper_spline() {
+  return std::make_shared<CubicSplineBasis>(2.5, 5, true);
+}
+
+// ζ1, ζ2, ζ3 of paper Sec. V.A without their fixed zero ends.
+Eigen::VectorXd paper_optimum() {
+  Eigen::VectorXd z(12);
+  z << 1.8478, 2.0056, 6.3784, 2.2741,  //
+      -2.0944, 0.2825, -1.0456, 1.1589,  //
+      -2.3531, -0.4120, 2.3566, 1.1113;
+  return z;
+}
+
+TEST(PaperReplay, ReproducesModelFigures) {
+  const FlipProblem problem(ModelParams{}, ProblemSettings{}, paper_spline());
+  const Evaluation e = problem.evaluate(paper_optimum());
+  ASSERT_TRUE(e.feasible());
+  EXPECT_NEAR(e.energy, 34.672, 5e-4);
+  EXPECT_NEAR(e.cost, 1847.30, 5e-2);
+  State expected;
+  expected << 2.441, -7.497, -5.544, -0.033, 3.038, 0.069, 1.002, -2.211, -1.159;
+  for (int i = 0; i < kStateDim; ++i) {
+    EXPECT_NEAR(e.final_state[i], expected[i], 5e-4) << kStateNames[i];
+  }
+  EXPECT_EQ(e.terminal_error, e.final_state - paper_target_state());
+}
+
+TEST(PaperReplay, PrintedTargetGivesADifferentCost) {
+  ProblemSettings printed;
+  printed.target = paper_printed_target_state();
+  const FlipProblem intended(ModelParams{}, ProblemSettings{}, paper_spline());
+  const FlipProblem as_printed(ModelParams{}, printed, paper_spline());
+  const double j_intended = intended.fitness(paper_optimum());
+  const double j_printed = as_printed.fitness(paper_optimum());
+  // Moving π from χ2 to χ1 adds 194.85·(Δ²) for both components: far worse for the replay.
+  EXPECT_GT(j_printed, j_intended + 1000.0);
+}
+
+TEST(Fitness, FastPathEqualsFullEvaluationBitForBit) {
+  const FlipProblem problem(ModelParams{}, ProblemSettings{}, paper_spline());
+  Eigen::VectorXd z = paper_optimum();
+  for (int trial = 0; trial < 5; ++trial) {
+    z = z * 0.9 + Eigen::VectorXd::Constant(12, 0.1 * trial);
+    EXPECT_EQ(problem.fitness(z), problem.evaluate(z).cost);
+  }
+}
+
+TEST(Fitness, EnergyTermIsTheClosedFormAndPenaltyScales) {
+  ProblemSettings no_penalty;
+  no_penalty.penalty = 0.0;
+  const FlipProblem problem(ModelParams{}, no_penalty, paper_spline());
+  EXPECT_DOUBLE_EQ(problem.fitness(paper_optimum()), paper_spline()->energy(paper_optimum()));
+}
+
+TEST(Fitness, InfeasibleCandidateIsLargeFiniteAndGraded) {
+  const FlipProblem problem(ModelParams{}, ProblemSettings{}, paper_spline());
+  const Eigen::VectorXd wild = Eigen::VectorXd::Constant(12, 80.0);
+  const Evaluation e = problem.evaluate(wild);
+  ASSERT_FALSE(e.feasible());
+  EXPECT_TRUE(std::isfinite(e.cost));
+  EXPECT_GE(e.cost, kInfeasibleCost);
+  EXPECT_EQ(problem.fitness(wild), e.cost);
+  // Non-finite coefficients: still a finite cost, never NaN.
+  Eigen::VectorXd nan = paper_optimum();
+  nan[3] = std::nan("");
+  EXPECT_TRUE(std::isfinite(problem.fitness(nan)));
+  EXPECT_GE(problem.fitness(nan), kInfeasibleCost);
+}
+
+TEST(Fitness, Dopri5IntegratorGivesNearlyTheSameCost) {
+  ProblemSettings settings;
+  settings.integrator = Integrator::kDopri5;
+  const FlipProblem dopri(ModelParams{}, settings, paper_spline());
+  const FlipProblem rk4(ModelParams{}, ProblemSettings{}, paper_spline());
+  const double a = dopri.fitness(paper_optimum());
+  const double b = rk4.fitness(paper_optimum());
+  EXPECT_NE(a, b);
+  EXPECT_NEAR(a, b, 1e-2 * b);  // RK4 at h = 0.05 is accurate to well under a percent here
+}
+
+TEST(Problem, RejectsBadSettingsByName) {
+  ProblemSettings s;
+  s.initial[kBend] = 4.0;
+  EXPECT_THROW(FlipProblem(ModelParams{}, s, paper_spline()), std::invalid_argument);
+  s = ProblemSettings{};
+  s.penalty = -1;
+  EXPECT_THROW(FlipProblem(ModelParams{}, s, paper_spline()), std::invalid_argument);
+  s = ProblemSettings{};
+  s.dt = 0.07;
+  EXPECT_THROW(FlipProblem(ModelParams{}, s, paper_spline()), std::invalid_argument);
+  s = ProblemSettings{};
+  EXPECT_THROW(FlipProblem(ModelParams{}, s, std::make_shared<CubicSplineBasis>(3.0, 5, true)),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace felis

@@ -1,0 +1,157 @@
+// PSO: determinism across thread counts, run(n) = n steps, save/restore continuation, settings
+// validation, and convergence on a known function.
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "felis/pso.hpp"
+
+namespace felis {
+namespace {
+
+FlipProblem paper_problem() {
+  return FlipProblem(ModelParams{}, ProblemSettings{},
+                     std::make_shared<CubicSplineBasis>(2.5, 5, true));
+}
+
+PsoSettings with_threads(int threads, std::uint64_t seed = 3) {
+  PsoSettings s;
+  s.threads = threads;
+  s.seed = seed;
+  return s;
+}
+
+TEST(Pso, SameSeedSameResultForOneAndTwoThreads) {
+  const FlipProblem problem = paper_problem();
+  const Pso one(with_threads(1)), two(with_threads(2));
+  Swarm a = one.initialize(problem), b = two.initialize(problem);
+  one.run(problem, a, 60);
+  two.run(problem, b, 60);
+  EXPECT_TRUE(a == b);
+  EXPECT_EQ(a.global_best_cost, b.global_best_cost);
+}
+
+TEST(Pso, DifferentSeedsDiffer) {
+  const FlipProblem problem = paper_problem();
+  Swarm a = Pso(with_threads(2, 1)).initialize(problem);
+  Swarm b = Pso(with_threads(2, 2)).initialize(problem);
+  EXPECT_NE(a.positions, b.positions);
+}
+
+TEST(Pso, RunEqualsStepsAndResumesFromACopy) {
+  const FlipProblem problem = paper_problem();
+  const Pso pso(with_threads(2));
+  Swarm whole = pso.initialize(problem);
+  pso.run(problem, whole, 40);
+  Swarm stepped = pso.initialize(problem);
+  for (int k = 0; k < 20; ++k) pso.step(problem, stepped);
+  const Swarm saved = stepped;  // plain data: a copy is a save
+  Swarm resumed = saved;
+  Pso(with_threads(1)).run(problem, resumed, 20);  // a different thread count, too
+  EXPECT_TRUE(resumed == whole);
+  EXPECT_EQ(whole.iteration, 40);
+  EXPECT_EQ(whole.history.size(), 41u);
+  EXPECT_EQ(whole.evaluations, 20 * 41);
+  for (size_t k = 1; k < whole.history.size(); ++k) EXPECT_LE(whole.history[k], whole.history[k - 1]);
+}
+
+TEST(Pso, ZeroIterationsChangeNothing) {
+  const FlipProblem problem = paper_problem();
+  const Pso pso(with_threads(2));
+  Swarm swarm = pso.initialize(problem);
+  const Swarm before = swarm;
+  pso.run(problem, swarm, 0);
+  EXPECT_TRUE(swarm == before);
+  EXPECT_THROW(pso.run(problem, swarm, -1), std::invalid_argument);
+}
+
+TEST(Pso, WarmStartPlacesParticleZeroAndBoundsHold) {
+  const FlipProblem problem = paper_problem();
+  PsoSettings s = with_threads(2);
+  s.bound_low = -3.0;
+  s.bound_high = 3.0;
+  s.max_velocity = 1.0;
+  const Pso pso(s);
+  const Eigen::VectorXd start = Eigen::VectorXd::Constant(12, 0.5);
+  Swarm swarm = pso.initialize(problem, start);
+  EXPECT_EQ(swarm.positions.col(0), start);
+  pso.run(problem, swarm, 30);
+  EXPECT_LE(swarm.positions.maxCoeff(), 3.0);
+  EXPECT_GE(swarm.positions.minCoeff(), -3.0);
+  EXPECT_LE(swarm.velocities.cwiseAbs().maxCoeff(), 1.0);
+}
+
+TEST(Pso, InvalidSettingsRejectedByName) {
+  const auto message = [](PsoSettings s) {
+    try {
+      validate(s);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  PsoSettings s;
+  s.particles = 0;
+  EXPECT_NE(message(s).find("particles"), std::string::npos);
+  s = PsoSettings{};
+  s.inertia = std::nan("");
+  EXPECT_NE(message(s).find("inertia"), std::string::npos);
+  s = PsoSettings{};
+  s.social = -1;
+  EXPECT_NE(message(s).find("social"), std::string::npos);
+  s = PsoSettings{};
+  s.init_low = 5;
+  s.init_high = 5;
+  EXPECT_NE(message(s).find("initial box"), std::string::npos);
+  s = PsoSettings{};
+  s.bound_low = 1;
+  EXPECT_NE(message(s).find("bound"), std::string::npos);
+  s = PsoSettings{};
+  s.max_velocity = 0;
+  EXPECT_NE(message(s).find("max_velocity"), std::string::npos);
+  s = PsoSettings{};
+  s.threads = -2;
+  EXPECT_NE(message(s).find("threads"), std::string::npos);
+  EXPECT_EQ(message(PsoSettings{}), "");
+}
+
+TEST(Pso, SwarmOfAnotherProblemIsRejected) {
+  const FlipProblem problem = paper_problem();
+  const FlipProblem bigger(ModelParams{}, ProblemSettings{},
+                           std::make_shared<CubicSplineBasis>(2.5, 6, true));
+  const Pso pso(with_threads(1));
+  Swarm swarm = pso.initialize(problem);
+  EXPECT_THROW(pso.step(bigger, swarm), std::invalid_argument);
+}
+
+TEST(Pso, ConvergesOnAQuadraticBowl) {
+  // With τ = 0 the cost is the spline energy, a positive definite quadratic with minimum 0 at ζ = 0.
+  ProblemSettings settings;
+  settings.penalty = 0.0;
+  const FlipProblem problem(ModelParams{}, settings,
+                            std::make_shared<CubicSplineBasis>(2.5, 5, true));
+  const Pso pso(with_threads(2));
+  Swarm swarm = pso.initialize(problem);
+  const double start = swarm.global_best_cost;
+  pso.run(problem, swarm, 300);
+  EXPECT_LT(swarm.global_best_cost, 1e-6);
+  EXPECT_LT(swarm.global_best.norm(), 1e-3);
+  EXPECT_GT(start, 1.0);
+}
+
+TEST(CounterUniform, InUnitIntervalAndSensitiveToEveryCounter) {
+  const double base = counter_uniform(1, 2, 3, 4, 5);
+  EXPECT_GE(base, 0.0);
+  EXPECT_LT(base, 1.0);
+  EXPECT_NE(base, counter_uniform(2, 2, 3, 4, 5));
+  EXPECT_NE(base, counter_uniform(1, 3, 3, 4, 5));
+  EXPECT_NE(base, counter_uniform(1, 2, 4, 4, 5));
+  EXPECT_NE(base, counter_uniform(1, 2, 3, 5, 5));
+  EXPECT_NE(base, counter_uniform(1, 2, 3, 4, 6));
+  double mean = 0.0;
+  for (int i = 0; i < 100000; ++i) mean += counter_uniform(9, 0, 0, 0, i);
+  EXPECT_NEAR(mean / 100000, 0.5, 0.005);
+}
+
+}  // namespace
+}  // namespace felis

@@ -1,0 +1,1 @@
+# The ImGui renderer and workbench (rendering issue).
