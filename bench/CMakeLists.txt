@@ -1,1 +1,8 @@
-# Google Benchmark programs.
+# Google Benchmark programs (speed and memory are measured here, never asserted in tests).
+find_package(benchmark REQUIRED)
+
+function(felis_benchmark name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE benchmark::benchmark)
+  target_compile_options(${name} PRIVATE ${FELIS_WARNINGS})
+endfunction()
