@@ -1,0 +1,4 @@
+felis_test(polish_tests
+  gradient_test.cpp
+)
+target_link_libraries(polish_tests PRIVATE felis_polish)
