@@ -6,3 +6,6 @@ function(felis_benchmark name)
   target_link_libraries(${name} PRIVATE benchmark::benchmark)
   target_compile_options(${name} PRIVATE ${FELIS_WARNINGS})
 endfunction()
+
+felis_benchmark(engine_bench engine_bench.cpp)
+target_link_libraries(engine_bench PRIVATE felis_engine)

@@ -107,9 +107,8 @@ RigidBodyQuantities rigid_body_quantities(const ModelParams& p, const BodyDimens
                                         Eigen::Vector3d(0, -c, -s) * (bend_rate / 2)};
   const double twist_rate_front = x[kMeanTwistRate] + x[kDiffTwistRate];  // θ̇1
   const double twist_rate_rear = x[kMeanTwistRate] - x[kDiffTwistRate];   // θ̇2
-  const Eigen::Vector3d relative_spin[2] = {
-      -bend_rate / 2 * e1 + twist_rate_front * shape.axis[0],
-      bend_rate / 2 * e1 - twist_rate_rear * shape.axis[1]};
+  const Eigen::Vector3d relative_spin[2] = {-bend_rate / 2 * e1 + twist_rate_front * shape.axis[0],
+                                            bend_rate / 2 * e1 - twist_rate_rear * shape.axis[1]};
 
   RigidBodyQuantities q{Eigen::Vector3d::Zero(), 0.0};
   for (int i = 0; i < 2; ++i) {

@@ -181,8 +181,7 @@ Trajectory integrate_dopri5(const ModelParams& p, const State& x0, double durati
     } else {
       ++out.rejected_steps;
     }
-    const double factor =
-        norm == 0.0 ? 5.0 : std::clamp(0.9 * std::pow(norm, -0.2), 0.2, 5.0);
+    const double factor = norm == 0.0 ? 5.0 : std::clamp(0.9 * std::pow(norm, -0.2), 0.2, 5.0);
     h *= factor;
     if (h < settings.min_step && t < duration) {
       out.step_underflow = true;

@@ -1,10 +1,18 @@
 // Parameter validation and the domain check of the TKSM (MODEL.md "Domain").
 #include "felis/model.hpp"
 
+#include <sleef.h>
+
 #include <cstdio>
 #include <stdexcept>
 
 namespace felis {
+
+void deterministic_sincos(double x, double* sin_out, double* cos_out) {
+  const Sleef_double_2 r = Sleef_cinz_sincosd1_u35purec(x);
+  *sin_out = r.x;
+  *cos_out = r.y;
+}
 
 void validate(const ModelParams& params) {
   const auto check = [](double value, const char* name) {

@@ -2,6 +2,8 @@
 // general path (any integrator, full trajectory) for reports, plots and CSV.
 #include "felis/problem.hpp"
 
+#include "rk4_lanes.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -68,8 +70,15 @@ FlipProblem::FlipProblem(const ModelParams& model, const ProblemSettings& settin
 FlipProblem::Workspace FlipProblem::make_workspace() const {
   Workspace work;
   work.stage_inputs.resize(kInputDim, 2 * steps_ + 1);
+  work.lane_inputs.resize(static_cast<std::size_t>(2 * steps_ + 1) * kInputDim * kMaxLanes);
   return work;
 }
+
+namespace detail {
+void rk4_lanes_scalar(const LaneBatch& batch, double* final_states, int* failed_after_step) {
+  rk4_lanes_impl<double, 1>(batch, final_states, failed_after_step);
+}
+}  // namespace detail
 
 namespace {
 
@@ -81,37 +90,88 @@ double infeasible_cost(double energy, double violation_time, double duration) {
 
 }  // namespace
 
-double FlipProblem::fitness(const double* decision, Workspace& work) const {
+double FlipProblem::prepare_lane(const double* decision, int lane, int width,
+                                 Workspace& work) const {
   const int n = basis_->coefficients_per_input();
   const Eigen::Map<const Eigen::MatrixXd> coefficients(decision, n, kInputDim);
-  const double energy = (coefficients.transpose() * basis_->gram() * coefficients).trace();
-  if (settings_.integrator != Integrator::kRk4) {
-    const Evaluation e = evaluate(Eigen::Map<const Eigen::VectorXd>(decision, dimension()));
-    return e.cost;
-  }
-  if (work.stage_inputs.cols() != 2 * steps_ + 1) work = make_workspace();
+  const int stages = 2 * steps_ + 1;
   work.stage_inputs.noalias() = coefficients.transpose() * stage_weights_;
-
-  const double h = settings_.duration / steps_;
-  State x = settings_.initial;
-  for (int k = 0; k < steps_; ++k) {
-    const double* u = work.stage_inputs.col(2 * k).data();
-    State k1, k2, k3, k4, stage;
-    tksm_rhs(model_, x.data(), u, k1.data());
-    stage = x + (0.5 * h) * k1;
-    tksm_rhs(model_, stage.data(), u + kInputDim, k2.data());
-    stage = x + (0.5 * h) * k2;
-    tksm_rhs(model_, stage.data(), u + kInputDim, k3.data());
-    stage = x + h * k3;
-    tksm_rhs(model_, stage.data(), u + 2 * kInputDim, k4.data());
-    x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-    const bool finite = x.allFinite();
-    if (!finite || x[kBend] <= 0.0 || x[kBend] >= kPi || std::abs(x[kEuler3]) >= kPi / 2) {
-      return infeasible_cost(energy, (k + 1) * h, settings_.duration);
+  const std::size_t needed = static_cast<std::size_t>(stages) * kInputDim * width;
+  if (work.lane_inputs.size() < needed) work.lane_inputs.resize(needed);
+  for (int j = 0; j < stages; ++j) {
+    for (int i = 0; i < kInputDim; ++i) {
+      work.lane_inputs[(static_cast<std::size_t>(j) * kInputDim + i) * width + lane] =
+          work.stage_inputs(i, j);
     }
   }
+  return (coefficients.transpose() * basis_->gram() * coefficients).trace();
+}
+
+double FlipProblem::lane_cost(double energy, int failed_after_step, const State& x_end) const {
+  const double h = settings_.duration / steps_;
+  if (failed_after_step >= 0) {
+    return infeasible_cost(energy, (failed_after_step + 1) * h, settings_.duration);
+  }
   if (!std::isfinite(energy)) return infeasible_cost(energy, 0.0, settings_.duration);
-  return energy + settings_.penalty * (x - settings_.target).squaredNorm();
+  return energy + settings_.penalty * (x_end - settings_.target).squaredNorm();
+}
+
+double FlipProblem::fitness(const double* decision, Workspace& work) const {
+  if (settings_.integrator != Integrator::kRk4) {
+    return evaluate(Eigen::Map<const Eigen::VectorXd>(decision, dimension())).cost;
+  }
+  if (work.stage_inputs.cols() != 2 * steps_ + 1) work = make_workspace();
+  const double energy = prepare_lane(decision, 0, 1, work);
+  const detail::LaneBatch batch{&model_, settings_.initial.data(), settings_.duration / steps_,
+                                steps_, work.lane_inputs.data()};
+  State x_end;
+  int failed = -1;
+  detail::rk4_lanes_scalar(batch, x_end.data(), &failed);
+  return lane_cost(energy, failed, x_end);
+}
+
+int FlipProblem::widest_lane_width() {
+  return __builtin_cpu_supports("avx") ? 4 : 2;
+}
+
+void FlipProblem::fitness_batch(const double* decisions, int count, double* costs, Workspace& work,
+                                int lane_width) const {
+  const int d = dimension();
+  if (settings_.integrator != Integrator::kRk4) {
+    for (int c = 0; c < count; ++c) costs[c] = fitness(decisions + static_cast<long>(c) * d, work);
+    return;
+  }
+  if (work.stage_inputs.cols() != 2 * steps_ + 1) work = make_workspace();
+  const int widest = lane_width == 0 ? widest_lane_width() : lane_width;
+  if (widest != 2 && widest != 4) throw std::invalid_argument("lane width must be 0, 2 or 4");
+  if (widest == 4 && widest_lane_width() < 4) throw std::invalid_argument("this CPU has no AVX");
+  const double h = settings_.duration / steps_;
+  double energies[kMaxLanes];
+  double finals[kStateDim * kMaxLanes];
+  int failed[kMaxLanes];
+  // Full AVX batches first, then SSE2 for the rest: each lane gives the same bits in either.
+  for (int first = 0; first < count;) {
+    const int width = count - first >= 4 && widest == 4 ? 4 : 2;
+    const int lanes = std::min(width, count - first);
+    // An unused lane repeats the first candidate; its result is dropped.
+    for (int l = 0; l < width; ++l) {
+      const int c = first + (l < lanes ? l : 0);
+      energies[l] = prepare_lane(decisions + static_cast<long>(c) * d, l, width, work);
+    }
+    const detail::LaneBatch batch{&model_, settings_.initial.data(), h, steps_,
+                                  work.lane_inputs.data()};
+    if (width == 4) {
+      detail::rk4_lanes_avx(batch, finals, failed);
+    } else {
+      detail::rk4_lanes_sse2(batch, finals, failed);
+    }
+    for (int l = 0; l < lanes; ++l) {
+      State x_end;
+      for (int i = 0; i < kStateDim; ++i) x_end[i] = finals[i * width + l];
+      costs[first + l] = lane_cost(energies[l], failed[l], x_end);
+    }
+    first += lanes;
+  }
 }
 
 double FlipProblem::fitness(const Eigen::VectorXd& decision) const {

@@ -1,8 +1,6 @@
 // Particle swarm optimisation, paper eqs. (10)–(11), deterministic for any thread count.
 #include "felis/pso.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -45,16 +43,9 @@ double counter_uniform(std::uint64_t seed, std::uint64_t a, std::uint64_t b, std
   return static_cast<double>(z >> 11) * 0x1.0p-53;
 }
 
-int resolve_threads(int requested) {
-  if (requested > 0) return requested;
-  const unsigned hardware = std::thread::hardware_concurrency();
-  return hardware == 0 ? 1 : static_cast<int>(hardware);
-}
-
 void validate(const PsoSettings& s) {
   require(s.particles >= 1, "particles must be >= 1, got " + std::to_string(s.particles));
-  require(s.particles <= 100000,
-          "particles must be <= 100000, got " + std::to_string(s.particles));
+  require(s.particles <= 100000, "particles must be <= 100000, got " + std::to_string(s.particles));
   require(std::isfinite(s.inertia) && s.inertia >= 0.0,
           "inertia (omega) must be a finite number >= 0, got " + number(s.inertia));
   require(std::isfinite(s.cognitive) && s.cognitive >= 0.0,
@@ -69,10 +60,10 @@ void validate(const PsoSettings& s) {
   if (s.bound_low || s.bound_high) {
     require(s.bound_low.has_value() && s.bound_high.has_value(),
             "bounds need both bound_low and bound_high");
-    require(std::isfinite(*s.bound_low) && std::isfinite(*s.bound_high) &&
-                *s.bound_low < *s.bound_high,
-            "bounds must have finite bound_low < bound_high, got [" + number(*s.bound_low) +
-                ", " + number(*s.bound_high) + "]");
+    require(
+        std::isfinite(*s.bound_low) && std::isfinite(*s.bound_high) && *s.bound_low < *s.bound_high,
+        "bounds must have finite bound_low < bound_high, got [" + number(*s.bound_low) + ", " +
+            number(*s.bound_high) + "]");
   }
   if (s.max_velocity) {
     require(std::isfinite(*s.max_velocity) && *s.max_velocity > 0.0,
@@ -90,7 +81,10 @@ bool Swarm::operator==(const Swarm& o) const {
          evaluations == o.evaluations;
 }
 
-Pso::Pso(const PsoSettings& settings) : settings_(settings) { validate(settings_); }
+Pso::Pso(const PsoSettings& settings) : settings_(settings) {
+  validate(settings_);
+  pool_ = std::make_shared<ThreadPool>(settings_.threads);
+}
 
 void Pso::check_compatible(const FlipProblem& problem, const Swarm& swarm) const {
   const int d = problem.dimension();
@@ -110,16 +104,19 @@ void Pso::check_compatible(const FlipProblem& problem, const Swarm& swarm) const
 }
 
 void Pso::evaluate(const FlipProblem& problem, Swarm& swarm) const {
+  // Each thread takes one contiguous, even-sized share of the swarm through the SIMD batch path.
   const int m = swarm.particles();
-  const int threads = std::min(resolve_threads(settings_.threads), m);
-#pragma omp parallel num_threads(threads)
-  {
+  const int d = swarm.dimension();
+  const int threads = std::max(1, std::min(pool_->size(), (m + 1) / 2));
+  const int share = ((m + threads - 1) / threads + 1) / 2 * 2;
+  pool_->parallel_for(threads, [&](int t) {
+    const int first = std::min(m, t * share);
+    const int count = std::min(m, first + share) - first;
+    if (count == 0) return;
     FlipProblem::Workspace work = problem.make_workspace();
-#pragma omp for schedule(dynamic, 1)
-    for (int i = 0; i < m; ++i) {
-      swarm.costs[i] = problem.fitness(swarm.positions.col(i).data(), work);
-    }
-  }
+    problem.fitness_batch(swarm.positions.data() + static_cast<long>(first) * d, count,
+                          swarm.costs.data() + first, work);
+  });
   swarm.evaluations += m;
 }
 
@@ -147,7 +144,8 @@ Swarm Pso::initialize(const FlipProblem& problem,
     swarm.positions.col(0) = *warm_start;
   }
   if (settings_.bound_low) {
-    swarm.positions = swarm.positions.cwiseMax(*settings_.bound_low).cwiseMin(*settings_.bound_high);
+    swarm.positions =
+        swarm.positions.cwiseMax(*settings_.bound_low).cwiseMin(*settings_.bound_high);
   }
   evaluate(problem, swarm);
   swarm.best_positions = swarm.positions;
@@ -174,7 +172,8 @@ void Pso::step(const FlipProblem& problem, Swarm& swarm) const {
       double v = settings_.inertia * swarm.velocities(j, i) +
                  settings_.cognitive * r1 * (swarm.best_positions(j, i) - x) +
                  settings_.social * r2 * (swarm.global_best[j] - x);
-      if (settings_.max_velocity) v = std::clamp(v, -*settings_.max_velocity, *settings_.max_velocity);
+      if (settings_.max_velocity)
+        v = std::clamp(v, -*settings_.max_velocity, *settings_.max_velocity);
       double x_new = x + v;
       if (settings_.bound_low) {
         if (x_new < *settings_.bound_low || x_new > *settings_.bound_high) {

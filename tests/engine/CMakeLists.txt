@@ -4,5 +4,6 @@ felis_test(engine_tests
   integrate_test.cpp
   problem_test.cpp
   pso_test.cpp
+  thread_pool_test.cpp
 )
 target_link_libraries(engine_tests PRIVATE felis_engine)

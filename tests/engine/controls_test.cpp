@@ -48,22 +48,26 @@ TEST_P(SplineTest, InterpolatesKnotsAndIsNaturalAndC2) {
   const double e = 1e-4;
   const auto second = [&](double t) {
     return (spline_value(basis, free, t + e) - 2 * spline_value(basis, free, t) +
-            spline_value(basis, free, t - e)) / (e * e);
+            spline_value(basis, free, t - e)) /
+           (e * e);
   };
   const double h = duration / intervals;
   // One-sided at the ends: S(0), S(e), S(2e) lie in the first cubic piece.
   const double start = (spline_value(basis, free, 0) - 2 * spline_value(basis, free, e) +
-                        spline_value(basis, free, 2 * e)) / (e * e);
-  const double end = (spline_value(basis, free, duration) -
-                      2 * spline_value(basis, free, duration - e) +
-                      spline_value(basis, free, duration - 2 * e)) / (e * e);
+                        spline_value(basis, free, 2 * e)) /
+                       (e * e);
+  const double end =
+      (spline_value(basis, free, duration) - 2 * spline_value(basis, free, duration - e) +
+       spline_value(basis, free, duration - 2 * e)) /
+      (e * e);
   const double scale = knots.cwiseAbs().maxCoeff() / (h * h);
   EXPECT_LT(std::abs(start), 1e-2 * scale);
   EXPECT_LT(std::abs(end), 1e-2 * scale);
   for (int k = 1; k < intervals; ++k) {
     const double t = basis.knot_time(k);
     const double left_slope = (spline_value(basis, free, t) - spline_value(basis, free, t - e)) / e;
-    const double right_slope = (spline_value(basis, free, t + e) - spline_value(basis, free, t)) / e;
+    const double right_slope =
+        (spline_value(basis, free, t + e) - spline_value(basis, free, t)) / e;
     EXPECT_NEAR(left_slope, right_slope, 1e-2 * scale * h);
     EXPECT_NEAR(second(t - 2 * e), second(t + 2 * e), 1e-2 * scale);
   }
@@ -83,8 +87,7 @@ TEST_P(SplineTest, ClosedFormEnergyEqualsFineQuadrature) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Intervals, SplineTest,
-                         ::testing::Combine(::testing::Values(2, 3, 5, 12),
-                                            ::testing::Bool()));
+                         ::testing::Combine(::testing::Values(2, 3, 5, 12), ::testing::Bool()));
 
 TEST(Spline, ZeroEndsGiveZeroTorqueAtBothEnds) {
   const CubicSplineBasis basis(2.5, 5, true);

@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
-#include <unsupported/Eigen/AutoDiff>
 #include <random>
+#include <unsupported/Eigen/AutoDiff>
 
 #include "felis/geometry.hpp"
 #include "felis/integrate.hpp"
@@ -14,8 +14,8 @@ namespace felis {
 namespace {
 
 State random_state(std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> bend(0.2, kPi - 0.2), angle(-kPi, kPi),
-      pitch(-1.2, 1.2), rate(-3.0, 3.0);
+  std::uniform_real_distribution<double> bend(0.2, kPi - 0.2), angle(-kPi, kPi), pitch(-1.2, 1.2),
+      rate(-3.0, 3.0);
   State x;
   x << bend(rng), angle(rng), angle(rng), angle(rng), angle(rng), pitch(rng), rate(rng), rate(rng),
       rate(rng);
@@ -36,7 +36,8 @@ Eigen::Vector3d omega_from_euler_rates(const State& x, const State& dx) {
     return r;
   };
   Ad chi[3];
-  for (int k = 0; k < 3; ++k) chi[k] = Ad(x[kEuler1 + k], Eigen::Matrix<double, 1, 1>(dx[kEuler1 + k]));
+  for (int k = 0; k < 3; ++k)
+    chi[k] = Ad(x[kEuler1 + k], Eigen::Matrix<double, 1, 1>(dx[kEuler1 + k]));
   const Eigen::Matrix<Ad, 3, 3> r = rot(1, chi[1]) * rot(2, chi[2]) * rot(0, chi[0]);
   Eigen::Matrix3d value, rate;
   for (int i = 0; i < 3; ++i)
@@ -98,7 +99,8 @@ TEST(ModelCheck, PowerBalanceOnRandomStates) {
     const Ad s = sin(bend / 2), c = cos(bend / 2);
     const double nu = kPaper.inertia_ratio, lambda = kPaper.mass_ratio, i1 = kPaper.inertia;
     const Ad a = c * c + nu * s * s, b = (1 + lambda) * s * s + nu * c * c;
-    const Ad rate0(x[kBendRate], kStateDim, kBendRate), rate1(x[kMeanTwistRate], kStateDim, kMeanTwistRate),
+    const Ad rate0(x[kBendRate], kStateDim, kBendRate),
+        rate1(x[kMeanTwistRate], kStateDim, kMeanTwistRate),
         rate2(x[kDiffTwistRate], kStateDim, kDiffTwistRate);
     const Ad ke = 0.5 * (i1 * (1 + lambda * c * c) / 2 * rate0 * rate0 +
                          2 * nu * i1 * c * c / a * rate1 * rate1 +

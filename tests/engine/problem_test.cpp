@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <memory>
+#include <random>
 
 #include "felis/problem.hpp"
 
@@ -16,7 +17,7 @@ std::shared_ptr<const ControlBasis> paper_spline() {
 // ζ1, ζ2, ζ3 of paper Sec. V.A without their fixed zero ends.
 Eigen::VectorXd paper_optimum() {
   Eigen::VectorXd z(12);
-  z << 1.8478, 2.0056, 6.3784, 2.2741,  //
+  z << 1.8478, 2.0056, 6.3784, 2.2741,   //
       -2.0944, 0.2825, -1.0456, 1.1589,  //
       -2.3531, -0.4120, 2.3566, 1.1113;
   return z;
@@ -101,6 +102,42 @@ TEST(Problem, RejectsBadSettingsByName) {
   EXPECT_THROW(FlipProblem(ModelParams{}, s, paper_spline()), std::invalid_argument);
   s = ProblemSettings{};
   EXPECT_THROW(FlipProblem(ModelParams{}, s, std::make_shared<CubicSplineBasis>(3.0, 5, true)),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace felis
+
+namespace felis {
+namespace {
+
+TEST(FitnessBatch, EveryLaneWidthGivesTheScalarBits) {
+  const FlipProblem problem(ModelParams{}, ProblemSettings{},
+                            std::make_shared<CubicSplineBasis>(2.5, 5, true));
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> value(-12, 12);
+  const int count = 11;  // not a multiple of 2 or 4: exercises the padded lanes
+  Eigen::MatrixXd decisions(problem.dimension(), count);
+  for (int c = 0; c < count; ++c)
+    for (int j = 0; j < problem.dimension(); ++j) decisions(j, c) = value(rng);
+  decisions.col(3) = paper_optimum();
+  decisions.col(5).setConstant(80.0);  // leaves the domain early
+  decisions(2, 7) = std::nan("");
+  FlipProblem::Workspace work = problem.make_workspace();
+  std::vector<int> widths = {2};
+  if (FlipProblem::widest_lane_width() == 4) widths.push_back(4);
+  int infeasible = 0;
+  for (const int width : widths) {
+    Eigen::VectorXd costs(count);
+    problem.fitness_batch(decisions.data(), count, costs.data(), work, width);
+    for (int c = 0; c < count; ++c) {
+      const double scalar = problem.fitness(Eigen::VectorXd(decisions.col(c)));
+      EXPECT_EQ(costs[c], scalar) << "width " << width << " candidate " << c;
+      if (width == 2 && scalar >= kInfeasibleCost) ++infeasible;
+    }
+  }
+  EXPECT_GE(infeasible, 2);  // the batch covered the infeasible path, too
+  EXPECT_THROW(problem.fitness_batch(decisions.data(), count, nullptr, work, 3),
                std::invalid_argument);
 }
 

@@ -52,7 +52,8 @@ TEST(Pso, RunEqualsStepsAndResumesFromACopy) {
   EXPECT_EQ(whole.iteration, 40);
   EXPECT_EQ(whole.history.size(), 41u);
   EXPECT_EQ(whole.evaluations, 20 * 41);
-  for (size_t k = 1; k < whole.history.size(); ++k) EXPECT_LE(whole.history[k], whole.history[k - 1]);
+  for (size_t k = 1; k < whole.history.size(); ++k)
+    EXPECT_LE(whole.history[k], whole.history[k - 1]);
 }
 
 TEST(Pso, ZeroIterationsChangeNothing) {
@@ -125,7 +126,8 @@ TEST(Pso, SwarmOfAnotherProblemIsRejected) {
 }
 
 TEST(Pso, ConvergesOnAQuadraticBowl) {
-  // With τ = 0 the cost is the spline energy, a positive definite quadratic with minimum 0 at ζ = 0.
+  // With τ = 0 the cost is the spline energy, a positive definite quadratic with minimum 0 at ζ =
+  // 0.
   ProblemSettings settings;
   settings.penalty = 0.0;
   const FlipProblem problem(ModelParams{}, settings,

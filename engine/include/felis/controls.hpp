@@ -13,9 +13,9 @@ namespace felis {
 
 enum class BasisKind { kSpline, kFourier };
 
-// Every basis here is linear: u_j(t) = Σ_k w_k(t) c_{j,k}, with the same n = coefficients_per_input()
-// weights for each of the three inputs. The decision vector stacks the inputs' coefficients:
-// [c_{1,0..n-1}, c_{2,0..n-1}, c_{3,0..n-1}].
+// Every basis here is linear: u_j(t) = Σ_k w_k(t) c_{j,k}, with the same n =
+// coefficients_per_input() weights for each of the three inputs. The decision vector stacks the
+// inputs' coefficients: [c_{1,0..n-1}, c_{2,0..n-1}, c_{3,0..n-1}].
 class ControlBasis {
  public:
   virtual ~ControlBasis() = default;
@@ -41,8 +41,9 @@ class ControlBasis {
 };
 
 // Natural cubic spline per input through N+1 uniform knots t_k = kT/N with S'' = 0 at both ends.
-// With zero_ends (the paper's choice) the end knot values are fixed at 0 and the N−1 interior values
-// are free; otherwise all N+1 knot values are free. Requires N ≥ 2 and T > 0 (throws otherwise).
+// With zero_ends (the paper's choice) the end knot values are fixed at 0 and the N−1 interior
+// values are free; otherwise all N+1 knot values are free. Requires N ≥ 2 and T > 0 (throws
+// otherwise).
 class CubicSplineBasis final : public ControlBasis {
  public:
   CubicSplineBasis(double duration, int intervals, bool zero_ends);

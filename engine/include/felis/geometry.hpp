@@ -14,9 +14,9 @@ namespace felis {
 // The uniform cylinders behind Table I: mass m = 1, joint-to-centre distance l = 2 (length 4),
 // radius 1; I1, ν, λ then follow (λ = m l² / I1).
 struct BodyDimensions {
-  double mass = 1.0;          // m [kg]
-  double half_length = 2.0;   // l [m], from the joint O to a body's centre
-  double radius = 1.0;        // [m]
+  double mass = 1.0;         // m [kg]
+  double half_length = 2.0;  // l [m], from the joint O to a body's centre
+  double radius = 1.0;       // [m]
 };
 
 // Rotation about a unit axis by angle [rad].
@@ -27,16 +27,16 @@ Eigen::Matrix3d body_frame_rotation(double chi1, double chi2, double chi3);
 
 // Pose of one cylinder in the world, centroid at the origin.
 struct BodyPose {
-  Eigen::Vector3d centre;  // world position of the body's centre [m]
-  Eigen::Vector3d axis;    // unit symmetry axis d_i in the world (from O outwards along the body)
+  Eigen::Vector3d centre;    // world position of the body's centre [m]
+  Eigen::Vector3d axis;      // unit symmetry axis d_i in the world (from O outwards along the body)
   Eigen::Matrix3d rotation;  // body-fixed frame → world: columns (legs, axis × legs, axis)
-  Eigen::Vector3d legs;    // unit direction of the body's legs in the world
+  Eigen::Vector3d legs;      // unit direction of the body's legs in the world
 };
 
 struct RobotPose {
-  Eigen::Vector3d joint;     // O in the world
+  Eigen::Vector3d joint;           // O in the world
   std::array<BodyPose, 2> bodies;  // front (B1), rear (B2)
-  Eigen::Matrix3d frame;     // R(χ)
+  Eigen::Matrix3d frame;           // R(χ)
 };
 
 // The pose for a state, with l from the dimensions. ψ, θ1, θ2 and χ1..χ3 are read from x.

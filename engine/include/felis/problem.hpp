@@ -37,8 +37,8 @@ void validate(const ProblemSettings& settings);
 inline constexpr double kInfeasibleCost = 1e10;
 
 struct Evaluation {
-  double cost = 0.0;    // J
-  double energy = 0.0;  // ∫u·u dt
+  double cost = 0.0;                     // J
+  double energy = 0.0;                   // ∫u·u dt
   State final_state = State::Zero();     // x(T), or the last state before a violation
   State terminal_error = State::Zero();  // x(T) − x_f
   std::optional<DomainViolation> violation;
@@ -50,8 +50,10 @@ class FlipProblem {
  public:
   // Scratch space for fitness(); one per thread.
   struct Workspace {
-    Eigen::MatrixXd stage_inputs;  // (2·steps + 1) × 3
+    Eigen::MatrixXd stage_inputs;     // 3 × (2·steps + 1), one candidate
+    std::vector<double> lane_inputs;  // the same for up to kMaxLanes candidates, interleaved
   };
+  static constexpr int kMaxLanes = 4;
 
   FlipProblem(const ModelParams& model, const ProblemSettings& settings,
               std::shared_ptr<const ControlBasis> basis);
@@ -69,6 +71,14 @@ class FlipProblem {
   [[nodiscard]] double fitness(const double* decision, Workspace& work) const;
   [[nodiscard]] double fitness(const Eigen::VectorXd& decision) const;
 
+  // J for `count` decision vectors stored one after another (dimension() × count, column-major),
+  // into costs[0 … count−1]. Runs 4 (AVX) or 2 (SSE2) candidates per SIMD lane set; each cost is
+  // bit for bit what fitness() gives for that column. lane_width 0 picks the widest the CPU has;
+  // 2 forces SSE2 and 4 AVX (std::invalid_argument when the CPU lacks it).
+  void fitness_batch(const double* decisions, int count, double* costs, Workspace& work,
+                     int lane_width = 0) const;
+  [[nodiscard]] static int widest_lane_width();
+
   // The full report: J, energy, x(T), error per component, violation.
   [[nodiscard]] Evaluation evaluate(const Eigen::VectorXd& decision) const;
 
@@ -80,6 +90,9 @@ class FlipProblem {
   [[nodiscard]] const Eigen::MatrixXd& stage_weights() const { return stage_weights_; }
 
  private:
+  // Fills lane `lane` of work.lane_inputs (width lanes) and returns the candidate's energy.
+  double prepare_lane(const double* decision, int lane, int width, Workspace& work) const;
+  [[nodiscard]] double lane_cost(double energy, int failed_after_step, const State& x_end) const;
   [[nodiscard]] Evaluation finish(double energy, const State& x_end,
                                   const std::optional<DomainViolation>& violation,
                                   bool underflow) const;

@@ -7,19 +7,21 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <vector>
 
 #include "felis/problem.hpp"
+#include "felis/thread_pool.hpp"
 
 namespace felis {
 
 struct PsoSettings {
-  int particles = 20;          // M
-  double inertia = 0.729;      // ω
-  double cognitive = 1.494;    // c1
-  double social = 1.494;       // c2
-  double init_low = -8.0;      // initial box for every coefficient
+  int particles = 20;        // M
+  double inertia = 0.729;    // ω
+  double cognitive = 1.494;  // c1
+  double social = 1.494;     // c2
+  double init_low = -8.0;    // initial box for every coefficient
   double init_high = 8.0;
   // Initial velocities are uniform in ±initial_velocity·(init_high − init_low).
   double initial_velocity = 0.5;
@@ -39,16 +41,16 @@ void validate(const PsoSettings& settings);
 
 // The whole state of a run. Column i of each matrix is particle i.
 struct Swarm {
-  int iteration = 0;             // completed iterations after the initial evaluation
-  std::uint64_t seed = 1;        // the counter-based generator's key; with iteration, its state
-  Eigen::MatrixXd positions;     // D × M
-  Eigen::MatrixXd velocities;    // D × M
-  Eigen::VectorXd costs;         // M, J at the current positions
+  int iteration = 0;               // completed iterations after the initial evaluation
+  std::uint64_t seed = 1;          // the counter-based generator's key; with iteration, its state
+  Eigen::MatrixXd positions;       // D × M
+  Eigen::MatrixXd velocities;      // D × M
+  Eigen::VectorXd costs;           // M, J at the current positions
   Eigen::MatrixXd best_positions;  // D × M, personal bests P_i
   Eigen::VectorXd best_costs;      // M
   Eigen::VectorXd global_best;     // D, P_g
   double global_best_cost = 0.0;
-  std::vector<double> history;     // global best J after the initial evaluation and each iteration
+  std::vector<double> history;  // global best J after the initial evaluation and each iteration
   std::int64_t evaluations = 0;
 
   [[nodiscard]] bool empty() const { return positions.size() == 0; }
@@ -64,7 +66,7 @@ double counter_uniform(std::uint64_t seed, std::uint64_t a, std::uint64_t b, std
 
 class Pso {
  public:
-  explicit Pso(const PsoSettings& settings);  // validates
+  explicit Pso(const PsoSettings& settings);  // validates; starts settings.threads − 1 workers
 
   [[nodiscard]] const PsoSettings& settings() const { return settings_; }
 
@@ -85,9 +87,7 @@ class Pso {
   void evaluate(const FlipProblem& problem, Swarm& swarm) const;
 
   PsoSettings settings_;
+  std::shared_ptr<ThreadPool> pool_;  // shared by copies of this Pso
 };
-
-// Number of threads actually used for a requested count (0 → hardware concurrency).
-int resolve_threads(int requested);
 
 }  // namespace felis
