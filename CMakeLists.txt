@@ -14,6 +14,7 @@ option(FELIS_BUILD_TESTS "Build the test suite" ON)
 option(FELIS_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(FELIS_BUILD_UI "Build the ImGui renderer and workbench" ON)
 option(FELIS_WERROR "Treat warnings as errors" OFF)
+set(FELIS_SANITIZE "" CACHE STRING "Build with sanitizers: address (ASan + UBSan) or thread (TSan)")
 
 # Warnings on everywhere; results must not depend on the build machine's instruction set, so no
 # -march=native and no floating-point contraction: a session reproduces bit for bit on any x86-64.
@@ -22,6 +23,17 @@ if(FELIS_WERROR)
   list(APPEND FELIS_WARNINGS -Werror)
 endif()
 add_compile_options(-ffp-contract=off)
+
+if(FELIS_SANITIZE STREQUAL "address")
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+elseif(FELIS_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+elseif(NOT FELIS_SANITIZE STREQUAL "")
+  message(FATAL_ERROR "FELIS_SANITIZE must be empty, address or thread, not '${FELIS_SANITIZE}'")
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
