@@ -1,1 +1,8 @@
-# The felis executable.
+# The felis executable: main.cpp owns the application context and registers one command per file
+# in commands/ (a new command is a new file there plus one line in main.cpp).
+file(GLOB FELIS_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
+add_executable(felis main.cpp cli_support.cpp ${FELIS_COMMAND_SOURCES})
+target_include_directories(felis PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(felis PRIVATE felis_session CLI11::CLI11)
+target_compile_definitions(felis PRIVATE FELIS_VERSION="${PROJECT_VERSION}")
+target_compile_options(felis PRIVATE ${FELIS_WARNINGS})

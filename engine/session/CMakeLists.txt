@@ -1,1 +1,9 @@
-# Session I/O library (filled by the sessions work).
+# felis_session: the JSON session format, the parameter table and atomic saving. Links the engine
+# and nlohmann_json; no UI.
+add_library(felis_session
+  src/session.cpp
+  src/parameters.cpp
+)
+target_include_directories(felis_session PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(felis_session PUBLIC felis_engine nlohmann_json::nlohmann_json)
+target_compile_options(felis_session PRIVATE ${FELIS_WARNINGS})

@@ -1,0 +1,105 @@
+// Shared helpers of the felis commands.
+#include "cli_support.hpp"
+
+#include <cstdarg>
+#include <cstdio>
+
+namespace felis::app {
+
+void add_set_option(CLI::App& command, std::vector<std::string>& assignments) {
+  command
+      .add_option("--set", assignments,
+                  "Set a session parameter, e.g. --set problem.penalty=100 (repeatable; "
+                  "`felis parameters` lists the keys)")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+}
+
+void apply_settings(Session& session, const std::vector<std::string>& assignments,
+                    bool allow_reset) {
+  for (const std::string& assignment : assignments) {
+    const std::string key = assignment.substr(0, assignment.find('='));
+    const Parameter* parameter = find_parameter(key);
+    if (parameter && parameter->resets_run && session.result && session.result->swarm &&
+        !allow_reset) {
+      throw SessionError("", "--set " + key,
+                         "this changes the cost function or the random stream, so the stored "
+                         "swarm (iteration " +
+                             std::to_string(session.result->swarm->iteration) +
+                             ") no longer fits: add --restart to discard it and start a new run");
+    }
+    apply_setting(session, assignment);
+  }
+}
+
+void check_writable(const std::filesystem::path& path) {
+  std::error_code ec;
+  const std::string name = path.string();
+  if (std::filesystem::is_directory(path, ec)) {
+    throw SessionError(name, "", "cannot write: is a directory");
+  }
+  const std::filesystem::path folder =
+      path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
+  if (!std::filesystem::is_directory(folder, ec)) {
+    throw SessionError(name, "", "cannot write: the folder " + folder.string() + " does not exist");
+  }
+}
+
+std::string format(const char* pattern, ...) {
+  va_list args;
+  va_start(args, pattern);
+  va_list copy;
+  va_copy(copy, args);
+  const int size = std::vsnprintf(nullptr, 0, pattern, copy);
+  va_end(copy);
+  std::string out(static_cast<std::size_t>(size > 0 ? size : 0) + 1, '\0');
+  std::vsnprintf(out.data(), out.size(), pattern, args);
+  va_end(args);
+  out.pop_back();
+  return out;
+}
+
+std::string vector_text(const State& v, int precision) {
+  std::string out = "[";
+  for (int i = 0; i < v.size(); ++i) out += (i ? ", " : "") + format("%.*f", precision, v[i]);
+  return out + "]";
+}
+
+Progress::Progress(const Context& context, int iterations)
+    : context_(context),
+      iterations_(iterations),
+      start_(std::chrono::steady_clock::now()),
+      last_draw_(start_) {}
+
+void Progress::update(int done, double best_cost, std::int64_t evaluations) {
+  if (iterations_ <= 0) return;
+  const auto now = std::chrono::steady_clock::now();
+  const double elapsed = std::chrono::duration<double>(now - start_).count();
+  const double rate = elapsed > 0.0 ? static_cast<double>(evaluations) / elapsed : 0.0;
+  std::ostream& err = *context_.err;
+  if (context_.err_is_terminal) {
+    // Redraw at most 20 times a second, and always at the end.
+    if (done < iterations_ && drawn_ && now - last_draw_ < std::chrono::milliseconds(50)) return;
+    last_draw_ = now;
+    drawn_ = true;
+    constexpr int kWidth = 30;
+    const int filled = static_cast<int>(static_cast<long long>(kWidth) * done / iterations_);
+    err << '\r' << '[' << std::string(static_cast<std::size_t>(filled), '#')
+        << std::string(static_cast<std::size_t>(kWidth - filled), '.') << "] "
+        << format("%d/%d  best J %.4f  %.0f evals/s", done, iterations_, best_cost, rate)
+        << "\x1b[K" << std::flush;
+    return;
+  }
+  const int decile = static_cast<int>(10LL * done / iterations_);
+  if (decile <= last_decile_) return;
+  last_decile_ = decile;
+  err << format("optimize: iteration %d/%d (%d%%), best J = %.6g, %.0f evaluations/s\n", done,
+                iterations_, 10 * decile, best_cost, rate)
+      << std::flush;
+}
+
+void Progress::finish() {
+  if (context_.err_is_terminal && drawn_) *context_.err << '\n' << std::flush;
+}
+
+}  // namespace felis::app

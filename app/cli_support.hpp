@@ -1,0 +1,53 @@
+// Helpers the felis commands share: loading a session with --set edits, output checks, number
+// formatting and progress reporting.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "context.hpp"
+#include "felis/parameters.hpp"
+#include "felis/session.hpp"
+
+namespace felis::app {
+
+// Adds `--set KEY=VALUE` (repeatable) to a command; the help lists where to find the keys.
+void add_set_option(CLI::App& command, std::vector<std::string>& assignments);
+
+// Applies the --set assignments in order. When the session holds a swarm and one of them changes
+// the cost function, its dimension or the random stream, that is refused unless allow_reset (the
+// result is then dropped).
+void apply_settings(Session& session, const std::vector<std::string>& assignments,
+                    bool allow_reset);
+
+// Throws SessionError when `path` cannot be written as a file (missing folder, a directory), so a
+// long run does not end in a failed save.
+void check_writable(const std::filesystem::path& path);
+
+// printf-style formatting into a std::string.
+std::string format(const char* pattern, ...) __attribute__((format(printf, 1, 2)));
+
+// "[2.4410, -7.4970, …]" with the given printf precision.
+std::string vector_text(const State& v, int precision);
+
+// The progress of an optimisation on stderr: a bar redrawn in place on a terminal, otherwise one
+// plain line every 10 %.
+class Progress {
+ public:
+  Progress(const Context& context, int iterations);
+  void update(int done, double best_cost, std::int64_t evaluations);
+  void finish();
+
+ private:
+  const Context& context_;
+  int iterations_;
+  int last_decile_ = 0;
+  std::chrono::steady_clock::time_point start_;
+  std::chrono::steady_clock::time_point last_draw_;
+  bool drawn_ = false;
+};
+
+}  // namespace felis::app

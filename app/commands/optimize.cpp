@@ -1,0 +1,175 @@
+// `felis optimize`: runs (or continues) the session's optimiser and writes the updated session.
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <optional>
+
+#include "cli_support.hpp"
+#include "commands/commands.hpp"
+
+namespace felis::app {
+
+namespace {
+
+struct OptimizeOptions {
+  std::string session_path;
+  std::string output_path;
+  int iterations = 0;
+  std::uint64_t seed = 0;
+  int threads = 0;
+  bool restart = false;
+  bool json = false;
+  std::vector<std::string> settings;
+  CLI::Option* iterations_option = nullptr;
+  CLI::Option* seed_option = nullptr;
+  CLI::Option* threads_option = nullptr;
+};
+
+// The PSO of paper Sec. IV, continued from the stored swarm when there is one.
+void run_pso(Session& session, const OptimizeOptions& options, int iterations,
+             const Context& context) {
+  const FlipProblem problem = make_problem(session);
+  PsoSettings settings = session.optimizer.pso;
+  if (options.threads_option->count() > 0) settings.threads = options.threads;
+  std::optional<Pso> pso;
+  try {
+    pso.emplace(settings);
+  } catch (const std::invalid_argument& e) {
+    throw SessionError("", "--threads", e.what());
+  }
+  const bool resume = session.result && session.result->swarm;
+  const double previous_seconds = resume ? session.result->seconds : 0.0;
+  const auto start = std::chrono::steady_clock::now();
+  Swarm swarm;
+  if (resume) {
+    swarm = *session.result->swarm;
+    pso->check_compatible(problem, swarm);
+  } else {
+    std::optional<Eigen::VectorXd> warm_start;
+    if (session.optimizer.warm_start) warm_start = decision_vector(session);
+    swarm = pso->initialize(problem, warm_start);
+  }
+  const std::int64_t evaluations_before = swarm.evaluations;
+  Progress progress(context, iterations);
+  for (int k = 1; k <= iterations; ++k) {
+    pso->step(problem, swarm);
+    progress.update(k, swarm.global_best_cost, swarm.evaluations - evaluations_before);
+  }
+  progress.finish();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  const Evaluation best = problem.evaluate(swarm.global_best);
+  set_decision_vector(session, swarm.global_best);
+  RunResult result;
+  result.cost = best.cost;
+  result.energy = best.energy;
+  result.terminal_error = best.terminal_error;
+  result.final_state = best.final_state;
+  result.feasible = best.feasible();
+  result.history = swarm.history;
+  result.iterations = swarm.iteration;
+  result.evaluations = swarm.evaluations;
+  result.seconds = previous_seconds + seconds;
+  result.swarm = std::move(swarm);
+  session.result = std::move(result);
+}
+
+void print_summary(const Session& session, const OptimizeOptions& options, int iterations,
+                   const std::string& output, const Context& context) {
+  const RunResult& r = *session.result;
+  std::ostream& out = *context.out;
+  if (options.json) {
+    Json summary = Json::object();
+    summary["J"] = r.cost;
+    summary["energy"] = r.energy;
+    summary["terminal_error"] =
+        std::vector<double>(r.terminal_error.begin(), r.terminal_error.end());
+    summary["xT"] = std::vector<double>(r.final_state.begin(), r.final_state.end());
+    summary["iterations"] = r.iterations;
+    summary["evaluations"] = r.evaluations;
+    summary["seconds"] = r.seconds;
+    summary["feasible"] = r.feasible;
+    summary["seed"] = session.optimizer.pso.seed;
+    summary["output"] = output;
+    out << summary.dump(2) << '\n';
+    return;
+  }
+  out << format("optimized %s: %d iterations of %s (%d in total), %lld evaluations, %.3f s\n",
+                options.session_path.c_str(), iterations, session.optimizer.method.c_str(),
+                r.iterations, static_cast<long long>(r.evaluations), r.seconds);
+  std::string headline = format("J = %.2f", r.cost);
+  if (is_table_one(session)) headline += format(" (paper: %.2f)", kPaperCost);
+  if (!r.feasible) headline += " (infeasible: the best candidate leaves the model's domain)";
+  out << headline << '\n';
+  out << format("  energy      ∫u·u dt = %.4f\n", r.energy);
+  out << format("  terminal    τ‖x(T) − x_f‖² = %.4f\n",
+                session.problem.penalty * r.terminal_error.squaredNorm());
+  out << "  x(T)           = " << vector_text(r.final_state, 4) << '\n';
+  out << "  x(T) − x_f     = " << vector_text(r.terminal_error, 4) << '\n';
+  out << "wrote " << output << '\n';
+}
+
+void run_optimize(const OptimizeOptions& options, const Context& context) {
+  Session session = load_session(options.session_path);
+  const bool has_swarm = session.result && session.result->swarm;
+  if (options.seed_option->count() > 0 && has_swarm && !options.restart) {
+    throw SessionError(options.session_path, "--seed",
+                       "the session holds a swarm at iteration " +
+                           std::to_string(session.result->swarm->iteration) + " (seed " +
+                           std::to_string(session.optimizer.pso.seed) +
+                           "); add --restart to discard it and start again with the new seed");
+  }
+  if (options.restart) session.result.reset();
+  apply_settings(session, options.settings, options.restart);
+  if (options.seed_option->count() > 0) {
+    apply_setting(session, "optimizer.pso.seed=" + std::to_string(options.seed));
+  }
+  const int iterations =
+      options.iterations_option->count() > 0 ? options.iterations : session.optimizer.iterations;
+  const std::string output =
+      options.output_path.empty() ? options.session_path : options.output_path;
+  check_writable(output);
+
+  // Each method of optimizer_methods() has its branch here.
+  if (session.optimizer.method == "pso") {
+    run_pso(session, options, iterations, context);
+  } else {
+    throw SessionError(options.session_path, "/optimizer/method",
+                       "\"" + session.optimizer.method + "\" is not supported by optimize");
+  }
+  save_session_atomic(session, output);
+  print_summary(session, options, iterations, output, context);
+}
+
+}  // namespace
+
+void add_optimize_command(CLI::App& app, Context& context) {
+  auto options = std::make_shared<OptimizeOptions>();
+  CLI::App* command = app.add_subcommand(
+      "optimize",
+      "Run the session's optimiser (or continue its stored swarm) and write the updated session");
+  command->add_option("SESSION", options->session_path, "Session file (JSON)")->required();
+  command->add_option("-o,--output", options->output_path,
+                      "Write the updated session here instead of in place");
+  options->iterations_option =
+      command
+          ->add_option("--iterations", options->iterations,
+                       "Iterations to run now (default: optimizer.iterations); a stored swarm "
+                       "continues for this many more")
+          ->check(CLI::Range(0, 10'000'000));
+  options->seed_option = command->add_option(
+      "--seed", options->seed, "Seed of a new run (with a stored swarm: needs --restart)");
+  options->threads_option =
+      command
+          ->add_option("--threads", options->threads,
+                       "Threads for this run (0: all cores); never changes the result")
+          ->check(CLI::Range(0, 1024));
+  command->add_flag("--restart", options->restart,
+                    "Discard the stored swarm and result and start a new run");
+  command->add_flag("--json", options->json, "Print a JSON summary on stdout");
+  add_set_option(*command, options->settings);
+  command->callback([options, &context] { run_optimize(*options, context); });
+}
+
+}  // namespace felis::app

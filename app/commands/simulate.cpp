@@ -1,0 +1,118 @@
+// `felis simulate`: simulates the session's current controls and reports J, energy and x(T);
+// optionally writes the trajectory as CSV.
+#include <memory>
+
+#include "cli_support.hpp"
+#include "commands/commands.hpp"
+
+namespace felis::app {
+
+namespace {
+
+struct SimulateOptions {
+  std::string session_path;
+  std::string csv_path;
+  std::string integrator;
+  bool json = false;
+  std::vector<std::string> settings;
+};
+
+std::string trajectory_csv(const Trajectory& trajectory) {
+  std::string csv = "t";
+  for (const char* name : kStateNames) csv += std::string(",") + name;
+  for (const char* name : kInputNames) csv += std::string(",") + name;
+  csv += '\n';
+  for (std::size_t k = 0; k < trajectory.time.size(); ++k) {
+    csv += format("%.17g", trajectory.time[k]);
+    for (int i = 0; i < kStateDim; ++i) csv += format(",%.17g", trajectory.states[k][i]);
+    for (int i = 0; i < kInputDim; ++i) csv += format(",%.17g", trajectory.inputs[k][i]);
+    csv += '\n';
+  }
+  return csv;
+}
+
+Json violation_json(const std::optional<DomainViolation>& violation) {
+  if (!violation) return nullptr;
+  Json out = Json::object();
+  out["message"] = violation->message();
+  out["time"] = violation->time;
+  out["component"] = violation->component >= 0 ? Json(kStateNames[violation->component]) : Json();
+  out["value"] = std::isfinite(violation->value) ? Json(violation->value) : Json();
+  return out;
+}
+
+void run_simulate(const SimulateOptions& options, const Context& context) {
+  Session session = load_session(options.session_path);
+  // Simulating writes no session, so edits that would invalidate a stored swarm are fine here.
+  apply_settings(session, options.settings, true);
+  if (!options.integrator.empty()) {
+    apply_setting(session, "problem.integrator=" + options.integrator);
+  }
+  if (!options.csv_path.empty()) check_writable(options.csv_path);
+
+  const FlipProblem problem = make_problem(session);
+  const Eigen::VectorXd decision = decision_vector(session);
+  const Evaluation evaluation = problem.evaluate(decision);
+  const Trajectory trajectory = problem.simulate(decision);
+  if (!options.csv_path.empty()) write_file_atomic(options.csv_path, trajectory_csv(trajectory));
+
+  const double terminal = session.problem.penalty * evaluation.terminal_error.squaredNorm();
+  std::ostream& out = *context.out;
+  if (options.json) {
+    Json summary = Json::object();
+    summary["J"] = evaluation.cost;
+    summary["energy"] = evaluation.energy;
+    summary["terminal_cost"] = terminal;
+    summary["terminal_error"] =
+        std::vector<double>(evaluation.terminal_error.begin(), evaluation.terminal_error.end());
+    summary["xT"] =
+        std::vector<double>(evaluation.final_state.begin(), evaluation.final_state.end());
+    summary["xf"] =
+        std::vector<double>(session.problem.target.begin(), session.problem.target.end());
+    summary["feasible"] = evaluation.feasible();
+    summary["violation"] = violation_json(evaluation.violation);
+    summary["step_underflow"] = evaluation.step_underflow;
+    summary["integrator"] = to_string(session.problem.integrator);
+    summary["samples"] = trajectory.time.size();
+    out << summary.dump(2) << '\n';
+    return;
+  }
+  out << format("simulated %s with %s: %zu samples over T = %g s\n", options.session_path.c_str(),
+                to_string(session.problem.integrator), trajectory.time.size(),
+                session.problem.duration);
+  if (evaluation.violation) {
+    out << "domain violation: " << evaluation.violation->message() << '\n';
+    out << format("J = %.6g (the graded cost of an infeasible motion)\n", evaluation.cost);
+  } else if (evaluation.step_underflow) {
+    out << "dopri5 step size underflow: the motion could not be integrated to T\n";
+    out << format("J = %.6g (the graded cost of an infeasible motion)\n", evaluation.cost);
+  } else {
+    out << format("J = %.4f  (energy %.4f + terminal %.4f)\n", evaluation.cost, evaluation.energy,
+                  terminal);
+  }
+  out << format("energy ∫u·u dt = %.4f\n", evaluation.energy);
+  out << format("%-10s %12s %12s %12s\n", "state", "x(T)", "x_f", "error");
+  for (int i = 0; i < kStateDim; ++i) {
+    out << format("%-10s %12.4f %12.4f %12.4f\n", kStateNames[i], evaluation.final_state[i],
+                  session.problem.target[i], evaluation.terminal_error[i]);
+  }
+  if (!options.csv_path.empty()) out << "wrote " << options.csv_path << '\n';
+}
+
+}  // namespace
+
+void add_simulate_command(CLI::App& app, Context& context) {
+  auto options = std::make_shared<SimulateOptions>();
+  CLI::App* command = app.add_subcommand(
+      "simulate", "Simulate the session's current controls: J, energy, x(T), optional CSV");
+  command->add_option("SESSION", options->session_path, "Session file (JSON)")->required();
+  command->add_flag("--json", options->json, "Print a JSON summary on stdout");
+  command->add_option("--csv", options->csv_path,
+                      "Write the trajectory (t, the nine states, u1..u3) as CSV");
+  command->add_option("--integrator", options->integrator, "Integrator (default: the session's)")
+      ->check(CLI::IsMember({"rk4", "dopri5"}));
+  add_set_option(*command, options->settings);
+  command->callback([options, &context] { run_simulate(*options, context); });
+}
+
+}  // namespace felis::app

@@ -1,0 +1,49 @@
+// `felis validate`: reads a session with every check and prints a one-line summary.
+#include <memory>
+
+#include "cli_support.hpp"
+#include "commands/commands.hpp"
+
+namespace felis::app {
+
+namespace {
+
+std::string controls_text(const Session& s, int dimension) {
+  if (s.controls.basis == BasisKind::kFourier) {
+    return format("fourier K = %d (%d free values)", s.controls.harmonics, dimension);
+  }
+  return format("spline N = %d%s (%d free values)", s.controls.intervals,
+                s.controls.zero_ends ? ", zero ends" : "", dimension);
+}
+
+}  // namespace
+
+void add_validate_command(CLI::App& app, Context& context) {
+  auto path = std::make_shared<std::string>();
+  CLI::App* command =
+      app.add_subcommand("validate", "Check a session file and print a one-line summary");
+  command->add_option("SESSION", *path, "Session file (JSON)")->required();
+  command->callback([path, &context] {
+    const Session session = load_session(*path);
+    const FlipProblem problem = make_problem(session);
+    make_basis(session);
+    std::string summary = format(
+        "ok: %s: %s, T = %g s, dt = %g s (%d %s steps), tau = %g; %s, %d particles, %d iterations, "
+        "seed %llu",
+        path->c_str(), controls_text(session, problem.dimension()).c_str(),
+        session.problem.duration, session.problem.dt, problem.steps(),
+        to_string(session.problem.integrator), session.problem.penalty,
+        session.optimizer.method.c_str(), session.optimizer.pso.particles,
+        session.optimizer.iterations, static_cast<unsigned long long>(session.optimizer.pso.seed));
+    if (session.result) {
+      summary += format("; result J = %.4f after %d iterations%s", session.result->cost,
+                        session.result->iterations,
+                        session.result->swarm ? " (swarm stored: optimize continues it)" : "");
+    } else {
+      summary += "; no result";
+    }
+    *context.out << summary << '\n';
+  });
+}
+
+}  // namespace felis::app

@@ -1,0 +1,145 @@
+// A Felis session: everything needed to reproduce a planning run (model, problem, controls,
+// optimiser settings) and its result, with the JSON format "felis-session" that stores it.
+// Links the engine and nlohmann_json; knows nothing of screens.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "felis/controls.hpp"
+#include "felis/model.hpp"
+#include "felis/problem.hpp"
+#include "felis/pso.hpp"
+
+namespace felis {
+
+// Insertion-ordered JSON, so a written session reads in a stable, human order.
+using Json = nlohmann::ordered_json;
+
+// The version this build writes; older versions are migrated on load, newer ones are rejected.
+inline constexpr int kSessionFormatVersion = 1;
+inline constexpr const char* kSessionFormatName = "felis-session";
+
+// A bad session: where (the JSON pointer, e.g. "/problem/x0/3", empty for the whole document) and
+// what. what() reads "<source>: <path>: <message>" with the empty parts left out.
+class SessionError : public std::runtime_error {
+ public:
+  SessionError(std::string source, std::string path, std::string message);
+
+  [[nodiscard]] const std::string& source() const { return source_; }
+  [[nodiscard]] const std::string& path() const { return path_; }
+  [[nodiscard]] const std::string& message() const { return message_; }
+
+ private:
+  std::string source_;
+  std::string path_;
+  std::string message_;
+};
+
+// The control parametrisation and its current coefficients.
+struct ControlsConfig {
+  BasisKind basis = BasisKind::kSpline;
+  int intervals = 5;      // N, spline only: N + 1 uniform knots
+  bool zero_ends = true;  // spline only: first and last knot values fixed at 0 (the paper)
+  int harmonics = 2;      // K, Fourier only
+  // Per input u1, u2, u3. Spline: all N + 1 knot values ζ_0..ζ_N, fixed ends included, as the
+  // paper prints ζ1..ζ3. Fourier: [a_0, a_1, b_1, …, a_K, b_K].
+  std::array<std::vector<double>, kInputDim> coefficients;
+
+  // Number of values per input the current basis expects (N + 1 or 2K + 1).
+  [[nodiscard]] int values_per_input() const;
+};
+
+struct OptimizerConfig {
+  // "pso" (the methods known to this build: optimizer_methods()).
+  std::string method = "pso";
+  int iterations = 500;     // iterations one `felis optimize` runs (continuing a swarm: more)
+  bool warm_start = false;  // particle 0 starts at the session's current controls
+  PsoSettings pso;
+  // Settings of the gradient-based polish: kept verbatim (null when absent).
+  Json polish;
+};
+
+// What the last optimisation produced: the evaluation of the best controls and the run's state.
+struct RunResult {
+  double cost = 0.0;                     // J
+  double energy = 0.0;                   // ∫u·u dt
+  State terminal_error = State::Zero();  // x(T) − x_f
+  State final_state = State::Zero();     // x(T)
+  bool feasible = true;
+  std::vector<double> history;  // best J after the initialisation and after each iteration
+  int iterations = 0;           // iterations completed in total
+  std::int64_t evaluations = 0;
+  double seconds = 0.0;        // wall time of all runs that led here [s]
+  std::optional<Swarm> swarm;  // the PSO's state, to continue the run exactly
+};
+
+struct Session {
+  std::string description;
+  ModelParams model;
+  ProblemSettings problem;
+  ControlsConfig controls;
+  OptimizerConfig optimizer;
+  std::optional<RunResult> result;
+  Json ui;  // the workbench's view settings, kept verbatim (null when absent)
+
+  // A session with Table I's settings and all-zero controls (the defaults of every parameter).
+  Session();
+};
+
+// The optimiser methods this build understands; parse/validation of "optimizer.method" uses this.
+const std::vector<std::string>& optimizer_methods();
+
+// Parses an angle: a JSON-style number or an expression "7pi/12", "-2pi", "pi", "5*pi/6",
+// "0.5π". Returns nullopt when the text is not one of these.
+std::optional<double> parse_angle(std::string_view text);
+
+// Reads and validates a session. Every error is a SessionError with the JSON path; invalid JSON
+// reports line and column. source_name names the text in messages (usually the file name).
+Session parse_session(std::string_view text, std::string source_name);
+Session load_session(const std::filesystem::path& path);
+
+// Pretty JSON (2-space indent, newline at the end). Doubles are written in their shortest
+// representation that reads back bit for bit.
+std::string dump_session(const Session& session);
+Json session_to_json(const Session& session);
+
+// Writes a temporary file in the same folder, flushes and fsyncs it, then renames it over path.
+// On any failure the old file is untouched, the temporary file removed, and a SessionError thrown.
+void save_session_atomic(const Session& session, const std::filesystem::path& path);
+void write_file_atomic(const std::filesystem::path& path, std::string_view content);
+
+// The cross-field checks of a session (T/dt an integer, coefficient counts, initial box, swarm
+// fit, …). parse_session runs them; call again after editing a session in code.
+void validate_session(const Session& session, const std::string& source_name = {});
+
+// The engine objects a session describes. Throw SessionError when the settings are invalid.
+std::shared_ptr<const ControlBasis> make_basis(const Session& session);
+FlipProblem make_problem(const Session& session);
+Pso make_pso(const Session& session);
+
+// The free coefficients of the session's controls as the problem's decision vector (spline: knot
+// values without the fixed ends), and back.
+Eigen::VectorXd decision_vector(const Session& session);
+void set_decision_vector(Session& session, const Eigen::VectorXd& decision);
+
+// Changes the basis or its size and carries the controls over: a spline is resampled at the new
+// knots (ends zeroed when fixed), Fourier coefficients are truncated or padded with zeros, a
+// change of basis kind starts from zero controls.
+void reshape_controls(Session& session, BasisKind basis, int intervals, bool zero_ends,
+                      int harmonics);
+
+// True when the model, problem and controls are Table I's (with either target), i.e. when the
+// paper's J = 64.81 is the number to compare with.
+bool is_table_one(const Session& session);
+inline constexpr double kPaperCost = 64.81;
+
+}  // namespace felis
