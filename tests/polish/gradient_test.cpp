@@ -2,7 +2,9 @@
 // without fixed ends, Fourier), the x(T) Jacobian, agreement with fitness(), infeasible points.
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
 #include <memory>
+#include <unsupported/Eigen/AutoDiff>
 
 #include "felis/gradient.hpp"
 #include "felis/pso.hpp"
@@ -82,6 +84,41 @@ int check_against_finite_differences(const FlipProblem& problem, double scale, i
     }
   }
   return feasible;
+}
+
+// The closed-form ∂f/∂x, ∂f/∂u against forward-mode AD of tksm_rhs itself, entry by entry.
+TEST(Gradient, HandWrittenModelJacobiansMatchAutomaticDifferentiation) {
+  using Dual = Eigen::AutoDiffScalar<Eigen::Matrix<double, kStateDim + kInputDim, 1>>;
+  const ModelParams model;
+  for (int trial = 0; trial < 50; ++trial) {
+    State x;
+    Input u;
+    for (int i = 0; i < kStateDim; ++i) {
+      x[i] = 4.0 * counter_uniform(11, trial, i, 0, 0) - 2.0;
+    }
+    x[kBend] = 0.05 + 3.0 * counter_uniform(11, trial, 20, 0, 0);           // inside (0, π)
+    x[kEuler3] = 1.5 * (2.0 * counter_uniform(11, trial, 21, 0, 0) - 1.0);  // inside ±π/2
+    for (int j = 0; j < kInputDim; ++j)
+      u[j] = 10.0 * counter_uniform(11, trial, 30 + j, 0, 0) - 5.0;
+    Dual xd[kStateDim], ud[kInputDim], fd[kStateDim];
+    for (int i = 0; i < kStateDim; ++i) xd[i] = Dual(x[i], kStateDim + kInputDim, i);
+    for (int j = 0; j < kInputDim; ++j) ud[j] = Dual(u[j], kStateDim + kInputDim, kStateDim + j);
+    tksm_rhs(model, xd, ud, fd);
+    StateMatrix fx;
+    InputMatrix fu;
+    tksm_jacobians(model, x, u, fx, fu);
+    for (int r = 0; r < kStateDim; ++r) {
+      const double scale = std::max(1.0, fd[r].derivatives().cwiseAbs().maxCoeff());
+      for (int i = 0; i < kStateDim; ++i) {
+        EXPECT_NEAR(fx(r, i), fd[r].derivatives()[i], 1e-12 * scale)
+            << "d f[" << kStateNames[r] << "] / d " << kStateNames[i] << ", trial " << trial;
+      }
+      for (int j = 0; j < kInputDim; ++j) {
+        EXPECT_NEAR(fu(r, j), fd[r].derivatives()[kStateDim + j], 1e-12 * scale)
+            << "d f[" << kStateNames[r] << "] / d " << kInputNames[j] << ", trial " << trial;
+      }
+    }
+  }
 }
 
 TEST(Gradient, SplineWithZeroEndsMatchesFiniteDifferences) {

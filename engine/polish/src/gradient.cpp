@@ -1,9 +1,10 @@
 // Forward sensitivities of the RK4 discretisation: each stage's slope k_i = f(x_i, u_i) is
-// differentiated by forward-mode AD (a fixed-size AutoDiffScalar over the 9 states and 3 inputs),
-// and ∂x/∂c is carried through the same RK4 combination as the state itself.
+// differentiated (hand-written Jacobians of f, checked against AD in the tests), and ∂x/∂c is
+// carried through the same RK4 combination as the state itself.
 #include "felis/gradient.hpp"
 
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -13,28 +14,136 @@ namespace felis {
 
 namespace {
 
-constexpr int kRhsArguments = kStateDim + kInputDim;
-using Dual = Eigen::AutoDiffScalar<Eigen::Matrix<double, kRhsArguments, 1>>;
-using StateJacobian = Eigen::Matrix<double, kStateDim, kStateDim>;  // ∂f/∂x
-using InputJacobian = Eigen::Matrix<double, kStateDim, kInputDim>;  // ∂f/∂u
+// The state equation depends on six of the nine states only: ψ, χ1, χ3 and the three rates
+// (θ1, θ2, χ2 are cyclic: MODEL.md's f1…f9 never read them), and its first three rows are the
+// rates themselves. So the sensitivity product needs only the 6 × 6 block of ∂f/∂x in rows
+// χ1 … φ̇2, and the inputs enter rows ψ̇, φ̇1, φ̇2 only.
+constexpr int kActiveStates = 6;
+constexpr std::array<int, kActiveStates> kActive = {kBend,     kEuler1,        kEuler3,
+                                                    kBendRate, kMeanTwistRate, kDiffTwistRate};
+constexpr int kCoupledRows = 6;  // rows χ1, χ2, χ3, ψ̇, φ̇1, φ̇2 of f
+constexpr int kFirstCoupledRow = kEuler1;
+using ActiveJacobian = Eigen::Matrix<double, kCoupledRows, kActiveStates>;  // ∂f_{3..8}/∂x_active
+using InputJacobian = Eigen::Matrix<double, kCoupledRows, kInputDim>;       // ∂f_{3..8}/∂u
 
-// f(x, u) and its Jacobians ∂f/∂x, ∂f/∂u at one point. The value comes from the double
-// instantiation, the very arithmetic of fitness(), so J and x(T) here equal fitness()'s bit for
-// bit whatever sin/cos the double path uses; AD supplies only the derivatives.
-void rhs_with_jacobians(const ModelParams& p, const double* x, const double* u, State& f,
-                        StateJacobian& fx, InputJacobian& fu) {
-  tksm_rhs(p, x, u, f.data());
-  Dual xd[kStateDim];
-  Dual ud[kInputDim];
-  Dual fd[kStateDim];
-  for (int i = 0; i < kStateDim; ++i) xd[i] = Dual(x[i], kRhsArguments, i);
-  for (int j = 0; j < kInputDim; ++j) ud[j] = Dual(u[j], kRhsArguments, kStateDim + j);
-  tksm_rhs(p, xd, ud, fd);
-  for (int r = 0; r < kStateDim; ++r) {
-    fx.row(r) = fd[r].derivatives().head<kStateDim>().transpose();
-    fu.row(r) = fd[r].derivatives().tail<kInputDim>().transpose();
-  }
+// ∂f/∂x (active columns) and ∂f/∂u of MODEL.md's f1…f9, differentiated by hand: the optimiser's
+// hot path, several times cheaper than AD. Primes are d/dψ, with s' = c/2 and c' = −s/2.
+// tests/polish checks every entry against forward-mode AD of tksm_rhs itself.
+void coupled_jacobians(const ModelParams& p, const double* x, const double* u, ActiveJacobian& fx,
+                       InputJacobian& fu) {
+  const double nu = p.inertia_ratio;
+  const double lambda = p.mass_ratio;
+  const double i1 = p.inertia;
+  const double s = std::sin(0.5 * x[kBend]);
+  const double c = std::cos(0.5 * x[kBend]);
+  const double s2 = s * s, c2 = c * c, sc = s * c;
+  const double a = c2 + nu * s2, b = (1.0 + lambda) * s2 + nu * c2;  // A, B
+  const double a_prime = (nu - 1.0) * sc, b_prime = (1.0 + lambda - nu) * sc;
+  const double sin1 = std::sin(x[kEuler1]), cos1 = std::cos(x[kEuler1]);
+  const double sec3 = 1.0 / std::cos(x[kEuler3]);
+  const double tan3 = std::sin(x[kEuler3]) * sec3;
+  const double bend_rate = x[kBendRate], phi1 = x[kMeanTwistRate], phi2 = x[kDiffTwistRate];
+
+  // front = s φ̇1 / A, rear = c φ̇2 / B and mix = front cos χ1 − rear sin χ1 (MODEL.md's "a").
+  const double front = s * phi1 / a, rear = c * phi2 / b;
+  const double front_psi = phi1 * (0.5 * c / a - s * a_prime / (a * a));
+  const double rear_psi = phi2 * (-0.5 * s / b - c * b_prime / (b * b));
+  const double mix = front * cos1 - rear * sin1;
+  // ∂mix/∂(ψ, χ1, φ̇1, φ̇2)
+  const double mix_psi = front_psi * cos1 - rear_psi * sin1;
+  const double mix_chi1 = -front * sin1 - rear * cos1;
+  const double mix_phi1 = s / a * cos1, mix_phi2 = -c / b * sin1;
+
+  enum Column { kPsi, kChi1, kChi3, kPsiDot, kPhi1Dot, kPhi2Dot };
+  fx.setZero();
+  fu.setZero();
+  // Row χ1: f1 = ν tan χ3 · mix.
+  fx(0, kPsi) = nu * tan3 * mix_psi;
+  fx(0, kChi1) = nu * tan3 * mix_chi1;
+  fx(0, kChi3) = nu * sec3 * sec3 * mix;
+  fx(0, kPhi1Dot) = nu * tan3 * mix_phi1;
+  fx(0, kPhi2Dot) = nu * tan3 * mix_phi2;
+  // Row χ2: f2 = −ν mix / cos χ3.
+  fx(1, kPsi) = -nu * sec3 * mix_psi;
+  fx(1, kChi1) = -nu * sec3 * mix_chi1;
+  fx(1, kChi3) = -nu * mix * tan3 * sec3;
+  fx(1, kPhi1Dot) = -nu * sec3 * mix_phi1;
+  fx(1, kPhi2Dot) = -nu * sec3 * mix_phi2;
+  // Row χ3: f3 = −ν (front sin χ1 + rear cos χ1).
+  fx(2, kPsi) = -nu * (front_psi * sin1 + rear_psi * cos1);
+  fx(2, kChi1) = -nu * mix;
+  fx(2, kPhi1Dot) = -nu * s / a * sin1;
+  fx(2, kPhi2Dot) = -nu * c / b * cos1;
+
+  // Row ψ̇: f4 + f7 u1, f4 = g · Q with g = 2sc / L, L = 1 + λc², Q = λ/4 ψ̇² − ν²φ̇1²/A² +
+  // (1+λ)ν²φ̇2²/B².
+  const double l = 1.0 + lambda * c2;
+  const double g = 2.0 * sc / l;
+  const double g_prime = ((c2 - s2) * l + 2.0 * lambda * sc * sc) / (l * l);
+  const double q = lambda / 4.0 * bend_rate * bend_rate - nu * nu / (a * a) * phi1 * phi1 +
+                   (1.0 + lambda) * nu * nu / (b * b) * phi2 * phi2;
+  const double q_prime = 2.0 * nu * nu * a_prime / (a * a * a) * phi1 * phi1 -
+                         2.0 * (1.0 + lambda) * nu * nu * b_prime / (b * b * b) * phi2 * phi2;
+  const double f7 = 2.0 / (i1 * l);
+  const double f7_prime = 2.0 * lambda * sc / (i1 * l * l);
+  fx(3, kPsi) = g_prime * q + g * q_prime + f7_prime * u[0];
+  fx(3, kPsiDot) = g * lambda / 2.0 * bend_rate;
+  fx(3, kPhi1Dot) = -2.0 * g * nu * nu / (a * a) * phi1;
+  fx(3, kPhi2Dot) = 2.0 * g * (1.0 + lambda) * nu * nu / (b * b) * phi2;
+  fu(3, 0) = f7;
+
+  // Row φ̇1: f5 + f8 (u2 + u3), f5 = ν r5 ψ̇ φ̇1 with r5 = s / (A c).
+  const double r5 = s / (a * c);
+  const double r5_prime = (0.5 * a - sc * a_prime) / ((a * c) * (a * c));
+  const double f8 = a / (2.0 * nu * i1 * c2);
+  const double f8_prime = (a_prime * c2 + a * sc) / (2.0 * nu * i1 * c2 * c2);
+  fx(4, kPsi) = nu * r5_prime * bend_rate * phi1 + f8_prime * (u[1] + u[2]);
+  fx(4, kPsiDot) = nu * r5 * phi1;
+  fx(4, kPhi1Dot) = nu * r5 * bend_rate;
+  fu(4, 1) = f8;
+  fu(4, 2) = f8;
+
+  // Row φ̇2: f6 + f9 (u2 − u3), f6 = −ν r6 ψ̇ φ̇2 with r6 = c / (B s).
+  const double r6 = c / (b * s);
+  const double r6_prime = (-0.5 * b - sc * b_prime) / ((b * s) * (b * s));
+  const double f9 = b / (2.0 * nu * i1 * (1.0 + lambda) * s2);
+  const double f9_prime = (b_prime * s2 - b * sc) / (2.0 * nu * i1 * (1.0 + lambda) * s2 * s2);
+  fx(5, kPsi) = -nu * r6_prime * bend_rate * phi2 + f9_prime * (u[1] - u[2]);
+  fx(5, kPsiDot) = -nu * r6 * phi2;
+  fx(5, kPhi2Dot) = -nu * r6 * bend_rate;
+  fu(5, 1) = f9;
+  fu(5, 2) = -f9;
 }
+
+// f(x, u) and its Jacobians at one point. The value comes from the double instantiation of
+// tksm_rhs, the very arithmetic of fitness(), so J and x(T) here equal fitness()'s.
+void rhs_with_jacobians(const ModelParams& p, const double* x, const double* u, State& f,
+                        ActiveJacobian& fx, InputJacobian& fu) {
+  tksm_rhs(p, x, u, f.data());
+  coupled_jacobians(p, x, u, fx, fu);
+}
+
+}  // namespace
+
+void tksm_jacobians(const ModelParams& p, const State& x, const Input& u, StateMatrix& fx,
+                    InputMatrix& fu) {
+  ActiveJacobian active;
+  InputJacobian inputs;
+  coupled_jacobians(p, x.data(), u.data(), active, inputs);
+  fx.setZero();
+  fu.setZero();
+  fx(kBend, kBendRate) = 1.0;
+  fx(kTwistFront, kMeanTwistRate) = 1.0;
+  fx(kTwistFront, kDiffTwistRate) = 1.0;
+  fx(kTwistRear, kMeanTwistRate) = 1.0;
+  fx(kTwistRear, kDiffTwistRate) = -1.0;
+  for (int a = 0; a < kActiveStates; ++a) {
+    fx.block<kCoupledRows, 1>(kFirstCoupledRow, kActive[a]) = active.col(a);
+  }
+  fu.middleRows<kCoupledRows>(kFirstCoupledRow) = inputs;
+}
+
+namespace {
 
 // The same domain test as FlipProblem::fitness, after each full step.
 bool outside_domain(const State& x) {
@@ -83,14 +192,23 @@ TerminalSensitivity terminal_jacobian(const FlipProblem& problem, const double* 
   work.sensitivity.setZero();  // x0 does not depend on the controls
 
   State k1, k2, k3, k4, stage;
-  StateJacobian fx;
+  ActiveJacobian fx;
   InputJacobian fu;
+  // ∂f/∂x in rows χ1 … φ̇2, zero in the cyclic columns θ1, θ2, χ2: a 6 × 9 product, no gather.
+  Eigen::Matrix<double, kCoupledRows, kStateDim> coupled_fx =
+      Eigen::Matrix<double, kCoupledRows, kStateDim>::Zero();
   // slope = ∂f/∂x · stage + ∂f/∂u · ∂u/∂c, where ∂u_m/∂c is the stage's weights in input m's block.
+  // Rows ψ, θ1, θ2 of f are ψ̇, φ̇1 + φ̇2, φ̇1 − φ̇2; the other six use the active block.
   const auto stage_slope = [&](int stage_index) {
-    work.slope.noalias() = fx * work.stage;
+    for (int a = 0; a < kActiveStates; ++a) coupled_fx.col(kActive[a]) = fx.col(a);
+    work.slope.row(kBend) = work.stage.row(kBendRate);
+    work.slope.row(kTwistFront) = work.stage.row(kMeanTwistRate) + work.stage.row(kDiffTwistRate);
+    work.slope.row(kTwistRear) = work.stage.row(kMeanTwistRate) - work.stage.row(kDiffTwistRate);
+    auto coupled = work.slope.middleRows<kCoupledRows>(kFirstCoupledRow);
+    coupled.noalias() = coupled_fx.lazyProduct(work.stage);
     const auto w = weights.col(stage_index);
     for (int m = 0; m < kInputDim; ++m) {
-      work.slope.middleCols(m * n, n).noalias() += fu.col(m) * w.transpose();
+      coupled.middleCols(m * n, n).noalias() += fu.col(m).lazyProduct(w.transpose());
     }
   };
 

@@ -11,6 +11,14 @@
 
 namespace felis {
 
+using StateMatrix = Eigen::Matrix<double, kStateDim, kStateDim>;
+using InputMatrix = Eigen::Matrix<double, kStateDim, kInputDim>;
+
+// The Jacobians ∂f/∂x (9 × 9) and ∂f/∂u (9 × 3) of the state equation at (x, u), in closed form.
+// Valid inside the domain (0 < ψ < π, |χ3| < π/2).
+void tksm_jacobians(const ModelParams& p, const State& x, const Input& u, StateMatrix& fx,
+                    InputMatrix& fu);
+
 // ∂x(T)/∂c: 9 rows (the state), one column per decision variable.
 using TerminalJacobian = Eigen::Matrix<double, kStateDim, Eigen::Dynamic>;
 
