@@ -59,8 +59,9 @@ constexpr double kGaussWeights[4] = {0.1739274225337269, 0.3260725774662731, 0.3
 CubicSplineBasis::CubicSplineBasis(double duration, int intervals, bool zero_ends)
     : duration_(duration), intervals_(intervals), zero_ends_(zero_ends) {
   check_duration(duration);
-  if (intervals < 2) {
-    throw std::invalid_argument("spline needs N >= 2 intervals, got " + std::to_string(intervals));
+  if (intervals < 2 || intervals > kMaxSplineIntervals) {
+    throw std::invalid_argument("spline needs N in [2, " + std::to_string(kMaxSplineIntervals) +
+                                "] intervals, got " + std::to_string(intervals));
   }
   const int knots = intervals + 1;
   const double h = duration / intervals;
@@ -149,8 +150,9 @@ Eigen::VectorXd CubicSplineBasis::free_values(const Eigen::VectorXd& knots) cons
 FourierBasis::FourierBasis(double duration, int harmonics)
     : duration_(duration), harmonics_(harmonics) {
   check_duration(duration);
-  if (harmonics < 0) {
-    throw std::invalid_argument("Fourier basis needs K >= 0 harmonics, got " +
+  if (harmonics < 0 || harmonics > kMaxFourierHarmonics) {
+    throw std::invalid_argument("Fourier basis needs K in [0, " +
+                                std::to_string(kMaxFourierHarmonics) + "] harmonics, got " +
                                 std::to_string(harmonics));
   }
   // The functions 1, cos(2πkt/T), sin(2πkt/T) are orthogonal on [0, T].

@@ -31,8 +31,9 @@ int rk4_step_count(double duration, double dt) {
     throw std::invalid_argument(buffer);
   }
   const double ratio = duration / dt;
-  if (ratio > 1e7) {
-    std::snprintf(buffer, sizeof buffer, "T/dt = %g steps is more than the limit of 1e7", ratio);
+  if (ratio > kMaxRk4Steps) {
+    std::snprintf(buffer, sizeof buffer, "T/dt = %g steps is more than the limit of %d", ratio,
+                  kMaxRk4Steps);
     throw std::invalid_argument(buffer);
   }
   const double steps = std::round(ratio);

@@ -62,6 +62,13 @@ FlipProblem::FlipProblem(const ModelParams& model, const ProblemSettings& settin
   steps_ = rk4_step_count(settings_.duration, settings_.dt);
   const int stages = 2 * steps_ + 1;
   const int n = basis_->coefficients_per_input();
+  if (static_cast<double>(n) * stages > kMaxStageTable) {
+    throw std::invalid_argument("the input table would hold " + std::to_string(n) +
+                                " coefficients × " + std::to_string(stages) +
+                                " stage times, more than the limit of " +
+                                std::to_string(static_cast<long>(kMaxStageTable)) +
+                                " values: use fewer knots or a larger dt");
+  }
   const double h = settings_.duration / steps_;
   stage_weights_.resize(n, stages);
   for (int j = 0; j < stages; ++j) basis_->weights(0.5 * h * j, stage_weights_.col(j).data());

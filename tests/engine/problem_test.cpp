@@ -6,6 +6,7 @@
 #include <random>
 
 #include "felis/problem.hpp"
+#include "felis/pso.hpp"
 
 namespace felis {
 namespace {
@@ -139,6 +140,33 @@ TEST(FitnessBatch, EveryLaneWidthGivesTheScalarBits) {
   EXPECT_GE(infeasible, 2);  // the batch covered the infeasible path, too
   EXPECT_THROW(problem.fitness_batch(decisions.data(), count, nullptr, work, 3),
                std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace felis
+
+namespace felis {
+namespace {
+
+TEST(Limits, SizesThatWouldExhaustMemoryAreRefusedWithTheLimit) {
+  try {
+    CubicSplineBasis(2.5, 1'000'000, true);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("1000"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(FourierBasis(2.5, 100'000), std::invalid_argument);
+  EXPECT_THROW(rk4_step_count(1e3, 1e-6), std::invalid_argument);
+  ProblemSettings fine;
+  fine.dt = 2.5 / 500'000;  // 10⁶ stages × 999 coefficients: over the table limit
+  EXPECT_THROW(
+      FlipProblem(ModelParams{}, fine, std::make_shared<CubicSplineBasis>(2.5, 1000, true)),
+      std::invalid_argument);
+  PsoSettings huge;
+  huge.particles = 100'000;
+  const FlipProblem big(ModelParams{}, ProblemSettings{},
+                        std::make_shared<CubicSplineBasis>(2.5, 1000, false));
+  EXPECT_THROW((void)Pso(huge).initialize(big), std::invalid_argument);
 }
 
 }  // namespace

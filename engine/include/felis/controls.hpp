@@ -13,6 +13,11 @@ namespace felis {
 
 enum class BasisKind { kSpline, kFourier };
 
+// Largest sizes accepted, so that a typo cannot ask for gigabytes: the spline keeps an
+// (N+1)×(N+1) table of second derivatives.
+inline constexpr int kMaxSplineIntervals = 1000;
+inline constexpr int kMaxFourierHarmonics = 500;
+
 // Every basis here is linear: u_j(t) = Σ_k w_k(t) c_{j,k}, with the same n =
 // coefficients_per_input() weights for each of the three inputs. The decision vector stacks the
 // inputs' coefficients: [c_{1,0..n-1}, c_{2,0..n-1}, c_{3,0..n-1}].
@@ -74,7 +79,7 @@ class CubicSplineBasis final : public ControlBasis {
 };
 
 // u_j(t) = a_j0 + Σ_{k=1..K} (a_jk cos(2πkt/T) + b_jk sin(2πkt/T)), coefficients ordered
-// [a_0, a_1, b_1, …, a_K, b_K]. Requires K ≥ 0 and T > 0.
+// [a_0, a_1, b_1, …, a_K, b_K]. Requires 0 ≤ K ≤ kMaxFourierHarmonics and T > 0.
 class FourierBasis final : public ControlBasis {
  public:
   FourierBasis(double duration, int harmonics);

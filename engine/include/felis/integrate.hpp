@@ -29,6 +29,8 @@ struct Dopri5Settings {
 // Number of RK4 steps for duration T and step dt. T/dt must be an integer (to 1e-9 relative):
 // Felis rejects other combinations rather than shortening the last step, so every step of a run is
 // the same ΔT the paper uses. Throws std::invalid_argument with both numbers in the message.
+// At most kMaxRk4Steps steps.
+inline constexpr int kMaxRk4Steps = 1'000'000;
 int rk4_step_count(double duration, double dt);
 
 using InputFunction = std::function<Input(double)>;

@@ -36,6 +36,9 @@ void validate(const ProblemSettings& settings);
 // than any feasible cost seen in practice, and smaller the later the violation happens.
 inline constexpr double kInfeasibleCost = 1e10;
 
+// Largest table of inputs at the stage times (coefficients per input × (2·steps + 1)): 160 MB.
+inline constexpr double kMaxStageTable = 2e7;
+
 struct Evaluation {
   double cost = 0.0;                     // J
   double energy = 0.0;                   // ∫u·u dt

@@ -16,6 +16,9 @@
 
 namespace felis {
 
+// Largest particles × dimension accepted (each of the swarm's four matrices: 80 MB).
+inline constexpr double kMaxSwarmValues = 1e7;
+
 struct PsoSettings {
   int particles = 20;        // M
   double inertia = 0.729;    // ω
