@@ -1,0 +1,92 @@
+// The optimisation methods behind one small driver that the CLI and the workbench both call:
+// "pso" (paper Sec. IV), "polish" (gradient-based, from the current controls) and "pso+polish"
+// (PSO, then the polish of the swarm's global best and of further distinct personal bests, keeping
+// the best). The whole run is plain data (MethodState) advanced one unit of work at a time, so a
+// saved state continues exactly and the thread count never changes a result.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "felis/polish.hpp"
+#include "felis/problem.hpp"
+#include "felis/pso.hpp"
+
+namespace felis {
+
+enum class Method { kPso, kPolish, kPsoPolish };
+inline constexpr std::array<const char*, 3> kMethodNames = {"pso", "polish", "pso+polish"};
+const char* to_string(Method method);
+// One of kMethodNames; throws std::invalid_argument listing them otherwise.
+Method parse_method(const std::string& name);
+[[nodiscard]] inline bool uses_pso(Method m) {
+  return m != Method::kPolish;
+}
+[[nodiscard]] inline bool uses_polish(Method m) {
+  return m != Method::kPso;
+}
+
+struct MethodSettings {
+  Method method = Method::kPsoPolish;
+  PsoSettings pso;        // pso, pso+polish; pso.threads also sets the polish's threads
+  PolishSettings polish;  // polish, pso+polish
+  // pso+polish: polish the global best and up to candidates − 1 further personal bests, each at
+  // least distinct_distance (Euclidean, in decision space) from every start already chosen.
+  int candidates = 2;
+  double distinct_distance = 0.5;
+  bool operator==(const MethodSettings&) const = default;
+};
+
+// Throws std::invalid_argument naming the setting.
+void validate(const MethodSettings& settings);
+
+// The whole state of a run, plain data.
+struct MethodState {
+  Method method = Method::kPso;
+  Swarm swarm;                        // pso, pso+polish; empty for polish
+  int pso_target = 0;                 // the PSO phase runs until swarm.iteration reaches this
+  std::vector<PolishState> polishes;  // polish: one; pso+polish: one per candidate start
+  int polish_round_target = 0;        // each polish steps until converged or this many rounds
+  int polished_at =
+      -1;  // pso+polish: the swarm iteration the candidates were taken at (−1: not yet)
+
+  [[nodiscard]] bool empty() const { return swarm.empty() && polishes.empty(); }
+  bool operator==(const MethodState&) const = default;
+};
+
+// The best point a state holds: the lowest J over the polishes (first wins ties) and the swarm's
+// global best. source is the polish's index, or −1 for the swarm. Throws when the state is empty.
+struct MethodBest {
+  Eigen::VectorXd decision;
+  double cost = 0.0;
+  int source = -1;
+};
+MethodBest best_of(const MethodState& state);
+
+// Plans a run: `iterations` more PSO iterations (pso, pso+polish; a new swarm is initialised, with
+// `start` as particle 0 when given) and a polish of up to polish.max_rounds more rounds per start
+// (polish starts from `start`, which it then requires, or continues its stored point; pso+polish
+// re-selects its starts after the PSO phase, or continues them when iterations is 0).
+// A state made by another method is discarded. Throws std::invalid_argument on a misfit.
+void begin_run(const FlipProblem& problem, const MethodSettings& settings, MethodState& state,
+               int iterations, const std::optional<Eigen::VectorXd>& start);
+
+// One unit of work (one PSO iteration, the choice of the polish starts, or one round of every
+// unfinished polish, these in parallel). Returns false, doing nothing, when the run is complete.
+bool advance(const FlipProblem& problem, const MethodSettings& settings, MethodState& state);
+
+// begin_run, then advance until complete, calling progress (when set) after every unit.
+void run_method(const FlipProblem& problem, const MethodSettings& settings, MethodState& state,
+                int iterations, const std::optional<Eigen::VectorXd>& start,
+                const std::function<void(const MethodState&)>& progress = {});
+
+// The pso+polish starts from a swarm: the global best, then personal bests in order of cost
+// (ties by particle index) that lie at least distinct_distance from every start chosen before.
+std::vector<Eigen::VectorXd> polish_starts(const Swarm& swarm, int candidates,
+                                           double distinct_distance);
+
+}  // namespace felis

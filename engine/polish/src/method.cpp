@@ -1,0 +1,178 @@
+// The method driver: PSO, polish and pso+polish as one plan-then-advance loop over plain data.
+#include "felis/method.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+namespace felis {
+
+namespace {
+
+void require(bool ok, const std::string& message) {
+  if (!ok) throw std::invalid_argument(message);
+}
+
+bool unfinished(const PolishState& p, int round_target) {
+  return !p.converged && p.rounds < round_target;
+}
+
+}  // namespace
+
+const char* to_string(Method method) {
+  return kMethodNames[static_cast<std::size_t>(method)];
+}
+
+Method parse_method(const std::string& name) {
+  for (std::size_t i = 0; i < kMethodNames.size(); ++i) {
+    if (name == kMethodNames[i]) return static_cast<Method>(i);
+  }
+  throw std::invalid_argument("unknown method '" + name + "': use pso, polish or pso+polish");
+}
+
+void validate(const MethodSettings& s) {
+  validate(s.pso);
+  validate(s.polish);
+  require(s.candidates >= 1 && s.candidates <= 10000,
+          "candidates must be in [1, 10000], got " + std::to_string(s.candidates));
+  require(std::isfinite(s.distinct_distance) && s.distinct_distance >= 0.0,
+          "distinct_distance must be a finite number >= 0");
+}
+
+MethodBest best_of(const MethodState& state) {
+  require(!state.empty(), "the run holds no point yet");
+  MethodBest best;
+  if (!state.swarm.empty()) {
+    best.decision = state.swarm.global_best;
+    best.cost = state.swarm.global_best_cost;
+    best.source = -1;
+  }
+  for (std::size_t k = 0; k < state.polishes.size(); ++k) {
+    const PolishState& p = state.polishes[k];
+    const bool better = p.feasible && (best.decision.size() == 0 || p.cost < best.cost);
+    if (better || (best.decision.size() == 0 && k == 0)) {
+      best.decision = p.point;
+      best.cost = p.cost;
+      best.source = static_cast<int>(k);
+    }
+  }
+  return best;
+}
+
+std::vector<Eigen::VectorXd> polish_starts(const Swarm& swarm, int candidates,
+                                           double distinct_distance) {
+  require(!swarm.empty(), "the swarm is empty: initialise it first");
+  std::vector<Eigen::VectorXd> starts = {swarm.global_best};
+  std::vector<int> order(static_cast<std::size_t>(swarm.particles()));
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return swarm.best_costs[a] < swarm.best_costs[b]; });
+  for (int i : order) {
+    if (static_cast<int>(starts.size()) >= candidates) break;
+    const Eigen::VectorXd& p = swarm.best_positions.col(i);
+    const bool distinct = std::all_of(starts.begin(), starts.end(), [&](const Eigen::VectorXd& s) {
+      return (s - p).norm() >= distinct_distance;
+    });
+    if (distinct && swarm.best_costs[i] < kInfeasibleCost) starts.push_back(p);
+  }
+  return starts;
+}
+
+void begin_run(const FlipProblem& problem, const MethodSettings& settings, MethodState& state,
+               int iterations, const std::optional<Eigen::VectorXd>& start) {
+  validate(settings);
+  require(iterations >= 0, "iterations must be >= 0, got " + std::to_string(iterations));
+  if (!state.empty() && state.method != settings.method) state = MethodState{};
+  state.method = settings.method;
+  const Pso pso(settings.pso);
+  const Polish polish(settings.polish);
+
+  if (uses_pso(settings.method)) {
+    if (state.swarm.empty()) {
+      state.swarm = pso.initialize(problem, start);
+      state.pso_target = 0;
+      state.polishes.clear();
+      state.polished_at = -1;
+    } else {
+      pso.check_compatible(problem, state.swarm);
+    }
+    state.pso_target = state.swarm.iteration + iterations;
+  }
+
+  if (settings.method == Method::kPolish) {
+    if (start || state.polishes.empty()) {
+      require(start.has_value(), "the polish needs a starting point (the current controls)");
+      state.polishes = {polish.initialize(problem, *start)};
+      state.polish_round_target = 0;
+    }
+  } else if (settings.method == Method::kPsoPolish && iterations > 0) {
+    state.polishes.clear();  // new starts are chosen when the PSO phase ends
+    state.polished_at = -1;
+    state.polish_round_target = 0;
+  }
+  if (uses_polish(settings.method)) {
+    int rounds = 0;
+    for (PolishState& p : state.polishes) {
+      polish.check_compatible(problem, p);
+      rounds = std::max(rounds, p.rounds);
+      p.converged = false;  // a new run polishes again: a converged point ends its round at once
+    }
+    state.polish_round_target = rounds + settings.polish.max_rounds;
+  }
+}
+
+bool advance(const FlipProblem& problem, const MethodSettings& settings, MethodState& state) {
+  if (uses_pso(state.method) && state.swarm.iteration < state.pso_target) {
+    Pso(settings.pso).step(problem, state.swarm);
+    return true;
+  }
+  if (state.method == Method::kPsoPolish && state.polished_at < 0) {
+    const Polish polish(settings.polish);
+    state.polishes.clear();
+    for (const Eigen::VectorXd& s :
+         polish_starts(state.swarm, settings.candidates, settings.distinct_distance)) {
+      state.polishes.push_back(polish.initialize(problem, s));
+    }
+    state.polished_at = state.swarm.iteration;
+    return true;
+  }
+  if (!uses_polish(state.method)) return false;
+  std::vector<int> pending;
+  for (std::size_t k = 0; k < state.polishes.size(); ++k) {
+    if (unfinished(state.polishes[k], state.polish_round_target)) {
+      pending.push_back(static_cast<int>(k));
+    }
+  }
+  if (pending.empty()) return false;
+  const Polish polish(settings.polish);
+  const int count = static_cast<int>(pending.size());
+  const int threads = std::min(resolve_threads(settings.pso.threads), count);
+  // Each polish is independent and deterministic: the thread that runs it cannot matter.
+  std::vector<std::string> errors(pending.size());
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+  for (int i = 0; i < count; ++i) {
+    try {
+      polish.step(problem, state.polishes[static_cast<std::size_t>(pending[i])]);
+    } catch (const std::exception& e) {
+      errors[static_cast<std::size_t>(i)] = e.what();
+    }
+  }
+  for (const std::string& e : errors) {
+    if (!e.empty()) throw std::invalid_argument(e);
+  }
+  return true;
+}
+
+void run_method(const FlipProblem& problem, const MethodSettings& settings, MethodState& state,
+                int iterations, const std::optional<Eigen::VectorXd>& start,
+                const std::function<void(const MethodState&)>& progress) {
+  begin_run(problem, settings, state, iterations, start);
+  while (advance(problem, settings, state)) {
+    if (progress) progress(state);
+  }
+}
+
+}  // namespace felis

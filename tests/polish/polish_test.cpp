@@ -1,0 +1,266 @@
+// The polish (L-BFGS on J, SLSQP with x(T) = x_f) and the method driver: descent, stationarity,
+// the constraint mode's violation, resume = uninterrupted, thread count, settings validation, and
+// the paper preset's optimum J ≈ 34.477 from pso+polish.
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "felis/gradient.hpp"
+#include "felis/method.hpp"
+
+namespace felis {
+namespace {
+
+FlipProblem paper_problem() {
+  return FlipProblem(ModelParams{}, ProblemSettings{},
+                     std::make_shared<CubicSplineBasis>(2.5, 5, true));
+}
+
+// A feasible point of the paper problem, J in the hundreds: a short PSO run's best.
+Eigen::VectorXd rough_point(const FlipProblem& problem, std::uint64_t seed = 1) {
+  PsoSettings s;
+  s.seed = seed;
+  s.threads = 1;
+  const Pso pso(s);
+  Swarm swarm = pso.initialize(problem);
+  pso.run(problem, swarm, 30);
+  return swarm.global_best;
+}
+
+TEST(Polish, LbfgsDescendsToAStationaryPoint) {
+  const FlipProblem problem = paper_problem();
+  const Polish polish(PolishSettings{});
+  PolishState state = polish.initialize(problem, rough_point(problem));
+  const double start = state.cost;
+  ASSERT_TRUE(state.feasible);
+  polish.run_to_convergence(problem, state);
+  EXPECT_TRUE(state.converged) << state.status;
+  EXPECT_LT(state.cost, 0.5 * start);
+  for (std::size_t k = 1; k < state.history.size(); ++k) {
+    EXPECT_LE(state.history[k], state.history[k - 1]);  // never worse than where a round began
+  }
+  EXPECT_EQ(state.cost, problem.fitness(state.point));
+  const CostDerivatives d = cost_derivatives(problem, state.point);
+  ASSERT_TRUE(d.value.feasible());
+  // Stationary: the gradient is tiny against its size at the start.
+  const double start_gradient = cost_derivatives(problem, rough_point(problem)).gradient.norm();
+  EXPECT_LT(d.gradient.norm(), 1e-5 * start_gradient);
+}
+
+TEST(Polish, RunEqualsStepsAndResumesFromACopy) {
+  const FlipProblem problem = paper_problem();
+  PolishSettings settings;
+  settings.max_evaluations = 40;  // short rounds, so that several happen
+  const Polish polish(settings);
+  PolishState whole = polish.initialize(problem, rough_point(problem));
+  polish.run(problem, whole, 4);
+  PolishState stepped = polish.initialize(problem, rough_point(problem));
+  polish.step(problem, stepped);
+  polish.step(problem, stepped);
+  PolishState resumed = stepped;  // plain data: a copy is a save
+  polish.run(problem, resumed, 2);
+  EXPECT_TRUE(resumed == whole);
+  EXPECT_EQ(whole.rounds, 4);
+  EXPECT_EQ(whole.history.size(), 5u);
+  EXPECT_GT(whole.evaluations, 4);
+  EXPECT_EQ(whole.status, "max_evaluations reached");
+}
+
+TEST(Polish, ConstrainedModeMeetsTheTargetAndPaysForIt) {
+  const FlipProblem problem = paper_problem();
+  const Polish soft(PolishSettings{});
+  PolishState penalised = soft.initialize(problem, rough_point(problem));
+  soft.run_to_convergence(problem, penalised);
+
+  PolishSettings hard_settings;
+  hard_settings.algorithm = PolishAlgorithm::kConstrained;
+  const Polish hard(hard_settings);
+  PolishState constrained = hard.initialize(problem, penalised.point);
+  EXPECT_GT(constrained.constraint_violation, 1e-3);  // the soft optimum misses x_f
+  hard.run_to_convergence(problem, constrained);
+  ASSERT_TRUE(constrained.feasible) << constrained.status;
+  EXPECT_LT(constrained.constraint_violation, 1e-8) << constrained.status;
+  EXPECT_EQ(constrained.objective, constrained.energy);
+  // x(T) = x_f exactly is a candidate of the soft problem too, with J = its energy: so the
+  // constrained energy cannot be below the soft optimum's J, nor the soft energy above it.
+  EXPECT_GE(constrained.energy, penalised.cost - 1e-6);
+  EXPECT_GT(constrained.energy, penalised.energy);
+  const Evaluation e = problem.evaluate(constrained.point);
+  EXPECT_NEAR(e.terminal_error.cwiseAbs().maxCoeff(), constrained.constraint_violation, 1e-15);
+}
+
+TEST(Polish, InfeasibleStartIsReportedNotPolished) {
+  const FlipProblem problem = paper_problem();
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(problem.dimension());
+  c.head(4).setConstant(60.0);  // straightens the robot: ψ reaches π
+  const Polish polish(PolishSettings{});
+  PolishState state = polish.initialize(problem, c);
+  EXPECT_FALSE(state.feasible);
+  EXPECT_EQ(state.status, "start point is outside the domain");
+  EXPECT_GE(state.cost, kInfeasibleCost);
+  polish.step(problem, state);  // no gradient there: nothing to do, and no crash
+  EXPECT_EQ(state.point, c);
+  EXPECT_FALSE(state.feasible);
+}
+
+TEST(Polish, SettingsAreValidatedByName) {
+  const auto message = [](PolishSettings s) {
+    try {
+      Polish{s};
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  PolishSettings s;
+  s.max_evaluations = 0;
+  EXPECT_NE(message(s).find("max_evaluations"), std::string::npos);
+  s = {};
+  s.max_rounds = 0;
+  EXPECT_NE(message(s).find("max_rounds"), std::string::npos);
+  s = {};
+  s.ftol_rel = -1.0;
+  EXPECT_NE(message(s).find("ftol_rel"), std::string::npos);
+  s = {};
+  s.memory = 0;
+  EXPECT_NE(message(s).find("memory"), std::string::npos);
+  s = {};
+  s.constraint_tol = 0.0;
+  EXPECT_NE(message(s).find("constraint_tol"), std::string::npos);
+  EXPECT_EQ(parse_polish_algorithm("lbfgs"), PolishAlgorithm::kLbfgs);
+  EXPECT_EQ(parse_polish_algorithm("slsqp"), PolishAlgorithm::kConstrained);
+  EXPECT_THROW(parse_polish_algorithm("bfgs"), std::invalid_argument);
+  EXPECT_EQ(parse_polish_algorithm(to_string(PolishAlgorithm::kConstrained)),
+            PolishAlgorithm::kConstrained);
+}
+
+TEST(Polish, RejectsMisfitStatesAndNonRk4Problems) {
+  const FlipProblem problem = paper_problem();
+  const Polish polish(PolishSettings{});
+  EXPECT_THROW((void)polish.initialize(problem, Eigen::VectorXd::Zero(5)), std::invalid_argument);
+  PolishState empty;
+  EXPECT_THROW(polish.step(problem, empty), std::invalid_argument);
+  ProblemSettings adaptive;
+  adaptive.integrator = Integrator::kDopri5;
+  const FlipProblem reference(ModelParams{}, adaptive,
+                              std::make_shared<CubicSplineBasis>(2.5, 5, true));
+  EXPECT_THROW((void)polish.initialize(reference, Eigen::VectorXd::Zero(12)),
+               std::invalid_argument);
+}
+
+MethodSettings hybrid(std::uint64_t seed, int threads) {
+  MethodSettings s;
+  s.method = Method::kPsoPolish;
+  s.pso.seed = seed;
+  s.pso.threads = threads;
+  return s;
+}
+
+TEST(Method, NamesRoundTripAndBadOnesAreRejected) {
+  for (const char* name : kMethodNames) EXPECT_STREQ(to_string(parse_method(name)), name);
+  EXPECT_THROW(parse_method("pso+lbfgs"), std::invalid_argument);
+  MethodSettings s;
+  s.candidates = 0;
+  const FlipProblem problem = paper_problem();
+  MethodState state;
+  EXPECT_THROW(begin_run(problem, s, state, 10, std::nullopt), std::invalid_argument);
+  s = MethodSettings{};
+  s.method = Method::kPolish;
+  EXPECT_THROW(begin_run(problem, s, state, 0, std::nullopt), std::invalid_argument);  // no start
+}
+
+// The paper preset (Table I, intended target): the optimum an independent multistart found,
+// J = 34.477, from every seed, where PSO alone ends anywhere between 60 and 260.
+TEST(Method, PsoPlusPolishReachesThePaperOptimumOnEverySeed) {
+  const FlipProblem problem = paper_problem();
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    MethodState state;
+    run_method(problem, hybrid(seed, 2), state, 100, std::nullopt);
+    const MethodBest best = best_of(state);
+    EXPECT_LE(best.cost, 34.50) << "seed " << seed;
+    EXPECT_GE(best.cost, 34.47) << "seed " << seed;  // nothing below the known optimum
+    EXPECT_LE(best.cost, state.swarm.global_best_cost);
+    EXPECT_EQ(best.cost, problem.fitness(best.decision));
+    EXPECT_EQ(state.swarm.iteration, 100);
+    EXPECT_EQ(state.polished_at, 100);
+    EXPECT_GE(state.polishes.size(), 1u);
+  }
+}
+
+TEST(Method, ThreadCountNeverChangesTheResult) {
+  const FlipProblem problem = paper_problem();
+  MethodSettings one = hybrid(4, 1), two = hybrid(4, 2);
+  one.candidates = two.candidates = 3;
+  MethodState a, b;
+  run_method(problem, one, a, 40, std::nullopt);
+  run_method(problem, two, b, 40, std::nullopt);
+  EXPECT_TRUE(a == b);
+  EXPECT_EQ(a.polishes.size(), 3u);
+}
+
+TEST(Method, ASavedRunContinuesExactly) {
+  const FlipProblem problem = paper_problem();
+  const MethodSettings settings = hybrid(6, 2);
+  MethodState whole;
+  run_method(problem, settings, whole, 30, std::nullopt);
+  for (int stop_after : {10, 30, 31, 32}) {  // in the PSO phase, at its end, while polishing
+    MethodState part;
+    begin_run(problem, settings, part, 30, std::nullopt);
+    for (int k = 0; k < stop_after && advance(problem, settings, part); ++k) {
+    }
+    MethodState resumed = part;  // plain data: a copy is a save
+    while (advance(problem, settings, resumed)) {
+    }
+    EXPECT_TRUE(resumed == whole) << "stopped after " << stop_after << " units";
+  }
+}
+
+TEST(Method, PolishContinuesFromItsStoredPointAndPsoIgnoresPolish) {
+  const FlipProblem problem = paper_problem();
+  MethodSettings settings;
+  settings.method = Method::kPolish;
+  settings.polish.max_rounds = 1;
+  settings.polish.max_evaluations = 30;
+  MethodState state;
+  run_method(problem, settings, state, 0, rough_point(problem));
+  ASSERT_EQ(state.polishes.size(), 1u);
+  EXPECT_TRUE(state.swarm.empty());
+  const double first = state.polishes[0].cost;
+  EXPECT_EQ(state.polishes[0].rounds, 1);
+  run_method(problem, settings, state, 0, std::nullopt);  // again: continues
+  EXPECT_EQ(state.polishes[0].rounds, 2);
+  EXPECT_LT(state.polishes[0].cost, first);
+
+  MethodSettings pso_only;
+  pso_only.method = Method::kPso;
+  pso_only.pso.threads = 2;
+  MethodState swarm_state;
+  run_method(problem, pso_only, swarm_state, 20, std::nullopt);
+  EXPECT_EQ(swarm_state.swarm.iteration, 20);
+  EXPECT_TRUE(swarm_state.polishes.empty());
+  const Pso pso(pso_only.pso);
+  Swarm direct = pso.initialize(problem);
+  pso.run(problem, direct, 20);
+  EXPECT_TRUE(direct == swarm_state.swarm);  // "pso" is the plain PSO
+}
+
+TEST(Method, PolishStartsAreDistinctPersonalBestsByCost) {
+  const FlipProblem problem = paper_problem();
+  PsoSettings s;
+  s.threads = 1;
+  const Pso pso(s);
+  Swarm swarm = pso.initialize(problem);
+  pso.run(problem, swarm, 20);
+  const std::vector<Eigen::VectorXd> starts = polish_starts(swarm, 5, 1.0);
+  ASSERT_EQ(starts.size(), 5u);
+  EXPECT_EQ(starts[0], swarm.global_best);
+  for (std::size_t i = 0; i < starts.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) EXPECT_GE((starts[i] - starts[j]).norm(), 1.0);
+  }
+  EXPECT_EQ(polish_starts(swarm, 1, 1.0).size(), 1u);
+  // With a huge distance only the global best remains.
+  EXPECT_EQ(polish_starts(swarm, 5, 1e9).size(), 1u);
+}
+
+}  // namespace
+}  // namespace felis
