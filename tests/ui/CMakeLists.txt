@@ -1,0 +1,15 @@
+# Tests of the renderer: headless pictures inspected pixel by pixel, and the window path under Xvfb.
+felis_test(ui_tests
+  render_test.cpp
+  plot_test.cpp
+)
+target_link_libraries(ui_tests PRIVATE felis_ui)
+
+# The window path needs an X server: the test binary runs under xvfb-run, and is skipped (exit 77)
+# with a message when xvfb-run is not installed.
+add_executable(ui_window_test window_test.cpp)
+target_link_libraries(ui_window_test PRIVATE felis_ui GTest::gtest_main)
+target_compile_options(ui_window_test PRIVATE ${FELIS_WARNINGS})
+add_test(NAME ui_window_under_xvfb
+  COMMAND sh -c "command -v xvfb-run >/dev/null 2>&1 || { echo 'SKIPPED: xvfb-run is missing (install the xvfb package) so the window path is not tested'; exit 77; }; exec xvfb-run -a -s '-screen 0 1280x800x24' \"$0\"" $<TARGET_FILE:ui_window_test>)
+set_tests_properties(ui_window_under_xvfb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)

@@ -1,0 +1,238 @@
+// Headless rendering tests that look at what was drawn: size, the robot turning over, the torque
+// plot's colours, reproducible bytes, animation frames, and the view model behind the pictures.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "felis/ui/dashboard.hpp"
+#include "felis/ui/renderer.hpp"
+#include "felis/ui/snapshot.hpp"
+#include "test_support.hpp"
+
+namespace felis::ui {
+namespace {
+
+using test::count_colour;
+using test::keep;
+using test::paper_view;
+
+std::uint32_t rgb_of(ImU32 c) {
+  return ((c >> IM_COL32_R_SHIFT) & 0xFF) << 16 | ((c >> IM_COL32_G_SHIFT) & 0xFF) << 8 |
+         ((c >> IM_COL32_B_SHIFT) & 0xFF);
+}
+
+Renderer headless(int width, int height) {
+  RendererOptions options;
+  options.backend.kind = BackendKind::kHeadless;
+  options.backend.width = width;
+  options.backend.height = height;
+  return Renderer(options);
+}
+
+TEST(Snapshot, HasTheRequestedSizeAndIsOpaque) {
+  const ViewModel view = paper_view();
+  SnapshotOptions options;
+  options.width = 640;
+  options.height = 360;
+  const Image image = render_snapshot(view, options);
+  EXPECT_EQ(image.width, 640);
+  EXPECT_EQ(image.height, 360);
+  ASSERT_EQ(image.rgba.size(), 640u * 360u * 4u);
+  for (std::size_t i = 3; i < image.rgba.size(); i += 4) ASSERT_EQ(image.rgba[i], 255);
+  // Not a blank frame: many distinct colours were drawn.
+  EXPECT_LT(count_colour(image, rgb_of(IM_COL32(238, 240, 244, 255)), 0), 640 * 360 / 2);
+}
+
+TEST(Snapshot, TheRobotTurnsOverBetweenStartAndEnd) {
+  const ViewModel view = paper_view();
+  SnapshotOptions options;
+  options.width = 480;
+  options.height = 360;
+  options.view = View::kRobot;
+  options.state.time = 0.0;
+  const Image start = render_snapshot(view, options);
+  options.state.time = view.duration();
+  const Image end = render_snapshot(view, options);
+  keep(start, "robot_t0.png");
+  keep(end, "robot_tT.png");
+  ASSERT_EQ(start.rgba.size(), end.rgba.size());
+  std::size_t changed = 0;
+  for (std::size_t i = 0; i < start.rgba.size(); i += 4) {
+    const int d = std::abs(start.rgba[i] - end.rgba[i]) +
+                  std::abs(start.rgba[i + 1] - end.rgba[i + 1]) +
+                  std::abs(start.rgba[i + 2] - end.rgba[i + 2]);
+    if (d > 60) ++changed;
+  }
+  // The bodies, their legs and their shadow move: several percent of the picture changes.
+  EXPECT_GT(changed, start.rgba.size() / 4 / 25);
+  // The front body's orange is visible in both pictures.
+  EXPECT_GT(count_colour(start, 0xE08C33, 60), 200);
+  EXPECT_GT(count_colour(end, 0xE08C33, 60), 200);
+}
+
+TEST(Snapshot, TorquePlotShowsItsThreeSeriesColours) {
+  const ViewModel view = paper_view();
+  SnapshotOptions options;
+  options.width = 640;
+  options.height = 400;
+  options.view = View::kTorques;
+  const Image image = render_snapshot(view, options);
+  keep(image, "torques.png");
+  for (ImU32 colour : {kBendColour, kFrontColour, kRearColour}) {
+    EXPECT_GT(count_colour(image, rgb_of(colour), 12), 150) << std::hex << rgb_of(colour);
+  }
+  // A colour no series uses is absent: the count above is not a property of any picture.
+  EXPECT_EQ(count_colour(image, 0x00FF00, 12), 0);
+}
+
+TEST(Snapshot, SameSessionGivesIdenticalBytesTwice) {
+  const ViewModel view = paper_view({3000.0, 900.0, 400.0, 120.0, 80.0});
+  SnapshotOptions options;
+  options.width = 800;
+  options.height = 500;
+  const std::vector<std::uint8_t> first = encode_png(render_snapshot(view, options));
+  const std::vector<std::uint8_t> second = encode_png(render_snapshot(view, options));
+  EXPECT_EQ(first, second);
+  // And within one renderer, frame after frame.
+  Renderer renderer = headless(800, 500);
+  const Image a = render_snapshot(renderer, view, options);
+  const Image b = render_snapshot(renderer, view, options);
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(encode_png(a), first);
+}
+
+TEST(Snapshot, DashboardAtFullSize) {
+  const ViewModel view = paper_view({3000.0, 900.0, 400.0, 120.0, 80.0, 70.0});
+  SnapshotOptions options;
+  const Image image = render_snapshot(view, options);
+  keep(image, "dashboard.png");
+  EXPECT_EQ(image.width, 1280);
+  EXPECT_EQ(image.height, 800);
+  // All four figures' first series and the 3D view's bodies are on the page.
+  for (ImU32 colour : {kBendColour, kFrontColour, kRearColour, kEulerColours[1]}) {
+    EXPECT_GT(count_colour(image, rgb_of(colour), 12), 100) << std::hex << rgb_of(colour);
+  }
+  options.state.ghosts = 5;
+  options.view = View::kRobot;
+  keep(render_snapshot(view, options), "ghosts.png");
+}
+
+TEST(Png, WritesAtomicallyAndReportsBadPaths) {
+  Image image;
+  image.width = 16;
+  image.height = 16;
+  image.rgba.assign(16 * 16 * 4, 200);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "felis_png_test";
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path file = dir / "a.png";
+  write_png(file, image);
+  EXPECT_TRUE(std::filesystem::exists(file));
+  const std::vector<std::uint8_t> png = encode_png(image);
+  EXPECT_EQ(std::filesystem::file_size(file), png.size());
+  EXPECT_EQ(png[1], 'P');
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    EXPECT_EQ(entry.path().filename().string().rfind(".a.png", 0), std::string::npos);
+  }
+  EXPECT_THROW(write_png(dir / "missing" / "b.png", image), std::runtime_error);
+  EXPECT_THROW(encode_png(Image{}), std::runtime_error);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Animation, WritesOneFramePerStepBothEndsIncluded) {
+  EXPECT_EQ(animation_frame_count(2.5, 2.0), 6);
+  EXPECT_EQ(animation_frame_count(2.5, 25.0), 63);
+  EXPECT_THROW(animation_frame_count(2.5, 0.0), std::invalid_argument);
+  EXPECT_THROW(animation_frame_count(2.5, -3.0), std::invalid_argument);
+  EXPECT_EQ(animation_format("a.gif"), AnimationFormat::kGif);
+  EXPECT_EQ(animation_format("a.mp4"), AnimationFormat::kMp4);
+  EXPECT_EQ(animation_format("frames"), AnimationFormat::kFrames);
+
+  const ViewModel view = paper_view();
+  Renderer renderer = headless(160, 120);
+  AnimationOptions options;
+  options.fps = 2.0;
+  options.snapshot.view = View::kRobot;
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "felis_anim_test";
+  std::filesystem::remove_all(dir);
+  int calls = 0;
+  EXPECT_EQ(write_animation(renderer, view, options, dir, [&](int, int) { ++calls; }), 6);
+  EXPECT_EQ(calls, 6);
+  EXPECT_TRUE(std::filesystem::exists(dir / "frame_00000.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "frame_00005.png"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "frame_00006.png"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Backend, ParsesNamesAndRejectsBadSizes) {
+  EXPECT_EQ(parse_backend("headless"), BackendKind::kHeadless);
+  EXPECT_EQ(parse_backend("window"), BackendKind::kWindow);
+  EXPECT_EQ(parse_backend("auto"), BackendKind::kAuto);
+  EXPECT_THROW(parse_backend("gpu"), std::invalid_argument);
+  BackendRequest request;
+  request.kind = BackendKind::kHeadless;
+  request.width = 4;
+  EXPECT_THROW(create_backend(request), std::invalid_argument);
+  request.width = 64;
+  request.height = 64;
+  const BackendChoice choice = create_backend(request);
+  EXPECT_TRUE(choice.backend->is_headless());
+  EXPECT_EQ(choice.backend->width(), 64);
+  EXPECT_NE(choice.reason.find("headless"), std::string::npos);
+}
+
+TEST(Backend, AutoWithoutADisplayChoosesHeadlessAndSaysWhy) {
+  const char* display = std::getenv("DISPLAY");
+  const std::string saved = display != nullptr ? display : "";
+  unsetenv("DISPLAY");
+  const char* wayland = std::getenv("WAYLAND_DISPLAY");
+  const std::string saved_wayland = wayland != nullptr ? wayland : "";
+  unsetenv("WAYLAND_DISPLAY");
+  BackendRequest request;
+  request.width = 64;
+  request.height = 64;
+  const BackendChoice choice = create_backend(request);
+  EXPECT_TRUE(choice.backend->is_headless());
+  EXPECT_NE(choice.reason.find("no DISPLAY"), std::string::npos) << choice.reason;
+  if (display != nullptr) setenv("DISPLAY", saved.c_str(), 1);
+  if (wayland != nullptr) setenv("WAYLAND_DISPLAY", saved_wayland.c_str(), 1);
+}
+
+TEST(ViewModel, InterpolationMatchesTheSamplesAndLanding) {
+  const ViewModel view = paper_view();
+  ASSERT_EQ(view.trajectory.time.size(), 51u);
+  for (std::size_t i = 0; i < view.trajectory.time.size(); i += 7) {
+    const State x = state_at(view, view.trajectory.time[i]);
+    EXPECT_LT((x - view.trajectory.states[i]).norm(), 1e-12);
+  }
+  // Between samples, Hermite interpolation agrees with a finer simulation to well below a pixel.
+  ProblemSettings fine;
+  fine.dt = 0.005;
+  const FlipProblem fine_problem(ModelParams{}, fine,
+                                 std::make_shared<CubicSplineBasis>(2.5, 5, true));
+  const Trajectory reference = fine_problem.simulate(test::paper_optimum());
+  const State mid = state_at(view, reference.time[55]);  // t = 0.275 s, between RK4 samples
+  EXPECT_LT((mid - reference.states[55]).norm(), 2e-3);
+  // χ2(T) = 3.038 on this replay: within the landing tolerance of π; zero torques do not land.
+  EXPECT_NEAR(view.evaluation.final_state[kEuler2], 3.038, 1e-3);
+  EXPECT_TRUE(landed(view));
+  const ViewModel idle = make_view_model(test::paper_problem(), Eigen::VectorXd::Zero(12));
+  EXPECT_FALSE(landed(idle));
+  // Knots of Fig. 2: N + 1 with the fixed zero ends.
+  ASSERT_EQ(view.knot_times.size(), 6u);
+  EXPECT_EQ(view.knot_values[0].front(), 0.0);
+  EXPECT_DOUBLE_EQ(view.knot_values[0][3], 6.3784);
+}
+
+TEST(Views, NamesRoundTripAndBadNamesAreRejected) {
+  for (const char* name :
+       {"dashboard", "robot", "torques", "angles", "euler", "rates", "convergence"}) {
+    EXPECT_STREQ(to_string(parse_view(name)), name);
+  }
+  EXPECT_THROW(parse_view("fig2"), std::invalid_argument);
+  EXPECT_THROW(parse_camera_preset("below"), std::invalid_argument);
+  EXPECT_EQ(parse_camera_preset("side"), CameraPreset::kSide);
+}
+
+}  // namespace
+}  // namespace felis::ui

@@ -1,0 +1,62 @@
+// Shared fixtures of the UI tests: the paper's replay as a view model (the printed optimum of
+// Sec. V.A through this model, MODEL.md inconsistency 2) and pixel helpers.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "felis/problem.hpp"
+#include "felis/ui/backend.hpp"
+#include "felis/ui/snapshot.hpp"
+#include "felis/ui/view_model.hpp"
+
+namespace felis::ui::test {
+
+inline Eigen::VectorXd paper_optimum() {
+  Eigen::VectorXd z(12);
+  z << 1.8478, 2.0056, 6.3784, 2.2741,   //
+      -2.0944, 0.2825, -1.0456, 1.1589,  //
+      -2.3531, -0.4120, 2.3566, 1.1113;
+  return z;
+}
+
+inline FlipProblem paper_problem() {
+  return FlipProblem(ModelParams{}, ProblemSettings{},
+                     std::make_shared<CubicSplineBasis>(2.5, 5, true));
+}
+
+inline ViewModel paper_view(std::vector<double> history = {}) {
+  ViewModel view = make_view_model(paper_problem(), paper_optimum(), std::move(history),
+                                   "paper replay", "the printed optimum of Sec. V.A");
+  view.reference_cost = 64.81;
+  return view;
+}
+
+// Pixels whose colour is within `tolerance` (max channel difference) of rgb.
+inline int count_colour(const Image& image, std::uint32_t rgb, int tolerance) {
+  const int r = static_cast<int>((rgb >> 16) & 0xFF);
+  const int g = static_cast<int>((rgb >> 8) & 0xFF);
+  const int b = static_cast<int>(rgb & 0xFF);
+  int count = 0;
+  for (std::size_t i = 0; i + 3 < image.rgba.size(); i += 4) {
+    if (std::abs(image.rgba[i] - r) <= tolerance && std::abs(image.rgba[i + 1] - g) <= tolerance &&
+        std::abs(image.rgba[i + 2] - b) <= tolerance) {
+      ++count;
+    }
+  }
+  return count;
+}
+
+// When FELIS_UI_TEST_OUTPUT names a directory, the tests leave their pictures there to look at.
+inline void keep(const Image& image, const std::string& name) {
+  const char* dir = std::getenv("FELIS_UI_TEST_OUTPUT");
+  if (dir == nullptr || *dir == '\0') return;
+  std::filesystem::create_directories(dir);
+  write_png(std::filesystem::path(dir) / name, image);
+}
+
+}  // namespace felis::ui::test

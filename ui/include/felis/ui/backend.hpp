@@ -1,0 +1,78 @@
+// Render backends behind one interface (STYLE.md 7): an OpenGL 3.3 core context in a GLFW window or
+// off-screen with OSMesa, chosen by --backend auto|window|headless. Both hand out the same getproc,
+// so one binary draws the same picture either way.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace felis::ui {
+
+using GlProc = void (*)();
+using GlGetProc = GlProc (*)(const char*);
+
+// An RGBA8 picture, rows top to bottom, alpha 255 everywhere.
+struct Image {
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint8_t> rgba;  // width·height·4 bytes
+
+  [[nodiscard]] bool empty() const { return rgba.empty(); }
+  bool operator==(const Image&) const = default;
+};
+
+enum class BackendKind { kAuto, kWindow, kHeadless };
+
+// "auto" / "window" / "headless"; parse throws std::invalid_argument naming the bad value.
+const char* to_string(BackendKind kind);
+BackendKind parse_backend(const std::string& name);
+
+class RenderBackend {
+ public:
+  virtual ~RenderBackend() = default;
+
+  [[nodiscard]] virtual bool is_headless() const = 0;
+  [[nodiscard]] virtual GlGetProc getproc() const = 0;
+  [[nodiscard]] virtual int width() const = 0;  // framebuffer size in pixels
+  [[nodiscard]] virtual int height() const = 0;
+  // The GLFWwindow* of a window backend (for ImGui's GLFW input backend), nullptr when headless.
+  [[nodiscard]] virtual void* native_window() const = 0;
+  // True once the user asked to close the window (never for headless).
+  [[nodiscard]] virtual bool should_close() const = 0;
+
+  // Makes the context current, processes window events and binds the default framebuffer.
+  virtual void begin_frame() = 0;
+  // The frame drawn since begin_frame, read back before end_frame: flipped to top-down rows, alpha
+  // forced to 255.
+  [[nodiscard]] Image read_pixels() const;
+  // Finishes the frame: swaps the window's buffers, or waits for the off-screen frame to complete.
+  virtual void end_frame() = 0;
+};
+
+struct BackendRequest {
+  BackendKind kind = BackendKind::kAuto;
+  int width = 1280;
+  int height = 800;
+  std::string title = "Felis";
+  bool visible = true;  // a window backend maps its window (an invisible one still renders)
+};
+
+struct BackendChoice {
+  std::unique_ptr<RenderBackend> backend;
+  std::string reason;  // e.g. "auto: no DISPLAY is set, using headless (OSMesa)"
+};
+
+// Creates the requested backend. auto tries the window when DISPLAY or WAYLAND_DISPLAY is set and
+// GLFW can open it, and otherwise falls back to OSMesa; reason says which and why. Throws
+// std::runtime_error when an explicitly requested backend cannot be created, and
+// std::invalid_argument for a size outside 16…8192.
+BackendChoice create_backend(const BackendRequest& request);
+
+// The two implementations, for callers that need one in particular.
+std::unique_ptr<RenderBackend> create_headless_backend(int width, int height);
+std::unique_ptr<RenderBackend> create_window_backend(int width, int height,
+                                                     const std::string& title, bool visible);
+
+}  // namespace felis::ui

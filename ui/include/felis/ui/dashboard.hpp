@@ -1,0 +1,63 @@
+// The views of a result, drawn into the current ImGui frame: the 3D robot, the paper's Figs. 2–5,
+// the optimiser's convergence, and a summary (J, energy, terminal error, landed or not). Plain data
+// in (ViewModel + DashboardState); the interactive workbench and the headless snapshots share it.
+#pragma once
+
+#include <imgui.h>
+
+#include <string>
+
+#include "felis/ui/plot.hpp"
+#include "felis/ui/scene.hpp"
+#include "felis/ui/view_model.hpp"
+
+namespace felis::ui {
+
+class Renderer;
+
+enum class View { kDashboard, kRobot, kTorques, kAngles, kEuler, kRates, kConvergence };
+
+// "dashboard" / "robot" / "torques" / "angles" / "euler" / "rates" / "convergence"; parse throws
+// std::invalid_argument listing the choices.
+const char* to_string(View view);
+View parse_view(const std::string& name);
+
+// Series colours. A torque and the angle it drives share a colour, and the front (θ1) and rear (θ2)
+// bodies have the 3D view's colours.
+inline constexpr ImU32 kBendColour = IM_COL32(128, 60, 170, 255);   // ψ, u1
+inline constexpr ImU32 kFrontColour = IM_COL32(226, 120, 20, 255);  // θ1, u2, front body
+inline constexpr ImU32 kRearColour = IM_COL32(40, 100, 200, 255);   // θ2, u3, rear body
+inline constexpr ImU32 kEulerColours[3] = {IM_COL32(205, 40, 40, 255), IM_COL32(30, 150, 60, 255),
+                                           IM_COL32(20, 160, 175, 255)};  // χ1, χ2, χ3
+inline constexpr ImU32 kRateColours[3] = {IM_COL32(128, 60, 170, 255), IM_COL32(150, 90, 40, 255),
+                                          IM_COL32(215, 70, 160, 255)};  // ψ̇, φ̇1, φ̇2
+inline constexpr ImU32 kCostColour = IM_COL32(30, 30, 36, 255);
+
+struct DashboardState {
+  double time =
+      -1.0;        // [s] the instant shown in the 3D view and by the plots' cursor; < 0: the end
+  int ghosts = 0;  // ≥ 2: the 3D view shows that many poses evenly spread over [0, T]
+  AngleUnit angle_unit = AngleUnit::kRadians;
+  Camera camera;
+  bool interactive = false;  // camera drag/zoom and preset buttons (off in snapshots)
+  PlotState torques, angles, euler, rates, convergence;
+};
+
+// The figures as plot specs (Figs. 2–5 and the convergence curve), with x_f as target markers.
+PlotSpec torque_figure(const ViewModel& view);
+PlotSpec angle_figure(const ViewModel& view, AngleUnit unit);
+PlotSpec euler_figure(const ViewModel& view, AngleUnit unit);
+PlotSpec rate_figure(const ViewModel& view, AngleUnit unit);
+PlotSpec convergence_figure(const ViewModel& view);
+
+// The 3D scene for the state's time (or the ghost strip), without drawing it.
+SceneSpec scene_for(const ViewModel& view, const DashboardState& state, double aspect);
+
+// Draws `which` at the cursor of the current window, filling `size`.
+void draw_view(Renderer& renderer, const ViewModel& view, DashboardState& state, View which,
+               ImVec2 size);
+
+// The instant a state shows, clamped to the motion.
+double shown_time(const ViewModel& view, const DashboardState& state);
+
+}  // namespace felis::ui

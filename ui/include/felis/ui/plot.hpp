@@ -1,0 +1,75 @@
+// A small reusable plot widget drawn on ImGui's ImDrawList (no ImGui plotting library is packaged):
+// axes with ticks and labels, title, legend, several series, hover readout, fit, zoom and pan, a
+// vertical time cursor shared with the 3D view, horizontal target markers, and a log scale.
+#pragma once
+
+#include <imgui.h>
+
+#include <string>
+#include <vector>
+
+namespace felis::ui {
+
+enum class AxisScale { kLinear, kLog };
+enum class ValueFormat { kNumber, kAngle };   // how y values are labelled
+enum class AngleUnit { kRadians, kDegrees };  // radians are labelled as fractions of π
+
+struct PlotSeries {
+  std::string label;
+  std::vector<double> x;  // increasing
+  std::vector<double> y;  // same length as x
+  ImU32 colour = IM_COL32(0, 0, 0, 255);
+  float thickness = 2.0f;
+  bool line = true;
+  bool markers = false;  // a ring at every sample (e.g. spline knots)
+  bool in_legend = true;
+};
+
+// A horizontal dashed line at a value (e.g. the target x_f of one state).
+struct PlotTarget {
+  double value = 0.0;
+  std::string label;
+  ImU32 colour = IM_COL32(0, 0, 0, 255);
+};
+
+struct PlotSpec {
+  std::string title;
+  std::string x_label;
+  std::string y_label;
+  std::vector<PlotSeries> series;
+  std::vector<PlotTarget> targets;
+  AxisScale y_scale = AxisScale::kLinear;
+  ValueFormat y_format = ValueFormat::kNumber;
+  AngleUnit angle_unit = AngleUnit::kRadians;  // only for ValueFormat::kAngle
+  std::string note;                            // shown centred when there is nothing to plot
+};
+
+// Data range shown; owned by the caller so zoom and pan persist across frames (no statics).
+struct PlotState {
+  double x_min = 0.0, x_max = 1.0, y_min = 0.0, y_max = 1.0;  // y in plotted units (log10 on log)
+  bool fit = true;                                            // refit to the data on the next draw
+  // Written by draw_plot: the data area's screen rectangle in the last draw (for overlays).
+  ImVec2 area_min = ImVec2(0, 0), area_max = ImVec2(0, 0);
+};
+
+// A tick at value (plotted units) with its text.
+struct Tick {
+  double value = 0.0;
+  std::string label;
+};
+
+// "0", "π", "−π/2", "3π/4": a multiple of π as a fraction with denominator 1, 2, 3, 4, 6 or 12;
+// other values fall back to a decimal.
+std::string format_pi_fraction(double value);
+// Ticks covering [low, high] at a 1-2-5 step (or a π-fraction step for angles in radians, or
+// decades on a log axis, whose values are log10 of the data). About `target` ticks.
+std::vector<Tick> make_ticks(double low, double high, int target, AxisScale scale,
+                             ValueFormat format, AngleUnit unit);
+
+// Draws the plot at the cursor in the current window with the given size. time_cursor (optional) is
+// drawn as a vertical line; a click without dragging in the plot moves it. Wheel zooms around the
+// mouse, drag pans, double-click fits.
+void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 size,
+               double* time_cursor = nullptr);
+
+}  // namespace felis::ui

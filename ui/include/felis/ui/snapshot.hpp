@@ -1,0 +1,62 @@
+// Headless output: a view of a result rendered to an RGBA image, PNG files written atomically, and
+// animations (PNG frames, or GIF/MP4 through ffmpeg).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "felis/ui/backend.hpp"
+#include "felis/ui/dashboard.hpp"
+#include "felis/ui/view_model.hpp"
+
+namespace felis::ui {
+
+class Renderer;
+
+struct SnapshotOptions {
+  int width = 1280;  // used when the snapshot makes its own renderer
+  int height = 800;
+  View view = View::kDashboard;
+  DashboardState state;
+};
+
+// Builds one ImGui frame: a borderless full-screen window holding the view.
+void draw_frame(Renderer& renderer, const ViewModel& view, View which, DashboardState& state);
+
+// Renders two frames (auto-sized ImGui items settle on the second) at the renderer's size and
+// returns the second: a pure function of (view model, options) for a non-interactive renderer.
+Image render_snapshot(Renderer& renderer, const ViewModel& view, const SnapshotOptions& options);
+// The same with a headless renderer of options.width × options.height made for the call.
+Image render_snapshot(const ViewModel& view, const SnapshotOptions& options);
+
+// PNG bytes of an image (stb_image_write), and an atomic write (temporary file + rename). Throw
+// std::runtime_error naming the path on failure.
+std::vector<std::uint8_t> encode_png(const Image& image);
+void write_png(const std::filesystem::path& path, const Image& image);
+
+enum class AnimationFormat { kFrames, kGif, kMp4 };
+// .gif and .mp4 by extension; anything else is a directory of PNG frames.
+AnimationFormat animation_format(const std::filesystem::path& out);
+// ffmpeg's path from PATH, or empty.
+std::string find_ffmpeg();
+
+struct AnimationOptions {
+  double fps = 25.0;  // frames per second of motion time (the motion is played in real time)
+  SnapshotOptions snapshot;
+};
+
+// Number of frames for a motion of `duration` seconds: one every 1/fps s, both ends included.
+int animation_frame_count(double duration, double fps);
+
+// Renders the motion from t = 0 to its end and writes it: frame_00000.png … into the directory
+// (created if needed), or pipes raw frames to ffmpeg for a GIF or MP4 (std::runtime_error with a
+// clear message when ffmpeg is missing or fails; nothing is left at `out` then). progress(k, n)
+// is called after each frame. Returns the number of frames.
+int write_animation(Renderer& renderer, const ViewModel& view, const AnimationOptions& options,
+                    const std::filesystem::path& out,
+                    const std::function<void(int, int)>& progress = {});
+
+}  // namespace felis::ui

@@ -1,0 +1,58 @@
+// What the views draw, as plain data: a problem's settings, the controls, the simulated motion with
+// its evaluation, the optimiser's history, and the dense samples the figures plot. Built once per
+// result; drawing never simulates.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "felis/controls.hpp"
+#include "felis/integrate.hpp"
+#include "felis/model.hpp"
+#include "felis/problem.hpp"
+
+namespace felis::ui {
+
+// |χ2(T) − π| (modulo 2π) below this counts as landed on the feet [rad] (≈ 8.6°).
+inline constexpr double kLandingTolerance = 0.15;
+
+struct ViewModel {
+  std::string title;     // e.g. the session's file name
+  std::string subtitle;  // e.g. its description
+  ModelParams model;
+  ProblemSettings settings;
+  std::shared_ptr<const ControlBasis> basis;
+  Eigen::VectorXd decision;
+  Trajectory trajectory;           // RK4 at ΔT (or the problem's integrator)
+  std::vector<State> derivatives;  // ẋ at every trajectory sample, for Hermite interpolation
+  Evaluation evaluation;
+  std::vector<double> cost_history;  // best J after the initialisation and each iteration
+  double reference_cost = 0.0;       // a J to compare with (the paper's 64.81), 0 for none
+
+  // Dense samples for the plots: `time` spans [0, end of the trajectory].
+  std::vector<double> time;
+  std::array<std::vector<double>, kInputDim> torques;
+  std::array<std::vector<double>, kStateDim> states;
+  std::vector<double> knot_times;  // spline only
+  std::array<std::vector<double>, kInputDim> knot_values;
+
+  [[nodiscard]] double duration() const { return settings.duration; }
+  // Last time the motion is known (T, or the instant it left the domain).
+  [[nodiscard]] double end_time() const;
+};
+
+// Simulates and evaluates decision on problem and samples the figures (`samples` points in time).
+ViewModel make_view_model(const FlipProblem& problem, const Eigen::VectorXd& decision,
+                          std::vector<double> cost_history = {}, std::string title = {},
+                          std::string subtitle = {}, int samples = 501);
+
+// x(t) by cubic Hermite interpolation between the trajectory's samples (t clamped to the motion).
+State state_at(const ViewModel& view, double t);
+
+// χ2(T) within kLandingTolerance of π (mod 2π), on a feasible motion.
+bool landed(const ViewModel& view);
+
+}  // namespace felis::ui

@@ -1,0 +1,71 @@
+// The off-screen backend: an OSMesa OpenGL 3.3 core context rendering into memory (no X server).
+#include <GL/osmesa.h>
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "felis/ui/backend.hpp"
+
+namespace felis::ui {
+namespace {
+
+class OsMesaBackend final : public RenderBackend {
+ public:
+  OsMesaBackend(int width, int height)
+      : width_(width), height_(height), buffer_(static_cast<std::size_t>(width) * height * 4) {
+    const int attributes[] = {OSMESA_FORMAT,
+                              OSMESA_RGBA,
+                              OSMESA_DEPTH_BITS,
+                              24,
+                              OSMESA_STENCIL_BITS,
+                              8,
+                              OSMESA_PROFILE,
+                              OSMESA_CORE_PROFILE,
+                              OSMESA_CONTEXT_MAJOR_VERSION,
+                              3,
+                              OSMESA_CONTEXT_MINOR_VERSION,
+                              3,
+                              0};
+    context_ = OSMesaCreateContextAttribs(attributes, nullptr);
+    if (context_ == nullptr) {
+      throw std::runtime_error("OSMesa could not create an OpenGL 3.3 core context");
+    }
+    make_current();
+  }
+  ~OsMesaBackend() override { OSMesaDestroyContext(context_); }
+  OsMesaBackend(const OsMesaBackend&) = delete;
+  OsMesaBackend& operator=(const OsMesaBackend&) = delete;
+
+  [[nodiscard]] bool is_headless() const override { return true; }
+  [[nodiscard]] GlGetProc getproc() const override { return &OSMesaGetProcAddress; }
+  [[nodiscard]] int width() const override { return width_; }
+  [[nodiscard]] int height() const override { return height_; }
+  [[nodiscard]] void* native_window() const override { return nullptr; }
+  [[nodiscard]] bool should_close() const override { return false; }
+  void begin_frame() override { make_current(); }
+  void end_frame() override {
+    const auto finish = reinterpret_cast<void (*)()>(OSMesaGetProcAddress("glFinish"));
+    finish();
+  }
+
+ private:
+  void make_current() {
+    if (OSMesaMakeCurrent(context_, buffer_.data(), GL_UNSIGNED_BYTE, width_, height_) == 0) {
+      throw std::runtime_error("OSMesa could not make its context current");
+    }
+  }
+
+  int width_;
+  int height_;
+  std::vector<unsigned char> buffer_;
+  OSMesaContext context_ = nullptr;
+};
+
+}  // namespace
+
+std::unique_ptr<RenderBackend> create_headless_backend(int width, int height) {
+  return std::make_unique<OsMesaBackend>(width, height);
+}
+
+}  // namespace felis::ui

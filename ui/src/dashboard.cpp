@@ -1,0 +1,524 @@
+// The views: figure specs from a view model, the 3D view with its overlays, the summary and the
+// dashboard layout.
+//
+// [SECTION] Names and formatting
+// [SECTION] Figures
+// [SECTION] 3D view
+// [SECTION] Summary and terminal state
+// [SECTION] Layout
+#include "felis/ui/dashboard.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <functional>
+#include <stdexcept>
+
+#include "felis/geometry.hpp"
+#include "felis/ui/renderer.hpp"
+
+namespace felis::ui {
+namespace {
+
+// [SECTION] Names and formatting
+
+constexpr std::array<const char*, kStateDim> kStateLabels = {"ψ",  "θ1",    "θ2",     "χ1",    "χ2",
+                                                             "χ3", "dψ/dt", "dφ1/dt", "dφ2/dt"};
+
+constexpr std::array<View, 7> kViews = {View::kDashboard,  View::kRobot, View::kTorques,
+                                        View::kAngles,     View::kEuler, View::kRates,
+                                        View::kConvergence};
+
+std::string printf_string(const char* format, double value) {
+  char text[96];
+  std::snprintf(text, sizeof(text), format, value);
+  return text;
+}
+
+// An angle (or a rate when rate is set) in the chosen unit.
+std::string angle_text(double value, AngleUnit unit, bool rate = false) {
+  if (unit == AngleUnit::kDegrees) {
+    return printf_string(rate ? "%.1f°/s" : "%.1f°", value * 180.0 / kPi);
+  }
+  return printf_string("%.3f", value);
+}
+
+std::string state_value_text(int i, double value, AngleUnit unit) {
+  return angle_text(value, unit, i >= kBendRate);
+}
+
+// Same target value for several states: one marker with a combined label.
+void add_target(PlotSpec& spec, double value, const std::string& label, ImU32 colour) {
+  for (PlotTarget& t : spec.targets) {
+    if (std::abs(t.value - value) < 1e-12) {
+      t.label += ", " + label;
+      t.colour = IM_COL32(90, 90, 100, 255);
+      return;
+    }
+  }
+  spec.targets.push_back({value, label, colour});
+}
+
+PlotSeries series(const std::string& label, const std::vector<double>& x,
+                  const std::vector<double>& y, ImU32 colour) {
+  PlotSeries s;
+  s.label = label;
+  s.x = x;
+  s.y = y;
+  s.colour = colour;
+  return s;
+}
+
+PlotSpec state_figure(const ViewModel& view, const std::string& title, std::array<int, 3> states,
+                      std::array<ImU32, 3> colours, ValueFormat format, AngleUnit unit,
+                      const std::string& y_label) {
+  PlotSpec spec;
+  spec.title = title;
+  spec.x_label = "t [s]";
+  spec.y_label = y_label;
+  spec.y_format = format;
+  spec.angle_unit = unit;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const int i = states[k];
+    spec.series.push_back(series(kStateLabels[static_cast<std::size_t>(i)], view.time,
+                                 view.states[static_cast<std::size_t>(i)], colours[k]));
+  }
+  for (std::size_t k = 0; k < 3; ++k) {
+    const int i = states[k];
+    add_target(spec, view.settings.target[i],
+               std::string(kStateLabels[static_cast<std::size_t>(i)]) + " target", colours[k]);
+  }
+  return spec;
+}
+
+}  // namespace
+
+const char* to_string(View view) {
+  switch (view) {
+    case View::kDashboard:
+      return "dashboard";
+    case View::kRobot:
+      return "robot";
+    case View::kTorques:
+      return "torques";
+    case View::kAngles:
+      return "angles";
+    case View::kEuler:
+      return "euler";
+    case View::kRates:
+      return "rates";
+    case View::kConvergence:
+      return "convergence";
+  }
+  return "dashboard";
+}
+
+View parse_view(const std::string& name) {
+  for (View v : kViews) {
+    if (name == to_string(v)) return v;
+  }
+  throw std::invalid_argument(
+      "view must be dashboard, robot, torques, angles, euler, rates or convergence, got '" + name +
+      "'");
+}
+
+double shown_time(const ViewModel& view, const DashboardState& state) {
+  return state.time < 0.0 ? view.end_time() : std::min(state.time, view.end_time());
+}
+
+// [SECTION] Figures
+
+PlotSpec torque_figure(const ViewModel& view) {
+  PlotSpec spec;
+  spec.title = "Fig. 2  torques u(t)";
+  spec.x_label = "t [s]";
+  spec.y_label = "N·m";
+  const std::array<const char*, 3> names = {"u1 (ψ)", "u2 (θ1)", "u3 (θ2)"};
+  const std::array<ImU32, 3> colours = {kBendColour, kFrontColour, kRearColour};
+  for (std::size_t j = 0; j < 3; ++j) {
+    spec.series.push_back(series(names[j], view.time, view.torques[j], colours[j]));
+  }
+  for (std::size_t j = 0; j < 3; ++j) {
+    if (view.knot_times.empty()) break;
+    PlotSeries knots = series("", view.knot_times, view.knot_values[j], colours[j]);
+    knots.line = false;
+    knots.markers = true;
+    knots.in_legend = false;
+    spec.series.push_back(std::move(knots));
+  }
+  return spec;
+}
+
+PlotSpec angle_figure(const ViewModel& view, AngleUnit unit) {
+  return state_figure(view, "Fig. 3  bend ψ and twists θ1, θ2", {kBend, kTwistFront, kTwistRear},
+                      {kBendColour, kFrontColour, kRearColour}, ValueFormat::kAngle, unit,
+                      unit == AngleUnit::kDegrees ? "deg" : "rad");
+}
+
+PlotSpec euler_figure(const ViewModel& view, AngleUnit unit) {
+  return state_figure(view, "Fig. 4  orientation χ1, χ2, χ3", {kEuler1, kEuler2, kEuler3},
+                      {kEulerColours[0], kEulerColours[1], kEulerColours[2]}, ValueFormat::kAngle,
+                      unit, unit == AngleUnit::kDegrees ? "deg" : "rad");
+}
+
+PlotSpec rate_figure(const ViewModel& view, AngleUnit unit) {
+  const bool degrees = unit == AngleUnit::kDegrees;
+  return state_figure(
+      view, "Fig. 5  rates dψ/dt, dφ1/dt, dφ2/dt", {kBendRate, kMeanTwistRate, kDiffTwistRate},
+      {kRateColours[0], kRateColours[1], kRateColours[2]},
+      degrees ? ValueFormat::kAngle : ValueFormat::kNumber, unit, degrees ? "deg/s" : "rad/s");
+}
+
+PlotSpec convergence_figure(const ViewModel& view) {
+  PlotSpec spec;
+  spec.title = "best J per iteration";
+  spec.x_label = "iteration";
+  spec.y_scale = AxisScale::kLog;
+  spec.note = "no optimisation history in this session";
+  if (!view.cost_history.empty()) {
+    PlotSeries s;
+    s.label = "best J";
+    s.colour = kCostColour;
+    for (std::size_t i = 0; i < view.cost_history.size(); ++i) {
+      s.x.push_back(static_cast<double>(i));
+      s.y.push_back(view.cost_history[i]);
+    }
+    spec.series.push_back(std::move(s));
+  }
+  if (view.reference_cost > 0.0) {
+    spec.targets.push_back({view.reference_cost,
+                            printf_string("paper J = %.2f", view.reference_cost),
+                            IM_COL32(200, 60, 40, 255)});
+  }
+  return spec;
+}
+
+// [SECTION] 3D view
+
+SceneSpec scene_for(const ViewModel& view, const DashboardState& state, double aspect) {
+  SceneSpec spec;
+  const BodyDimensions dims = dimensions_for(view.model);
+  spec.half_length = dims.half_length;
+  spec.radius = dims.radius;
+  spec.camera = state.camera;
+  if (state.ghosts >= 2) {
+    const int k = state.ghosts;
+    const double spacing = 3.2 * dims.half_length + 2.0 * dims.radius;
+    for (int i = 0; i < k; ++i) {
+      ScenePose pose;
+      const double t = view.end_time() * i / (k - 1);
+      pose.state = state_at(view, t);
+      // Camera right is −x from the default ghost camera: time runs left to right.
+      pose.offset = Eigen::Vector3d(-(i - (k - 1) / 2.0) * spacing, 0.0, 0.0);
+      pose.fade = 0.0f;
+      spec.poses.push_back(pose);
+    }
+    spec.camera = frame_poses(state.camera, spec.poses, aspect);
+  } else {
+    ScenePose pose;
+    pose.state = state_at(view, shown_time(view, state));
+    spec.poses.push_back(pose);
+  }
+  return spec;
+}
+
+namespace {
+
+ImTextureID texture_id(unsigned texture) {
+  return reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(texture));
+}
+
+ImVec2 to_screen(const ImVec2& origin, const Eigen::Vector2f& p) {
+  return ImVec2(origin.x + p.x(), origin.y + p.y());
+}
+
+void text_with_halo(ImDrawList* draw, ImVec2 p, ImU32 colour, const char* text) {
+  const ImVec2 size = ImGui::CalcTextSize(text);
+  draw->AddRectFilled(ImVec2(p.x - 3, p.y - 1), ImVec2(p.x + size.x + 3, p.y + size.y + 1),
+                      IM_COL32(255, 255, 255, 190), 3.0f);
+  draw->AddText(p, colour, text);
+}
+
+// "feet up", "feet down" or "turning", from the legs' world direction (world z is up).
+const char* posture(const State& x, double half_length) {
+  const RobotPose pose = robot_pose(x, half_length);
+  const double up = 0.5 * (pose.bodies[0].legs.z() + pose.bodies[1].legs.z());
+  if (up > 0.7) return "upside down: feet up";
+  if (up < -0.7) return "landing posture: feet down";
+  return "turning over";
+}
+
+void draw_robot(Renderer& renderer, const ViewModel& view, DashboardState& state, ImVec2 size) {
+  const int w = std::max(16, static_cast<int>(size.x));
+  const int h = std::max(16, static_cast<int>(size.y));
+  const ImVec2 origin = ImGui::GetCursorScreenPos();
+  if (state.interactive) {
+    ImGui::InvisibleButton("robot_view", ImVec2(static_cast<float>(w), static_cast<float>(h)));
+    const ImGuiIO& io = ImGui::GetIO();
+    if (ImGui::IsItemActive() && ImGui::IsMouseDragging(ImGuiMouseButton_Left)) {
+      state.camera.yaw -= io.MouseDelta.x * 0.01;
+      state.camera.pitch = std::clamp(state.camera.pitch + io.MouseDelta.y * 0.01, -1.5, 1.5);
+    }
+    if (ImGui::IsItemHovered() && io.MouseWheel != 0.0f) {
+      state.camera.distance = std::clamp(
+          state.camera.distance * std::pow(0.9, static_cast<double>(io.MouseWheel)), 5.0, 300.0);
+    }
+    ImGui::SetCursorScreenPos(origin);
+  }
+  const SceneSpec spec = scene_for(view, state, static_cast<double>(w) / h);
+  const SceneView scene = renderer.scene().render(0, spec, w, h);
+  ImGui::Image(texture_id(scene.texture), ImVec2(static_cast<float>(w), static_cast<float>(h)),
+               ImVec2(0, 1), ImVec2(1, 0));
+  ImDrawList* draw = ImGui::GetWindowDrawList();
+  const ImU32 ink = IM_COL32(25, 28, 35, 255);
+  const float line_h = ImGui::GetTextLineHeightWithSpacing();
+
+  // Axis labels at the tips of the world axes.
+  const Eigen::Vector3d axes = axes_origin(spec);
+  const char* axis_names[3] = {"x", "y", "z up"};
+  for (int a = 0; a < 3; ++a) {
+    Eigen::Vector3d tip = axes;
+    tip[a] += kAxesLength + 0.9;
+    if (const auto p = project(scene, tip)) {
+      text_with_halo(draw, to_screen(origin, *p + Eigen::Vector2f(-4.0f, -8.0f)), ink,
+                     axis_names[a]);
+    }
+  }
+
+  ImVec2 cursor(origin.x + 8.0f, origin.y + 6.0f);
+  if (state.ghosts >= 2) {
+    for (std::size_t i = 0; i < spec.poses.size(); ++i) {
+      const double t =
+          view.end_time() * static_cast<double>(i) / static_cast<double>(spec.poses.size() - 1);
+      const Eigen::Vector3d below = spec.poses[i].offset + Eigen::Vector3d(0.0, 0.0, -6.5);
+      if (const auto p = project(scene, below)) {
+        const std::string label = printf_string("t = %.2f s", t);
+        const float tw = ImGui::CalcTextSize(label.c_str()).x;
+        text_with_halo(draw, to_screen(origin, *p + Eigen::Vector2f(-tw / 2, 0.0f)), ink,
+                       label.c_str());
+      }
+    }
+    const std::string strip = "the flip in " + std::to_string(spec.poses.size()) + " poses, " +
+                              printf_string("0 … %.2f s, left to right", view.end_time());
+    text_with_halo(draw, cursor, ink, strip.c_str());
+    cursor.y += line_h;
+  } else {
+    const double t = shown_time(view, state);
+    const State x = state_at(view, t);
+    text_with_halo(
+        draw, cursor, ink,
+        (printf_string("t = %.2f s", t) + printf_string(" of T = %.2f s", view.duration()))
+            .c_str());
+    cursor.y += line_h;
+    const std::string angles = "ψ = " + angle_text(x[kBend], state.angle_unit) +
+                               "   χ2 = " + angle_text(x[kEuler2], state.angle_unit) +
+                               "   θ1 = " + angle_text(x[kTwistFront], state.angle_unit) +
+                               "   θ2 = " + angle_text(x[kTwistRear], state.angle_unit);
+    text_with_halo(draw, cursor, ink, angles.c_str());
+    cursor.y += line_h;
+    text_with_halo(draw, cursor, IM_COL32(60, 60, 70, 255), posture(x, spec.half_length));
+  }
+  // Legend, bottom left.
+  ImVec2 legend(origin.x + 8.0f, origin.y + static_cast<float>(h) - line_h * 2.0f - 6.0f);
+  const struct {
+    ImU32 colour;
+    const char* text;
+  } items[2] = {{kFrontColour, "front body B1 (head), twist θ1"},
+                {kRearColour, "rear body B2 (tail), twist θ2"}};
+  for (const auto& item : items) {
+    const ImVec2 size_text = ImGui::CalcTextSize(item.text);
+    draw->AddRectFilled(ImVec2(legend.x - 3, legend.y - 1),
+                        ImVec2(legend.x + size_text.x + 22, legend.y + size_text.y + 1),
+                        IM_COL32(255, 255, 255, 190), 3.0f);
+    draw->AddRectFilled(ImVec2(legend.x, legend.y + 3), ImVec2(legend.x + 12, legend.y + 13),
+                        item.colour, 2.0f);
+    draw->AddText(ImVec2(legend.x + 18, legend.y), ink, item.text);
+    legend.y += line_h;
+  }
+  const char* hint = "dark stripe: back · cylinders: legs";
+  const ImVec2 hint_size = ImGui::CalcTextSize(hint);
+  text_with_halo(draw,
+                 ImVec2(origin.x + static_cast<float>(w) - hint_size.x - 10.0f,
+                        origin.y + static_cast<float>(h) - line_h - 4.0f),
+                 IM_COL32(70, 70, 80, 255), hint);
+
+  if (state.interactive) {
+    const ImVec2 after = ImGui::GetCursorScreenPos();
+    ImGui::SetCursorScreenPos(ImVec2(origin.x + static_cast<float>(w) - 250.0f, origin.y + 6.0f));
+    for (CameraPreset preset : {CameraPreset::kThreeQuarter, CameraPreset::kSide,
+                                CameraPreset::kFront, CameraPreset::kTop}) {
+      if (ImGui::SmallButton(to_string(preset))) state.camera = camera_preset(preset);
+      ImGui::SameLine();
+    }
+    ImGui::NewLine();
+    ImGui::SetCursorScreenPos(after);
+  }
+}
+
+// [SECTION] Summary and terminal state
+
+ImU32 error_colour(double error) {
+  const double e = std::abs(error);
+  if (e < 0.05) return IM_COL32(30, 140, 60, 255);
+  if (e < 0.3) return IM_COL32(190, 130, 20, 255);
+  return IM_COL32(200, 40, 40, 255);
+}
+
+void draw_summary(Renderer& renderer, const ViewModel& view, const DashboardState& state) {
+  const Evaluation& e = view.evaluation;
+  ImGui::PushFont(renderer.fonts().heading);
+  ImGui::TextUnformatted(view.title.empty() ? "Felis: falling-cat robot flip" : view.title.c_str());
+  ImGui::PopFont();
+  if (!view.subtitle.empty()) {
+    ImGui::SameLine();
+    ImGui::TextColored(ImVec4(0.35f, 0.37f, 0.42f, 1.0f), "  %s", view.subtitle.c_str());
+  }
+  const double penalty_term = view.settings.penalty * e.terminal_error.squaredNorm();
+  ImGui::Text("J = %.4g", e.cost);
+  ImGui::SameLine(0, 24);
+  ImGui::Text("energy ∫u·u dt = %.4g", e.energy);
+  ImGui::SameLine(0, 24);
+  ImGui::Text("terminal ‖x(T) − x_f‖ = %.4g  (τ‖·‖² = %.4g, τ = %.5g)", e.terminal_error.norm(),
+              penalty_term, view.settings.penalty);
+  ImGui::SameLine(0, 24);
+  const double chi2 = e.final_state[kEuler2];
+  if (!e.feasible()) {
+    const std::string why =
+        e.violation ? e.violation->message() : "the integrator's step underflowed";
+    ImGui::TextColored(ImVec4(0.8f, 0.15f, 0.15f, 1.0f), "INFEASIBLE: %s", why.c_str());
+  } else if (landed(view)) {
+    ImGui::TextColored(ImVec4(0.1f, 0.55f, 0.2f, 1.0f), "LANDED: χ2(T) = %s ≈ π",
+                       angle_text(chi2, state.angle_unit).c_str());
+  } else {
+    ImGui::TextColored(ImVec4(0.8f, 0.15f, 0.15f, 1.0f), "NOT LANDED: χ2(T) = %s, target π",
+                       angle_text(chi2, state.angle_unit).c_str());
+  }
+  ImGui::TextColored(ImVec4(0.35f, 0.37f, 0.42f, 1.0f),
+                     "T = %.3g s, ΔT = %.3g s (%s), I1 = %.5g, ν = %.5g, λ = %.5g; controls: %s, "
+                     "%d coefficients",
+                     view.settings.duration, view.settings.dt, to_string(view.settings.integrator),
+                     view.model.inertia, view.model.inertia_ratio, view.model.mass_ratio,
+                     view.basis->kind() == BasisKind::kSpline ? "natural cubic spline" : "Fourier",
+                     view.basis->dimension());
+}
+
+void draw_terminal_table(const ViewModel& view, const DashboardState& state) {
+  ImGui::TextUnformatted("terminal state x(T) against the target x_f");
+  const ImGuiTableFlags flags =
+      ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerH | ImGuiTableFlags_SizingStretchProp;
+  if (!ImGui::BeginTable("terminal", 4, flags)) return;
+  ImGui::TableSetupColumn("state");
+  ImGui::TableSetupColumn("x(T)");
+  ImGui::TableSetupColumn("x_f");
+  ImGui::TableSetupColumn("error");
+  ImGui::TableHeadersRow();
+  const Evaluation& e = view.evaluation;
+  for (int i = 0; i < kStateDim; ++i) {
+    ImGui::TableNextRow();
+    ImGui::TableNextColumn();
+    ImGui::TextUnformatted(kStateLabels[static_cast<std::size_t>(i)]);
+    ImGui::TableNextColumn();
+    ImGui::TextUnformatted(state_value_text(i, e.final_state[i], state.angle_unit).c_str());
+    ImGui::TableNextColumn();
+    const double target = view.settings.target[i];
+    const std::string target_text = state.angle_unit == AngleUnit::kRadians && i < kBendRate
+                                        ? format_pi_fraction(target)
+                                        : state_value_text(i, target, state.angle_unit);
+    ImGui::TextUnformatted(target_text.c_str());
+    ImGui::TableNextColumn();
+    ImGui::PushStyleColor(ImGuiCol_Text, error_colour(e.terminal_error[i]));
+    ImGui::TextUnformatted(state_value_text(i, e.terminal_error[i], state.angle_unit).c_str());
+    ImGui::PopStyleColor();
+  }
+  ImGui::EndTable();
+}
+
+// [SECTION] Layout
+
+void panel(const char* id, ImVec2 pos, ImVec2 size, const std::function<void(ImVec2)>& body,
+           bool padded = true) {
+  ImGui::SetCursorPos(pos);
+  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, padded ? ImVec2(6, 4) : ImVec2(0, 0));
+  ImGui::BeginChild(id, size, padded,
+                    ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse);
+  body(ImGui::GetContentRegionAvail());
+  ImGui::EndChild();
+  ImGui::PopStyleVar();
+}
+
+}  // namespace
+
+void draw_view(Renderer& renderer, const ViewModel& view, DashboardState& state, View which,
+               ImVec2 size) {
+  double cursor = shown_time(view, state);
+  double* time_cursor = &cursor;
+  ImGui::PushID(to_string(which));
+  switch (which) {
+    case View::kRobot:
+      draw_robot(renderer, view, state, size);
+      break;
+    case View::kTorques:
+      draw_plot("torques", torque_figure(view), state.torques, size, time_cursor);
+      break;
+    case View::kAngles:
+      draw_plot("angles", angle_figure(view, state.angle_unit), state.angles, size, time_cursor);
+      break;
+    case View::kEuler:
+      draw_plot("euler", euler_figure(view, state.angle_unit), state.euler, size, time_cursor);
+      break;
+    case View::kRates:
+      draw_plot("rates", rate_figure(view, state.angle_unit), state.rates, size, time_cursor);
+      break;
+    case View::kConvergence:
+      draw_plot("convergence", convergence_figure(view), state.convergence, size);
+      break;
+    case View::kDashboard: {
+      const ImVec2 start = ImGui::GetCursorPos();
+      const float gap = 6.0f;
+      const float line_h = ImGui::GetTextLineHeightWithSpacing();
+      const float header = line_h * 3.0f + 10.0f;
+      panel("summary", start, ImVec2(size.x, header),
+            [&](ImVec2) { draw_summary(renderer, view, state); });
+      const float body_y = start.y + header + gap;
+      const float body_h = size.y - header - gap;
+      const float left_w = std::floor(size.x * 0.44f);
+      const float robot_h = std::floor(body_h * 0.60f);
+      panel(
+          "robot", ImVec2(start.x, body_y), ImVec2(left_w, robot_h),
+          [&](ImVec2 avail) { draw_robot(renderer, view, state, avail); }, false);
+      const float lower_y = body_y + robot_h + gap;
+      const float lower_h = body_h - robot_h - gap;
+      const float table_w = std::floor(left_w * 0.5f - gap / 2);
+      panel("table", ImVec2(start.x, lower_y), ImVec2(table_w, lower_h),
+            [&](ImVec2) { draw_terminal_table(view, state); });
+      panel(
+          "convergence", ImVec2(start.x + table_w + gap, lower_y),
+          ImVec2(left_w - table_w - gap, lower_h),
+          [&](ImVec2 avail) {
+            draw_plot("convergence", convergence_figure(view), state.convergence, avail);
+          },
+          false);
+      const float right_x = start.x + left_w + gap;
+      const float right_w = size.x - left_w - gap;
+      const float cell_w = std::floor((right_w - gap) / 2);
+      const float cell_h = std::floor((body_h - gap) / 2);
+      const std::array<View, 4> figures = {View::kTorques, View::kAngles, View::kEuler,
+                                           View::kRates};
+      for (std::size_t k = 0; k < 4; ++k) {
+        const ImVec2 pos(right_x + static_cast<float>(k % 2) * (cell_w + gap),
+                         body_y + static_cast<float>(k / 2) * (cell_h + gap));
+        panel(
+            to_string(figures[k]), pos, ImVec2(cell_w, cell_h),
+            [&](ImVec2 avail) { draw_view(renderer, view, state, figures[k], avail); }, false);
+      }
+      break;
+    }
+  }
+  ImGui::PopID();
+  if (which != View::kDashboard && which != View::kRobot && cursor != shown_time(view, state)) {
+    state.time = cursor;
+  }
+}
+
+}  // namespace felis::ui

@@ -1,0 +1,413 @@
+// The plot widget: ticks, fitting, drawing and interaction.
+//
+// [SECTION] Ticks and labels
+// [SECTION] Fit
+// [SECTION] Drawing
+#include "felis/ui/plot.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numeric>
+
+#include "felis/model.hpp"
+
+namespace felis::ui {
+namespace {
+
+// [SECTION] Ticks and labels
+
+std::string format_number(double value, double step) {
+  if (std::abs(value) < step * 1e-6) value = 0.0;
+  const int decimals = std::clamp(static_cast<int>(-std::floor(std::log10(step) + 1e-9)), 0, 6);
+  char text[64];
+  std::snprintf(text, sizeof(text), "%.*f", decimals, value);
+  std::string s = text;
+  if (s[0] == '-') s = "\xE2\x88\x92" + s.substr(1);  // U+2212 minus sign
+  return s;
+}
+
+std::string format_decade(double exponent) {
+  const double v = std::pow(10.0, exponent);
+  char text[64];
+  if (exponent >= -3 && exponent <= 5) {
+    std::snprintf(text, sizeof(text), "%g", v);
+  } else {
+    std::snprintf(text, sizeof(text), "1e%d", static_cast<int>(std::lround(exponent)));
+  }
+  return text;
+}
+
+// Plotted value of a data value.
+double to_plot(double y, AxisScale scale, ValueFormat format, AngleUnit unit) {
+  if (format == ValueFormat::kAngle && unit == AngleUnit::kDegrees) y = y * 180.0 / kPi;
+  if (scale == AxisScale::kLog)
+    return y > 0.0 ? std::log10(y) : std::numeric_limits<double>::quiet_NaN();
+  return y;
+}
+
+std::string format_value(double y, ValueFormat format, AngleUnit unit) {
+  char text[64];
+  if (format == ValueFormat::kAngle) {
+    if (unit == AngleUnit::kDegrees) {
+      std::snprintf(text, sizeof(text), "%.1f°", y * 180.0 / kPi);
+    } else {
+      std::snprintf(text, sizeof(text), "%.4f (%.3fπ)", y, y / kPi);
+    }
+  } else {
+    std::snprintf(text, sizeof(text), "%.4g", y);
+  }
+  return text;
+}
+
+}  // namespace
+
+std::string format_pi_fraction(double value) {
+  const double turns = value / kPi;
+  for (int q : {1, 2, 3, 4, 6, 12}) {
+    const double p = turns * q;
+    const long rounded = std::lround(p);
+    if (std::abs(p - static_cast<double>(rounded)) > 1e-6) continue;
+    if (rounded == 0) return "0";
+    const long g = std::gcd(std::labs(rounded), static_cast<long>(q));
+    const long num = rounded / g;
+    const long den = q / g;
+    std::string s = num < 0 ? "\xE2\x88\x92" : "";
+    if (std::labs(num) != 1) s += std::to_string(std::labs(num));
+    s += "π";
+    if (den != 1) {
+      s += '/';
+      s += std::to_string(den);
+    }
+    return s;
+  }
+  return format_number(value, 0.01);
+}
+
+std::vector<Tick> make_ticks(double low, double high, int target, AxisScale scale,
+                             ValueFormat format, AngleUnit unit) {
+  std::vector<Tick> ticks;
+  if (!(high > low) || !std::isfinite(low) || !std::isfinite(high)) return ticks;
+  const double range = high - low;
+  target = std::max(target, 2);
+  if (scale == AxisScale::kLog) {
+    const double step = std::max(1.0, std::ceil(range / target));
+    for (double e = std::ceil(low / step) * step; e <= high + 1e-9; e += step) {
+      ticks.push_back({e, format_decade(e)});
+    }
+    if (ticks.size() < 2) {  // less than a decade shown: 1-2-5 within it
+      ticks.clear();
+      for (double e = std::floor(low); e <= high; e += 1.0) {
+        for (double m : {1.0, 2.0, 5.0}) {
+          const double v = e + std::log10(m);
+          if (v >= low - 1e-9 && v <= high + 1e-9) {
+            char text[32];
+            std::snprintf(text, sizeof(text), "%g", std::pow(10.0, v));
+            ticks.push_back({v, text});
+          }
+        }
+      }
+    }
+    if (ticks.size() < 2) {  // a fraction of a decade: a 1-2-5 step in the data's own units
+      ticks.clear();
+      const double a = std::pow(10.0, low);
+      const double b = std::pow(10.0, high);
+      for (const Tick& t :
+           make_ticks(a, b, target, AxisScale::kLinear, ValueFormat::kNumber, unit)) {
+        if (t.value > 0.0) ticks.push_back({std::log10(t.value), t.label});
+      }
+    }
+    return ticks;
+  }
+  const double raw = range / target;
+  double step = 0.0;
+  const bool pi_steps = format == ValueFormat::kAngle && unit == AngleUnit::kRadians;
+  if (pi_steps && raw >= kPi / 12 * 0.6) {
+    for (double m : {1.0 / 12, 1.0 / 6, 1.0 / 4, 1.0 / 2, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0}) {
+      step = m * kPi;
+      if (step >= raw) break;
+    }
+  } else {
+    const double magnitude = std::pow(10.0, std::floor(std::log10(raw)));
+    for (double m : {1.0, 2.0, 5.0, 10.0}) {
+      step = m * magnitude;
+      if (step >= raw) break;
+    }
+  }
+  for (double k = std::ceil(low / step - 1e-9); k * step <= high + 1e-9 * step; k += 1.0) {
+    const double v = k * step;
+    std::string label;
+    if (pi_steps && step >= kPi / 12 * 0.99) {
+      label = format_pi_fraction(v);
+    } else if (format == ValueFormat::kAngle && unit == AngleUnit::kDegrees) {
+      label = format_number(v, step) + "°";
+    } else {
+      label = format_number(v, step);
+    }
+    ticks.push_back({v, label});
+    if (ticks.size() > 64) break;
+  }
+  return ticks;
+}
+
+namespace {
+
+// [SECTION] Fit
+
+void fit(const PlotSpec& spec, PlotState& state) {
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  for (const PlotSeries& s : spec.series) {
+    for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+      const double y = to_plot(s.y[i], spec.y_scale, spec.y_format, spec.angle_unit);
+      if (!std::isfinite(s.x[i]) || !std::isfinite(y)) continue;
+      x0 = std::min(x0, s.x[i]);
+      x1 = std::max(x1, s.x[i]);
+      y0 = std::min(y0, y);
+      y1 = std::max(y1, y);
+    }
+  }
+  for (const PlotTarget& t : spec.targets) {
+    const double y = to_plot(t.value, spec.y_scale, spec.y_format, spec.angle_unit);
+    if (!std::isfinite(y)) continue;
+    y0 = std::min(y0, y);
+    y1 = std::max(y1, y);
+  }
+  if (!std::isfinite(x0)) {
+    x0 = 0.0;
+    x1 = 1.0;
+    y0 = 0.0;
+    y1 = 1.0;
+  }
+  if (x1 - x0 < 1e-12) {
+    x0 -= 0.5;
+    x1 += 0.5;
+  }
+  if (y1 - y0 < 1e-12) {
+    const double pad = std::max(std::abs(y0) * 0.1, 0.5);
+    y0 -= pad;
+    y1 += pad;
+  }
+  const double pad = (y1 - y0) * 0.07;
+  state.x_min = x0;
+  state.x_max = x1;
+  state.y_min = y0 - pad;
+  state.y_max = y1 + pad;
+  state.fit = false;
+}
+
+// [SECTION] Drawing
+
+void dashed_line(ImDrawList* draw, ImVec2 a, ImVec2 b, ImU32 colour, float thickness) {
+  const float length = std::hypot(b.x - a.x, b.y - a.y);
+  const float dash = 6.0f, gap = 4.0f;
+  for (float s = 0.0f; s < length; s += dash + gap) {
+    const float e = std::min(s + dash, length);
+    draw->AddLine(ImVec2(a.x + (b.x - a.x) * s / length, a.y + (b.y - a.y) * s / length),
+                  ImVec2(a.x + (b.x - a.x) * e / length, a.y + (b.y - a.y) * e / length), colour,
+                  thickness);
+  }
+}
+
+ImU32 with_alpha(ImU32 colour, int alpha) {
+  return (colour & ~IM_COL32_A_MASK) | (static_cast<ImU32>(alpha) << IM_COL32_A_SHIFT);
+}
+
+}  // namespace
+
+void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 size,
+               double* time_cursor) {
+  ImGui::PushID(id);
+  const ImVec2 origin = ImGui::GetCursorScreenPos();
+  size.x = std::max(size.x, 80.0f);
+  size.y = std::max(size.y, 60.0f);
+  ImGui::InvisibleButton("plot", size);
+  const bool hovered = ImGui::IsItemHovered();
+  const bool active = ImGui::IsItemActive();
+  ImDrawList* draw = ImGui::GetWindowDrawList();
+  const float line_h = ImGui::GetTextLineHeight();
+
+  if (state.fit) fit(spec, state);
+
+  // Frame and plot area: room for the title above, tick labels left and below.
+  const ImVec2 frame_max(origin.x + size.x, origin.y + size.y);
+  draw->AddRectFilled(origin, frame_max, IM_COL32(255, 255, 255, 255), 3.0f);
+  draw->AddRect(origin, frame_max, IM_COL32(205, 208, 214, 255), 3.0f);
+  const float left =
+      origin.x + (spec.y_label.empty() ? 8.0f : line_h + 8.0f) + ImGui::CalcTextSize("−0.000").x;
+  const float top = origin.y + line_h * 1.5f;
+  const float right = frame_max.x - 10.0f;
+  const float bottom = frame_max.y - line_h * (spec.x_label.empty() ? 1.4f : 2.5f);
+  const ImVec2 area_min(left, top);
+  const ImVec2 area_max(right, std::max(bottom, top + 10.0f));
+  const float w = area_max.x - area_min.x;
+  const float h = area_max.y - area_min.y;
+  state.area_min = area_min;
+  state.area_max = area_max;
+
+  const double xr = std::max(state.x_max - state.x_min, 1e-12);
+  const double yr = std::max(state.y_max - state.y_min, 1e-12);
+  auto px = [&](double x) { return area_min.x + static_cast<float>((x - state.x_min) / xr) * w; };
+  auto py = [&](double y) { return area_max.y - static_cast<float>((y - state.y_min) / yr) * h; };
+
+  // Interaction: wheel zoom around the mouse, drag pan, double-click fit, click moves the cursor.
+  const ImGuiIO& io = ImGui::GetIO();
+  if (hovered && io.MouseWheel != 0.0f) {
+    const double factor = std::pow(0.85, static_cast<double>(io.MouseWheel));
+    const double mx = state.x_min + (io.MousePos.x - area_min.x) / w * xr;
+    const double my = state.y_min + (area_max.y - io.MousePos.y) / h * yr;
+    state.x_min = mx + (state.x_min - mx) * factor;
+    state.x_max = mx + (state.x_max - mx) * factor;
+    if (!io.KeyShift) {
+      state.y_min = my + (state.y_min - my) * factor;
+      state.y_max = my + (state.y_max - my) * factor;
+    }
+  }
+  if (active && ImGui::IsMouseDragging(ImGuiMouseButton_Left, 2.0f)) {
+    state.x_min -= io.MouseDelta.x / w * xr;
+    state.x_max -= io.MouseDelta.x / w * xr;
+    state.y_min += io.MouseDelta.y / h * yr;
+    state.y_max += io.MouseDelta.y / h * yr;
+  }
+  if (hovered && ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) state.fit = true;
+  if (time_cursor != nullptr && ImGui::IsItemDeactivated() &&
+      io.MouseDragMaxDistanceSqr[0] < 16.0f) {
+    *time_cursor =
+        std::clamp(state.x_min + (io.MousePos.x - area_min.x) / w * xr, state.x_min, state.x_max);
+  }
+
+  // Title.
+  const ImVec2 title_size = ImGui::CalcTextSize(spec.title.c_str());
+  draw->AddText(ImVec2(origin.x + (size.x - title_size.x) * 0.5f, origin.y + line_h * 0.2f),
+                IM_COL32(30, 32, 38, 255), spec.title.c_str());
+
+  // Grid and ticks.
+  const ImU32 grid = IM_COL32(232, 234, 238, 255);
+  const ImU32 tick_text = IM_COL32(90, 94, 104, 255);
+  const int x_target = std::max(2, static_cast<int>(w / 70.0f));
+  const int y_target = std::max(2, static_cast<int>(h / 38.0f));
+  for (const Tick& t : make_ticks(state.x_min, state.x_max, x_target, AxisScale::kLinear,
+                                  ValueFormat::kNumber, AngleUnit::kRadians)) {
+    const float x = px(t.value);
+    draw->AddLine(ImVec2(x, area_min.y), ImVec2(x, area_max.y), grid);
+    const ImVec2 ts = ImGui::CalcTextSize(t.label.c_str());
+    draw->AddText(ImVec2(x - ts.x * 0.5f, area_max.y + 2.0f), tick_text, t.label.c_str());
+  }
+  for (const Tick& t : make_ticks(state.y_min, state.y_max, y_target, spec.y_scale, spec.y_format,
+                                  spec.angle_unit)) {
+    const float y = py(t.value);
+    draw->AddLine(ImVec2(area_min.x, y), ImVec2(area_max.x, y), grid);
+    const ImVec2 ts = ImGui::CalcTextSize(t.label.c_str());
+    draw->AddText(ImVec2(area_min.x - ts.x - 4.0f, y - ts.y * 0.5f), tick_text, t.label.c_str());
+  }
+  if (state.y_min < 0.0 && state.y_max > 0.0 && spec.y_scale == AxisScale::kLinear) {
+    draw->AddLine(ImVec2(area_min.x, py(0.0)), ImVec2(area_max.x, py(0.0)),
+                  IM_COL32(180, 184, 192, 255));
+  }
+  draw->AddRect(area_min, area_max, IM_COL32(170, 174, 182, 255));
+  if (!spec.x_label.empty()) {
+    const ImVec2 ts = ImGui::CalcTextSize(spec.x_label.c_str());
+    draw->AddText(ImVec2(area_min.x + (w - ts.x) * 0.5f, area_max.y + line_h + 3.0f), tick_text,
+                  spec.x_label.c_str());
+  }
+  if (!spec.y_label.empty()) {  // ImGui draws no rotated text: the unit goes above the axis
+    draw->AddText(ImVec2(origin.x + 6.0f, origin.y + line_h * 0.2f), tick_text,
+                  spec.y_label.c_str());
+  }
+
+  draw->PushClipRect(area_min, area_max, true);
+  // Targets under the data.
+  for (const PlotTarget& t : spec.targets) {
+    const double y = to_plot(t.value, spec.y_scale, spec.y_format, spec.angle_unit);
+    if (!std::isfinite(y)) continue;
+    dashed_line(draw, ImVec2(area_min.x, py(y)), ImVec2(area_max.x, py(y)),
+                with_alpha(t.colour, 200), 1.5f);
+    if (!t.label.empty()) {
+      const ImVec2 ts = ImGui::CalcTextSize(t.label.c_str());
+      draw->AddText(ImVec2(area_max.x - ts.x - 4.0f, py(y) - ts.y - 1.0f),
+                    with_alpha(t.colour, 230), t.label.c_str());
+    }
+  }
+  bool any_data = false;
+  std::vector<ImVec2> points;
+  for (const PlotSeries& s : spec.series) {
+    points.clear();
+    const std::size_t n = std::min(s.x.size(), s.y.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      const double y = to_plot(s.y[i], spec.y_scale, spec.y_format, spec.angle_unit);
+      if (!std::isfinite(y) || !std::isfinite(s.x[i])) continue;
+      points.emplace_back(px(s.x[i]), py(y));
+    }
+    if (points.empty()) continue;
+    any_data = true;
+    if (s.line && points.size() > 1) {
+      draw->AddPolyline(points.data(), static_cast<int>(points.size()), s.colour, ImDrawFlags_None,
+                        s.thickness);
+    }
+    if (s.markers) {
+      for (const ImVec2& p : points) {
+        draw->AddCircleFilled(p, 4.5f, IM_COL32(255, 255, 255, 255), 16);
+        draw->AddCircle(p, 4.5f, s.colour, 16, 2.0f);
+      }
+    }
+  }
+  if (time_cursor != nullptr) {
+    const float x = px(*time_cursor);
+    draw->AddLine(ImVec2(x, area_min.y), ImVec2(x, area_max.y), IM_COL32(60, 60, 70, 170), 1.5f);
+  }
+  draw->PopClipRect();
+  if (!any_data && !spec.note.empty()) {
+    const ImVec2 ts = ImGui::CalcTextSize(spec.note.c_str());
+    draw->AddText(ImVec2(area_min.x + (w - ts.x) * 0.5f, area_min.y + (h - ts.y) * 0.5f), tick_text,
+                  spec.note.c_str());
+  }
+
+  // Legend, top left inside the plot area.
+  float lx = area_min.x + 6.0f;
+  const float ly = area_min.y + 4.0f;
+  float legend_w = 0.0f;
+  for (const PlotSeries& s : spec.series) {
+    if (s.in_legend && !s.label.empty()) legend_w += ImGui::CalcTextSize(s.label.c_str()).x + 30.0f;
+  }
+  if (legend_w > 0.0f) {
+    draw->AddRectFilled(ImVec2(lx - 3.0f, ly - 1.0f), ImVec2(lx + legend_w, ly + line_h + 2.0f),
+                        IM_COL32(255, 255, 255, 215), 2.0f);
+    for (const PlotSeries& s : spec.series) {
+      if (!s.in_legend || s.label.empty()) continue;
+      const float cy = ly + line_h * 0.5f;
+      draw->AddLine(ImVec2(lx, cy), ImVec2(lx + 16.0f, cy), s.colour, 3.0f);
+      if (s.markers) draw->AddCircle(ImVec2(lx + 8.0f, cy), 3.5f, s.colour, 12, 1.5f);
+      draw->AddText(ImVec2(lx + 20.0f, ly), IM_COL32(40, 42, 48, 255), s.label.c_str());
+      lx += ImGui::CalcTextSize(s.label.c_str()).x + 30.0f;
+    }
+  }
+
+  // Hover readout: the samples nearest the mouse's x in every series.
+  if (hovered && io.MousePos.x >= area_min.x && io.MousePos.x <= area_max.x) {
+    const double mx = state.x_min + (io.MousePos.x - area_min.x) / w * xr;
+    draw->AddLine(ImVec2(io.MousePos.x, area_min.y), ImVec2(io.MousePos.x, area_max.y),
+                  IM_COL32(120, 120, 130, 90));
+    ImGui::BeginTooltip();
+    ImGui::Text("%s  x = %.3f", spec.title.c_str(), mx);
+    for (const PlotSeries& s : spec.series) {
+      if (s.x.empty() || s.label.empty()) continue;
+      const auto it = std::lower_bound(s.x.begin(), s.x.end(), mx);
+      std::size_t i = static_cast<std::size_t>(std::distance(s.x.begin(), it));
+      if (i == s.x.size() || (i > 0 && mx - s.x[i - 1] < s.x[i] - mx)) i = i == 0 ? 0 : i - 1;
+      const std::string value = format_value(s.y[i], spec.y_format, spec.angle_unit);
+      ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(s.colour), "%s(%.3f) = %s", s.label.c_str(),
+                         s.x[i], value.c_str());
+      const double y = to_plot(s.y[i], spec.y_scale, spec.y_format, spec.angle_unit);
+      if (std::isfinite(y)) draw->AddCircleFilled(ImVec2(px(s.x[i]), py(y)), 3.5f, s.colour);
+    }
+    for (const PlotTarget& t : spec.targets) {
+      const std::string value = format_value(t.value, spec.y_format, spec.angle_unit);
+      ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(t.colour), "%s = %s", t.label.c_str(),
+                         value.c_str());
+    }
+    ImGui::EndTooltip();
+  }
+  ImGui::PopID();
+}
+
+}  // namespace felis::ui

@@ -1,0 +1,108 @@
+// The rendering context: backend + ImGui + fonts + GL table + scene renderer, set up and torn down
+// in one place.
+#include "felis/ui/renderer.hpp"
+
+#include <imgui.h>
+#include <imgui_impl_glfw.h>
+#include <imgui_impl_opengl3.h>
+
+#include <filesystem>
+#include <stdexcept>
+
+#include "felis/ui/scene.hpp"
+#include "gl_api.hpp"
+#include "imgui_opengl3.hpp"
+
+namespace felis::ui {
+
+Renderer::Renderer(const RendererOptions& options) : interactive_(options.interactive) {
+  BackendChoice choice = create_backend(options.backend);
+  backend_ = std::move(choice.backend);
+  backend_reason_ = std::move(choice.reason);
+  if (interactive_ && backend_->native_window() == nullptr) interactive_ = false;
+
+  gl_ = std::make_unique<GlApi>();
+  gl_->load(backend_->getproc());
+  if (!load_imgui_opengl3(backend_->getproc())) {
+    throw std::runtime_error("the OpenGL context is older than 3.0");
+  }
+
+  imgui_ = ImGui::CreateContext();
+  ImGui::SetCurrentContext(imgui_);
+  ImGuiIO& io = ImGui::GetIO();
+  io.IniFilename = nullptr;  // a frame must not depend on a file left by an earlier run
+  io.LogFilename = nullptr;
+
+  // Latin, Greek (ψ θ χ φ π τ), punctuation, sub/superscripts, arrows, mathematical operators.
+  glyph_ranges_ = {0x0020, 0x00FF, 0x0370, 0x03FF, 0x2000, 0x206F, 0x2070, 0x209F,
+                   0x2190, 0x21FF, 0x2200, 0x22FF, 0x25A0, 0x25FF, 0};
+  std::error_code ec;
+  if (!options.font_path.empty() && std::filesystem::is_regular_file(options.font_path, ec)) {
+    fonts_.body = io.Fonts->AddFontFromFileTTF(options.font_path.c_str(), options.font_size,
+                                               nullptr, glyph_ranges_.data());
+    fonts_.heading = io.Fonts->AddFontFromFileTTF(
+        options.font_path.c_str(), options.font_size * 1.35f, nullptr, glyph_ranges_.data());
+  }
+  if (fonts_.body == nullptr || fonts_.heading == nullptr) {
+    io.Fonts->Clear();
+    fonts_.body = io.Fonts->AddFontDefault();
+    fonts_.heading = fonts_.body;
+    fonts_.fallback = true;
+  }
+
+  ImGui::StyleColorsLight();
+  ImGuiStyle& style = ImGui::GetStyle();
+  style.WindowRounding = 0.0f;
+  style.ChildRounding = 3.0f;
+  style.WindowBorderSize = 0.0f;
+  style.ChildBorderSize = 1.0f;
+
+  if (interactive_) {
+    ImGui_ImplGlfw_InitForOpenGL(static_cast<GLFWwindow*>(backend_->native_window()), true);
+  }
+  if (!ImGui_ImplOpenGL3_Init("#version 330 core")) {
+    throw std::runtime_error("the ImGui OpenGL3 backend could not start");
+  }
+  scene_ = std::make_unique<SceneRenderer>(*gl_);
+}
+
+Renderer::~Renderer() {
+  ImGui::SetCurrentContext(imgui_);
+  backend_->begin_frame();  // the GL objects below belong to this context
+  scene_.reset();
+  ImGui_ImplOpenGL3_Shutdown();
+  if (interactive_) ImGui_ImplGlfw_Shutdown();
+  ImGui::DestroyContext(imgui_);
+}
+
+void Renderer::new_frame() { new_frame({}); }
+
+void Renderer::new_frame(const std::function<void(ImGuiIO&)>& feed_input) {
+  ImGui::SetCurrentContext(imgui_);
+  backend_->begin_frame();
+  ImGui_ImplOpenGL3_NewFrame();
+  ImGuiIO& io = ImGui::GetIO();
+  if (interactive_) {
+    ImGui_ImplGlfw_NewFrame();
+  } else {
+    io.DisplaySize =
+        ImVec2(static_cast<float>(backend_->width()), static_cast<float>(backend_->height()));
+    io.DisplayFramebufferScale = ImVec2(1.0f, 1.0f);
+    io.DeltaTime = 1.0f / 60.0f;
+    io.MousePos = ImVec2(-FLT_MAX, -FLT_MAX);
+  }
+  if (feed_input) feed_input(io);
+  ImGui::NewFrame();
+}
+
+void Renderer::render() {
+  ImGui::Render();
+  gl_->BindFramebuffer(GL_FRAMEBUFFER, 0);
+  gl_->Viewport(0, 0, backend_->width(), backend_->height());
+  gl_->Disable(GL_SCISSOR_TEST);
+  gl_->ClearColor(1.0f, 1.0f, 1.0f, 1.0f);
+  gl_->Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+}
+
+}  // namespace felis::ui

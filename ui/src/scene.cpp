@@ -1,0 +1,656 @@
+// The 3D view's renderer: meshes, one shader with four modes (lit object, ground, shadow, sky), the
+// robot's parts in each body's frame, and multisampled off-screen targets.
+//
+// [SECTION] Shaders
+// [SECTION] Meshes
+// [SECTION] Camera and projection
+// [SECTION] Robot parts
+// [SECTION] SceneRenderer
+#include "felis/ui/scene.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "felis/geometry.hpp"
+#include "gl_api.hpp"
+
+namespace felis::ui {
+namespace {
+
+// [SECTION] Shaders
+
+constexpr const char* kVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 a_position;
+layout(location = 1) in vec3 a_normal;
+uniform mat4 u_model;
+uniform mat4 u_normal;
+uniform mat4 u_pre;
+uniform mat4 u_view_projection;
+uniform int u_mode;
+out vec3 v_world;
+out vec3 v_normal;
+out vec3 v_local;
+out vec2 v_screen;
+void main() {
+  if (u_mode == 3) {  // sky: one triangle covering the screen
+    vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
+    v_screen = p;
+    v_world = vec3(0.0);
+    v_normal = vec3(0.0, 0.0, 1.0);
+    v_local = vec3(0.0);
+    gl_Position = vec4(p * 2.0 - 1.0, 0.9999, 1.0);
+    return;
+  }
+  vec4 world = u_pre * (u_model * vec4(a_position, 1.0));
+  v_world = world.xyz;
+  v_normal = mat3(u_normal) * a_normal;
+  v_local = a_position;
+  v_screen = vec2(0.0);
+  gl_Position = u_view_projection * world;
+}
+)";
+
+constexpr const char* kFragmentShader = R"(#version 330 core
+in vec3 v_world;
+in vec3 v_normal;
+in vec3 v_local;
+in vec2 v_screen;
+uniform vec4 u_colour;
+uniform float u_stripe;
+uniform vec3 u_light;
+uniform vec3 u_eye;
+uniform int u_mode;
+uniform float u_ground;
+uniform float u_fade;
+out vec4 frag_colour;
+const vec3 kSkyTop = vec3(0.60, 0.74, 0.90);
+const vec3 kHorizon = vec3(0.90, 0.92, 0.94);
+const vec3 kGround = vec3(0.80, 0.77, 0.70);
+vec3 fog(vec3 colour) {
+  float d = length(v_world - u_eye);
+  return mix(colour, kHorizon, clamp((d - 35.0) / 110.0, 0.0, 1.0));
+}
+void main() {
+  if (u_mode == 3) {
+    frag_colour = vec4(mix(kHorizon, kSkyTop, clamp(v_screen.y * 1.6 - 0.5, 0.0, 1.0)), 1.0);
+    return;
+  }
+  if (u_mode == 1) {  // ground: a 2 m grid with a heavier line every 10 m
+    vec2 g = v_world.xy / 2.0;
+    vec2 w = max(fwidth(g), vec2(1e-4));
+    vec2 f = abs(fract(g - 0.5) - 0.5) / w;
+    float line = 1.0 - min(min(f.x, f.y), 1.0);
+    vec2 g10 = v_world.xy / 10.0;
+    vec2 f10 = abs(fract(g10 - 0.5) - 0.5) / max(fwidth(g10), vec2(1e-4));
+    float major = 1.0 - min(min(f10.x, f10.y) / 1.5, 1.0);
+    vec3 colour = mix(kGround, kGround * 0.78, max(line * 0.7, major));
+    frag_colour = vec4(fog(colour), 1.0);
+    return;
+  }
+  if (u_mode == 2) {  // shadow projected on the ground
+    frag_colour = vec4(fog(kGround * 0.62), 1.0);
+    return;
+  }
+  vec3 n = normalize(v_normal);
+  vec3 base = u_colour.rgb;
+  float radial = length(v_local.xy);
+  if (u_stripe < 1.5 && radial > 0.985 && -v_local.x / radial > u_stripe) {
+    base = base * 0.35;  // the stripe along the back, opposite the legs
+  }
+  base = mix(base, vec3(1.0), u_fade * 0.65);
+  vec3 l = normalize(u_light);
+  vec3 v = normalize(u_eye - v_world);
+  float diffuse = max(dot(n, l), 0.0);
+  float fill = max(dot(n, normalize(vec3(-0.6, -0.4, 0.2))), 0.0) * 0.25;
+  vec3 ambient = mix(kGround * 0.55, kSkyTop, n.z * 0.5 + 0.5) * 0.45;
+  float specular = pow(max(dot(n, normalize(l + v)), 0.0), 48.0) * 0.35;
+  vec3 colour = base * (ambient + 0.75 * diffuse + fill) + vec3(specular);
+  frag_colour = vec4(fog(colour), 1.0);
+}
+)";
+
+unsigned compile(const GlApi& gl, unsigned kind, const char* source) {
+  const unsigned shader = gl.CreateShader(kind);
+  gl.ShaderSource(shader, 1, &source, nullptr);
+  gl.CompileShader(shader);
+  int ok = 0;
+  gl.GetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (ok == 0) {
+    char log[2048] = {};
+    gl.GetShaderInfoLog(shader, sizeof(log), nullptr, log);
+    gl.DeleteShader(shader);
+    throw std::runtime_error(std::string("3D view shader does not compile: ") + log);
+  }
+  return shader;
+}
+
+// [SECTION] Meshes
+// Vertices are (position, normal) pairs of 3 floats each.
+
+void push_vertex(std::vector<float>& out, const Eigen::Vector3f& p, const Eigen::Vector3f& n) {
+  out.insert(out.end(), {p.x(), p.y(), p.z(), n.x(), n.y(), n.z()});
+}
+
+// Radius 1 around z, from z = 0 to z = 1, with both end caps.
+void cylinder_mesh(int segments, std::vector<float>& v, std::vector<unsigned>& idx) {
+  for (int ring = 0; ring < 2; ++ring) {
+    for (int k = 0; k <= segments; ++k) {
+      const float a =
+          2.0f * static_cast<float>(kPi) * static_cast<float>(k) / static_cast<float>(segments);
+      const Eigen::Vector3f n(std::cos(a), std::sin(a), 0.0f);
+      push_vertex(v, Eigen::Vector3f(n.x(), n.y(), static_cast<float>(ring)), n);
+    }
+  }
+  const unsigned row = static_cast<unsigned>(segments) + 1;
+  for (unsigned k = 0; k < static_cast<unsigned>(segments); ++k) {
+    idx.insert(idx.end(), {k, k + 1, row + k + 1, k, row + k + 1, row + k});
+  }
+  for (int cap = 0; cap < 2; ++cap) {
+    const float z = static_cast<float>(cap);
+    const Eigen::Vector3f n(0.0f, 0.0f, cap == 0 ? -1.0f : 1.0f);
+    const unsigned centre = static_cast<unsigned>(v.size() / 6);
+    push_vertex(v, Eigen::Vector3f(0.0f, 0.0f, z), n);
+    for (int k = 0; k <= segments; ++k) {
+      const float a =
+          2.0f * static_cast<float>(kPi) * static_cast<float>(k) / static_cast<float>(segments);
+      push_vertex(v, Eigen::Vector3f(0.98f * std::cos(a), 0.98f * std::sin(a), z), n);
+    }
+    for (unsigned k = 0; k < static_cast<unsigned>(segments); ++k) {
+      idx.insert(idx.end(), {centre, centre + 1 + k, centre + 2 + k});
+    }
+  }
+}
+
+void sphere_mesh(int slices, int stacks, std::vector<float>& v, std::vector<unsigned>& idx) {
+  for (int i = 0; i <= stacks; ++i) {
+    const float polar =
+        static_cast<float>(kPi) * static_cast<float>(i) / static_cast<float>(stacks);
+    for (int k = 0; k <= slices; ++k) {
+      const float a =
+          2.0f * static_cast<float>(kPi) * static_cast<float>(k) / static_cast<float>(slices);
+      const Eigen::Vector3f n(std::sin(polar) * std::cos(a), std::sin(polar) * std::sin(a),
+                              std::cos(polar));
+      push_vertex(v, 0.97f * n, n);  // just inside radius 1, so no stripe is drawn on spheres
+    }
+  }
+  const unsigned row = static_cast<unsigned>(slices) + 1;
+  for (unsigned i = 0; i < static_cast<unsigned>(stacks); ++i) {
+    for (unsigned k = 0; k < static_cast<unsigned>(slices); ++k) {
+      const unsigned a = i * row + k;
+      idx.insert(idx.end(), {a, a + row, a + 1, a + 1, a + row, a + row + 1});
+    }
+  }
+}
+
+// [SECTION] Camera and projection
+
+Eigen::Matrix4f look_at(const Eigen::Vector3f& eye, const Eigen::Vector3f& target,
+                        const Eigen::Vector3f& up) {
+  const Eigen::Vector3f f = (target - eye).normalized();
+  Eigen::Vector3f s = f.cross(up);
+  if (s.norm() < 1e-6f) s = f.cross(Eigen::Vector3f::UnitY());
+  s.normalize();
+  const Eigen::Vector3f u = s.cross(f);
+  Eigen::Matrix4f m = Eigen::Matrix4f::Identity();
+  m.block<1, 3>(0, 0) = s.transpose();
+  m.block<1, 3>(1, 0) = u.transpose();
+  m.block<1, 3>(2, 0) = -f.transpose();
+  m(0, 3) = -s.dot(eye);
+  m(1, 3) = -u.dot(eye);
+  m(2, 3) = f.dot(eye);
+  return m;
+}
+
+Eigen::Matrix4f perspective(float fovy, float aspect, float near, float far) {
+  const float t = 1.0f / std::tan(fovy / 2.0f);
+  Eigen::Matrix4f m = Eigen::Matrix4f::Zero();
+  m(0, 0) = t / aspect;
+  m(1, 1) = t;
+  m(2, 2) = (far + near) / (near - far);
+  m(2, 3) = 2.0f * far * near / (near - far);
+  m(3, 2) = -1.0f;
+  return m;
+}
+
+Eigen::Vector3d eye_position(const Camera& camera) {
+  return camera.target +
+         camera.distance * Eigen::Vector3d(std::cos(camera.pitch) * std::cos(camera.yaw),
+                                           std::cos(camera.pitch) * std::sin(camera.yaw),
+                                           std::sin(camera.pitch));
+}
+
+// Rays from the light travel along −light; points are flattened onto z = ground along them.
+Eigen::Matrix4f shadow_matrix(const Eigen::Vector3f& light, float ground) {
+  Eigen::Matrix4f m = Eigen::Matrix4f::Identity();
+  m(0, 2) = -light.x() / light.z();
+  m(0, 3) = light.x() / light.z() * ground;
+  m(1, 2) = -light.y() / light.z();
+  m(1, 3) = light.y() / light.z() * ground;
+  m(2, 2) = 0.0f;
+  m(2, 3) = ground + 0.02f;
+  return m;
+}
+
+const Eigen::Vector3f kLight = Eigen::Vector3f(0.35f, 0.25f, 1.0f).normalized();
+
+Eigen::Matrix4f transform(const Eigen::Vector3f& translation, const Eigen::Matrix3f& rotation,
+                          const Eigen::Vector3f& scale) {
+  Eigen::Matrix4f m = Eigen::Matrix4f::Identity();
+  m.block<3, 3>(0, 0) = rotation * scale.asDiagonal();
+  m.block<3, 1>(0, 3) = translation;
+  return m;
+}
+
+Eigen::Matrix3f rotation_y(float angle) {
+  return Eigen::AngleAxisf(angle, Eigen::Vector3f::UnitY()).toRotationMatrix();
+}
+
+}  // namespace
+
+const char* to_string(CameraPreset preset) {
+  switch (preset) {
+    case CameraPreset::kThreeQuarter:
+      return "three-quarter";
+    case CameraPreset::kSide:
+      return "side";
+    case CameraPreset::kFront:
+      return "front";
+    case CameraPreset::kTop:
+      return "top";
+  }
+  return "three-quarter";
+}
+
+CameraPreset parse_camera_preset(const std::string& name) {
+  for (CameraPreset p : {CameraPreset::kThreeQuarter, CameraPreset::kSide, CameraPreset::kFront,
+                         CameraPreset::kTop}) {
+    if (name == to_string(p)) return p;
+  }
+  throw std::invalid_argument("camera must be three-quarter, side, front or top, got '" + name +
+                              "'");
+}
+
+Camera camera_preset(CameraPreset preset) {
+  Camera camera;
+  switch (preset) {
+    case CameraPreset::kThreeQuarter:
+      break;
+    case CameraPreset::kSide:  // looking at the bending plane (e2, e3) from +e1
+      camera.yaw = 0.0;
+      camera.pitch = 0.12;
+      break;
+    case CameraPreset::kFront:  // looking along the spine e2 from the head's side
+      camera.yaw = kPi / 2;
+      camera.pitch = 0.12;
+      break;
+    case CameraPreset::kTop:
+      camera.yaw = 0.0;
+      camera.pitch = 1.45;
+      camera.target = Eigen::Vector3d(0.0, 0.0, 0.0);
+      break;
+  }
+  return camera;
+}
+
+std::optional<Eigen::Vector2f> project(const SceneView& view, const Eigen::Vector3d& world) {
+  const Eigen::Vector4f clip =
+      view.view_projection * Eigen::Vector4f(static_cast<float>(world.x()),
+                                             static_cast<float>(world.y()),
+                                             static_cast<float>(world.z()), 1.0f);
+  if (clip.w() <= 1e-6f) return std::nullopt;
+  const float x = clip.x() / clip.w();
+  const float y = clip.y() / clip.w();
+  return Eigen::Vector2f((x * 0.5f + 0.5f) * static_cast<float>(view.width),
+                         (0.5f - y * 0.5f) * static_cast<float>(view.height));
+}
+
+Eigen::Vector3d axes_origin(const SceneSpec& spec) {
+  return Eigen::Vector3d(3.0, -9.0, spec.ground_height + 0.05);
+}
+
+Camera frame_poses(const Camera& base, const std::vector<ScenePose>& poses, double aspect) {
+  if (poses.empty()) return base;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const ScenePose& p : poses) centre += p.offset;
+  centre /= static_cast<double>(poses.size());
+  double spread = 0.0;
+  for (const ScenePose& p : poses) spread = std::max(spread, (p.offset - centre).norm());
+  Camera camera = base;
+  camera.target = base.target + centre;
+  const double half_h = std::atan(std::tan(base.field_of_view / 2) * std::max(aspect, 0.1));
+  camera.distance = std::max(base.distance, (spread + 8.0) / std::sin(half_h) * 1.05);
+  return camera;
+}
+
+// [SECTION] Robot parts
+
+namespace {
+
+struct RobotPart {
+  enum Shape { kCylinder, kSphere } shape;
+  Eigen::Matrix4f local;  // in the body's frame: x = legs, y = axis × legs, z = axis, origin O
+  float shade;            // multiplies the body colour
+  float stripe;           // > 1.5: none
+};
+
+}  // namespace
+
+// [SECTION] SceneRenderer
+
+SceneRenderer::SceneRenderer(const GlApi& gl) : gl_(gl) {
+  const unsigned vs = compile(gl_, GL_VERTEX_SHADER, kVertexShader);
+  const unsigned fs = compile(gl_, GL_FRAGMENT_SHADER, kFragmentShader);
+  program_ = gl_.CreateProgram();
+  gl_.AttachShader(program_, vs);
+  gl_.AttachShader(program_, fs);
+  gl_.LinkProgram(program_);
+  gl_.DeleteShader(vs);
+  gl_.DeleteShader(fs);
+  int ok = 0;
+  gl_.GetProgramiv(program_, GL_LINK_STATUS, &ok);
+  if (ok == 0) {
+    char log[2048] = {};
+    gl_.GetProgramInfoLog(program_, sizeof(log), nullptr, log);
+    throw std::runtime_error(std::string("3D view shaders do not link: ") + log);
+  }
+  uniforms_.model = gl_.GetUniformLocation(program_, "u_model");
+  uniforms_.normal = gl_.GetUniformLocation(program_, "u_normal");
+  uniforms_.pre = gl_.GetUniformLocation(program_, "u_pre");
+  uniforms_.view_projection = gl_.GetUniformLocation(program_, "u_view_projection");
+  uniforms_.colour = gl_.GetUniformLocation(program_, "u_colour");
+  uniforms_.stripe = gl_.GetUniformLocation(program_, "u_stripe");
+  uniforms_.light = gl_.GetUniformLocation(program_, "u_light");
+  uniforms_.eye = gl_.GetUniformLocation(program_, "u_eye");
+  uniforms_.mode = gl_.GetUniformLocation(program_, "u_mode");
+  uniforms_.ground = gl_.GetUniformLocation(program_, "u_ground");
+  uniforms_.fade = gl_.GetUniformLocation(program_, "u_fade");
+
+  std::vector<float> v;
+  std::vector<unsigned> idx;
+  cylinder_mesh(48, v, idx);
+  cylinder_ = upload(v, idx);
+  v.clear();
+  idx.clear();
+  sphere_mesh(32, 20, v, idx);
+  sphere_ = upload(v, idx);
+  v.clear();
+  idx.clear();
+  const Eigen::Vector3f up(0.0f, 0.0f, 1.0f);
+  push_vertex(v, Eigen::Vector3f(-400.0f, -400.0f, 0.0f), up);
+  push_vertex(v, Eigen::Vector3f(400.0f, -400.0f, 0.0f), up);
+  push_vertex(v, Eigen::Vector3f(400.0f, 400.0f, 0.0f), up);
+  push_vertex(v, Eigen::Vector3f(-400.0f, 400.0f, 0.0f), up);
+  idx = {0, 1, 2, 0, 2, 3};
+  quad_ = upload(v, idx);
+  gl_.GenVertexArrays(1, &empty_vao_);
+  gl_.BindVertexArray(0);
+
+  int max_samples = 0;
+  gl_.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  samples_ = std::clamp(max_samples, 0, 4);
+}
+
+SceneRenderer::~SceneRenderer() {
+  for (auto& [slot, t] : targets_) release(t);
+  for (Mesh* m : {&cylinder_, &sphere_, &quad_}) {
+    gl_.DeleteVertexArrays(1, &m->vao);
+    gl_.DeleteBuffers(1, &m->vbo);
+    gl_.DeleteBuffers(1, &m->ebo);
+  }
+  gl_.DeleteVertexArrays(1, &empty_vao_);
+  gl_.DeleteProgram(program_);
+}
+
+SceneRenderer::Mesh SceneRenderer::upload(const std::vector<float>& vertices,
+                                          const std::vector<unsigned>& indices) {
+  Mesh mesh;
+  mesh.count = static_cast<int>(indices.size());
+  gl_.GenVertexArrays(1, &mesh.vao);
+  gl_.BindVertexArray(mesh.vao);
+  gl_.GenBuffers(1, &mesh.vbo);
+  gl_.BindBuffer(GL_ARRAY_BUFFER, mesh.vbo);
+  gl_.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)),
+                 vertices.data(), GL_STATIC_DRAW);
+  gl_.GenBuffers(1, &mesh.ebo);
+  gl_.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, mesh.ebo);
+  gl_.BufferData(GL_ELEMENT_ARRAY_BUFFER,
+                 static_cast<GLsizeiptr>(indices.size() * sizeof(unsigned)), indices.data(),
+                 GL_STATIC_DRAW);
+  gl_.EnableVertexAttribArray(0);
+  gl_.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
+  gl_.EnableVertexAttribArray(1);
+  gl_.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float),
+                          reinterpret_cast<const void*>(3 * sizeof(float)));
+  gl_.BindVertexArray(0);
+  return mesh;
+}
+
+void SceneRenderer::release(Target& t) {
+  gl_.DeleteFramebuffers(1, &t.msaa_fbo);
+  gl_.DeleteFramebuffers(1, &t.resolve_fbo);
+  gl_.DeleteRenderbuffers(1, &t.color_rb);
+  gl_.DeleteRenderbuffers(1, &t.depth_rb);
+  gl_.DeleteTextures(1, &t.texture);
+  t = Target{};
+}
+
+SceneRenderer::Target& SceneRenderer::target(int slot, int width, int height) {
+  Target& t = targets_[slot];
+  if (t.width == width && t.height == height && t.msaa_fbo != 0) return t;
+  if (t.msaa_fbo != 0) release(t);
+  t.width = width;
+  t.height = height;
+  gl_.GenRenderbuffers(1, &t.color_rb);
+  gl_.BindRenderbuffer(GL_RENDERBUFFER, t.color_rb);
+  gl_.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_RGBA8, width, height);
+  gl_.GenRenderbuffers(1, &t.depth_rb);
+  gl_.BindRenderbuffer(GL_RENDERBUFFER, t.depth_rb);
+  gl_.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_DEPTH_COMPONENT24, width,
+                                     height);
+  gl_.GenFramebuffers(1, &t.msaa_fbo);
+  gl_.BindFramebuffer(GL_FRAMEBUFFER, t.msaa_fbo);
+  gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t.color_rb);
+  gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, t.depth_rb);
+  if (gl_.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    throw std::runtime_error("the 3D view's multisampled framebuffer is incomplete");
+  }
+  gl_.GenTextures(1, &t.texture);
+  gl_.BindTexture(GL_TEXTURE_2D, t.texture);
+  gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, width, height, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+  gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  gl_.GenFramebuffers(1, &t.resolve_fbo);
+  gl_.BindFramebuffer(GL_FRAMEBUFFER, t.resolve_fbo);
+  gl_.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, t.texture, 0);
+  if (gl_.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    throw std::runtime_error("the 3D view's texture framebuffer is incomplete");
+  }
+  gl_.BindFramebuffer(GL_FRAMEBUFFER, 0);
+  return t;
+}
+
+void SceneRenderer::draw_mesh(const Mesh& mesh, const Eigen::Matrix4f& model,
+                              const Eigen::Vector4f& colour, float stripe) {
+  Eigen::Matrix4f normal = Eigen::Matrix4f::Identity();
+  normal.block<3, 3>(0, 0) = model.block<3, 3>(0, 0).inverse().transpose();
+  gl_.UniformMatrix4fv(uniforms_.model, 1, GL_FALSE, model.data());
+  gl_.UniformMatrix4fv(uniforms_.normal, 1, GL_FALSE, normal.data());
+  gl_.Uniform4fv(uniforms_.colour, 1, colour.data());
+  gl_.Uniform1f(uniforms_.stripe, stripe);
+  gl_.BindVertexArray(mesh.vao);
+  gl_.DrawElements(GL_TRIANGLES, mesh.count, GL_UNSIGNED_INT, nullptr);
+}
+
+namespace {
+
+// Front body (B1) orange, rear body (B2) blue: the same colours as θ1 and θ2 in the plots.
+const Eigen::Vector3f kBodyColour[2] = {Eigen::Vector3f(0.93f, 0.55f, 0.20f),
+                                        Eigen::Vector3f(0.26f, 0.52f, 0.82f)};
+
+std::vector<RobotPart> body_parts(int body, double half_length, double radius) {
+  using Part = RobotPart;
+  const float l2 = static_cast<float>(2.0 * half_length);  // body length
+  const float r = static_cast<float>(radius);
+  std::vector<Part> parts;
+  parts.push_back(
+      {Part::kCylinder,
+       transform(Eigen::Vector3f::Zero(), Eigen::Matrix3f::Identity(), Eigen::Vector3f(r, r, l2)),
+       1.0f, 0.93f});
+  // Two legs near the far end, pointing along the legs direction (local x).
+  const Eigen::Matrix3f along_x = rotation_y(static_cast<float>(kPi) / 2.0f);
+  for (float side : {-1.0f, 1.0f}) {
+    parts.push_back({Part::kCylinder,
+                     transform(Eigen::Vector3f(0.55f * r, side * 0.5f * r, 0.8f * l2), along_x,
+                               Eigen::Vector3f(0.22f * r, 0.22f * r, 1.35f * r)),
+                     0.7f, 2.0f});
+  }
+  if (body == 0) {  // head with eyes looking forward, along the front body's axis
+    const Eigen::Vector3f head(-0.15f * r, 0.0f, l2 + 0.45f * r);
+    parts.push_back(
+        {Part::kSphere,
+         transform(head, Eigen::Matrix3f::Identity(), Eigen::Vector3f::Constant(0.85f * r)), 1.0f,
+         2.0f});
+    for (float side : {-1.0f, 1.0f}) {
+      const Eigen::Vector3f eye =
+          head + 0.8f * r * Eigen::Vector3f(-0.35f, side * 0.4f, 0.85f).normalized();
+      parts.push_back(
+          {Part::kSphere,
+           transform(eye, Eigen::Matrix3f::Identity(), Eigen::Vector3f::Constant(0.17f * r)), 0.12f,
+           2.0f});
+      const Eigen::Vector3f ear =
+          head + 0.75f * r * Eigen::Vector3f(-0.8f, side * 0.45f, 0.2f).normalized();
+      parts.push_back(
+          {Part::kSphere,
+           transform(ear, Eigen::Matrix3f::Identity(), Eigen::Vector3f(0.38f, 0.22f, 0.22f) * r),
+           0.8f, 2.0f});
+    }
+  } else {  // tail, raised away from the legs
+    parts.push_back({Part::kCylinder,
+                     transform(Eigen::Vector3f(-0.55f * r, 0.0f, l2 - 0.3f * r), rotation_y(-0.55f),
+                               Eigen::Vector3f(0.14f * r, 0.14f * r, 2.6f * r)),
+                     0.75f, 2.0f});
+  }
+  return parts;
+}
+
+}  // namespace
+
+void SceneRenderer::draw_robot(const ScenePose& pose, const SceneSpec& spec,
+                               const Eigen::Matrix4f& pre, int mode) {
+  gl_.UniformMatrix4fv(uniforms_.pre, 1, GL_FALSE, pre.data());
+  gl_.Uniform1i(uniforms_.mode, mode);
+  gl_.Uniform1f(uniforms_.fade, pose.fade);
+  const RobotPose robot = robot_pose(pose.state, spec.half_length);
+  const Eigen::Vector3f offset = pose.offset.cast<float>();
+  const Eigen::Vector3f joint = robot.joint.cast<float>() + offset;
+  const float r = static_cast<float>(spec.radius);
+  draw_mesh(sphere_,
+            transform(joint, Eigen::Matrix3f::Identity(), Eigen::Vector3f::Constant(0.97f * r)),
+            Eigen::Vector4f(0.55f, 0.55f, 0.58f, 1.0f), 2.0f);
+  for (int i = 0; i < 2; ++i) {
+    const BodyPose& body = robot.bodies[static_cast<std::size_t>(i)];
+    Eigen::Matrix4f frame = Eigen::Matrix4f::Identity();
+    frame.block<3, 3>(0, 0) = body.rotation.cast<float>();
+    frame.block<3, 1>(0, 3) = joint;
+    for (const RobotPart& part : body_parts(i, spec.half_length, spec.radius)) {
+      const Eigen::Vector3f c = kBodyColour[i] * part.shade;
+      draw_mesh(part.shape == RobotPart::kCylinder ? cylinder_ : sphere_, frame * part.local,
+                Eigen::Vector4f(c.x(), c.y(), c.z(), 1.0f), part.stripe);
+    }
+  }
+}
+
+SceneView SceneRenderer::render(int slot, const SceneSpec& spec, int width, int height) {
+  if (width < 1 || height < 1) {
+    throw std::invalid_argument("3D view size must be positive, got " + std::to_string(width) +
+                                "x" + std::to_string(height));
+  }
+  Target& t = target(slot, width, height);
+  const float aspect = static_cast<float>(width) / static_cast<float>(height);
+  const Eigen::Vector3f eye = eye_position(spec.camera).cast<float>();
+  SceneView view;
+  view.texture = t.texture;
+  view.width = width;
+  view.height = height;
+  view.view_projection =
+      perspective(static_cast<float>(spec.camera.field_of_view), aspect, 0.5f, 600.0f) *
+      look_at(eye, spec.camera.target.cast<float>(), Eigen::Vector3f::UnitZ());
+
+  gl_.BindFramebuffer(GL_FRAMEBUFFER, t.msaa_fbo);
+  gl_.Viewport(0, 0, width, height);
+  gl_.Disable(GL_SCISSOR_TEST);
+  gl_.Disable(GL_BLEND);
+  gl_.Disable(GL_CULL_FACE);
+  gl_.DepthMask(GL_TRUE);
+  gl_.ClearColor(0.9f, 0.92f, 0.94f, 1.0f);
+  gl_.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  gl_.UseProgram(program_);
+  gl_.UniformMatrix4fv(uniforms_.view_projection, 1, GL_FALSE, view.view_projection.data());
+  gl_.Uniform3fv(uniforms_.light, 1, kLight.data());
+  gl_.Uniform3fv(uniforms_.eye, 1, eye.data());
+  const float ground = static_cast<float>(spec.ground_height);
+  gl_.Uniform1f(uniforms_.ground, ground);
+  const Eigen::Matrix4f identity = Eigen::Matrix4f::Identity();
+  gl_.UniformMatrix4fv(uniforms_.pre, 1, GL_FALSE, identity.data());
+  gl_.Uniform1f(uniforms_.fade, 0.0f);
+
+  gl_.Disable(GL_DEPTH_TEST);
+  gl_.Uniform1i(uniforms_.mode, 3);
+  gl_.BindVertexArray(empty_vao_);
+  gl_.DrawArrays(GL_TRIANGLES, 0, 3);
+
+  gl_.Enable(GL_DEPTH_TEST);
+  gl_.DepthFunc(GL_LEQUAL);
+  const bool above_ground = eye.z() > ground;
+  if (spec.ground && above_ground) {
+    gl_.Uniform1i(uniforms_.mode, 1);
+    draw_mesh(quad_,
+              transform(Eigen::Vector3f(0.0f, 0.0f, ground), Eigen::Matrix3f::Identity(),
+                        Eigen::Vector3f::Ones()),
+              Eigen::Vector4f::Ones(), 2.0f);
+    if (spec.shadows) {
+      const Eigen::Matrix4f flatten = shadow_matrix(kLight, ground);
+      for (const ScenePose& pose : spec.poses) draw_robot(pose, spec, flatten, 2);
+    }
+  }
+  gl_.UniformMatrix4fv(uniforms_.pre, 1, GL_FALSE, identity.data());
+  gl_.Uniform1i(uniforms_.mode, 0);
+  gl_.Uniform1f(uniforms_.fade, 0.0f);
+  if (spec.axes) {
+    // World axes standing on the ground: x red, y green, z (up) blue, 4 m long.
+    const Eigen::Vector3f origin = axes_origin(spec).cast<float>();
+    const Eigen::Matrix3f to_axis[3] = {
+        rotation_y(static_cast<float>(kPi) / 2.0f),
+        Eigen::AngleAxisf(-static_cast<float>(kPi) / 2.0f, Eigen::Vector3f::UnitX())
+            .toRotationMatrix(),
+        Eigen::Matrix3f::Identity()};
+    const Eigen::Vector4f axis_colour[3] = {Eigen::Vector4f(0.85f, 0.2f, 0.2f, 1.0f),
+                                            Eigen::Vector4f(0.2f, 0.65f, 0.25f, 1.0f),
+                                            Eigen::Vector4f(0.2f, 0.3f, 0.9f, 1.0f)};
+    const float length = static_cast<float>(kAxesLength);
+    for (int a = 0; a < 3; ++a) {
+      draw_mesh(cylinder_, transform(origin, to_axis[a], Eigen::Vector3f(0.12f, 0.12f, length)),
+                axis_colour[a], 2.0f);
+      draw_mesh(sphere_,
+                transform(origin + length * to_axis[a].col(2), Eigen::Matrix3f::Identity(),
+                          Eigen::Vector3f::Constant(0.3f)),
+                axis_colour[a], 2.0f);
+    }
+  }
+  for (const ScenePose& pose : spec.poses) draw_robot(pose, spec, identity, 0);
+
+  gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, t.msaa_fbo);
+  gl_.BindFramebuffer(GL_DRAW_FRAMEBUFFER, t.resolve_fbo);
+  gl_.BlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  gl_.BindFramebuffer(GL_FRAMEBUFFER, 0);
+  gl_.BindVertexArray(0);
+  gl_.UseProgram(0);
+  gl_.Disable(GL_DEPTH_TEST);
+  return view;
+}
+
+}  // namespace felis::ui

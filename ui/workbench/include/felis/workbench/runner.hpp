@@ -1,0 +1,117 @@
+// The optimiser runner (STYLE.md #5, MuJoCo MPC's agent): a background thread owns the run. The UI
+// hands it the edited session, which it copies at the start of every iteration; commands go
+// through a queue; progress comes back as an immutable snapshot the UI reads without waiting for
+// an iteration.
+#pragma once
+
+#include <Eigen/Core>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "felis/problem.hpp"
+#include "felis/pso.hpp"
+#include "felis/session.hpp"
+
+namespace felis::workbench {
+
+enum class RunCommandKind {
+  kOptimise,       // a new swarm (warm-started when optimizer.warm_start), then `iterations`
+  kStep,           // `iterations` more on the current swarm (a new one when there is none)
+  kStop,           // stop after the iteration in progress
+  kResetSwarm,     // discard the swarm; the next run starts a new one
+  kSeedFromKnots,  // a new swarm at iteration 0 with particle 0 at `decision`
+  kLoad,           // take `swarm` (e.g. from a loaded session) as the current run
+};
+
+struct RunCommand {
+  RunCommandKind kind = RunCommandKind::kStop;
+  int iterations = 0;
+  Eigen::VectorXd decision;    // kSeedFromKnots
+  std::optional<Swarm> swarm;  // kLoad; nullopt clears
+  double seconds = 0.0;        // kLoad: wall time the loaded swarm already took [s]
+};
+
+// What the UI sees of the run. Immutable once published.
+struct RunSnapshot {
+  std::uint64_t commands_done = 0;  // commands taken from the queue so far
+  bool running = false;             // iterations are left to do
+  int remaining = 0;                // iterations still to do for the current command
+  int goal = 0;                     // iterations the current command asked for (progress bar)
+  int done = 0;                     // of which done
+  std::shared_ptr<const Swarm> swarm;  // nullptr: no run yet
+  std::uint64_t best_revision = 0;  // changes whenever the best decision vector may have changed
+  Evaluation best;                  // the best decision vector's evaluation (when swarm)
+  double evaluations_per_second = 0.0;
+  double seconds = 0.0;  // wall time spent on this swarm, loaded time included [s]
+  // The swarm does not fit the edited problem (size, particles or seed changed): a new run is
+  // needed. The message says what changed.
+  std::string restart_reason;
+  std::string error;  // the settings could not make a problem (shown, run stopped)
+
+  [[nodiscard]] bool has_swarm() const { return swarm != nullptr; }
+  [[nodiscard]] int iteration() const { return swarm ? swarm->iteration : 0; }
+  [[nodiscard]] double best_cost() const { return swarm ? swarm->global_best_cost : 0.0; }
+};
+
+class OptimiserRunner {
+ public:
+  explicit OptimiserRunner(const Session& session);
+  ~OptimiserRunner();  // stops the thread after the iteration in progress
+  OptimiserRunner(const OptimiserRunner&) = delete;
+  OptimiserRunner& operator=(const OptimiserRunner&) = delete;
+
+  // The settings the next iteration uses (model, problem, controls, optimiser).
+  void update_session(const Session& session);
+  void send(RunCommand command);
+
+  // The latest snapshot; never waits for an iteration.
+  [[nodiscard]] std::shared_ptr<const RunSnapshot> snapshot() const;
+  // Every command sent has been taken and no iteration is left.
+  [[nodiscard]] bool idle() const;
+  [[nodiscard]] std::uint64_t commands_sent() const;
+
+  // Blocks until idle (tests and the script player's "wait": "idle"); false on timeout.
+  bool wait_idle(double timeout_seconds) const;
+
+ private:
+  void loop();
+  void take(RunCommand& command);
+  void prepare(const std::shared_ptr<const Session>& session);
+  void iterate();
+  void publish(bool best_changed);
+
+  mutable std::mutex mutex_;
+  mutable std::condition_variable wake_;      // commands or quit for the worker
+  mutable std::condition_variable published_;  // for wait_idle
+  std::deque<RunCommand> queue_;              // guarded by mutex_
+  std::shared_ptr<const Session> session_;    // guarded by mutex_
+  std::shared_ptr<const RunSnapshot> snapshot_;  // guarded by mutex_
+  std::uint64_t sent_ = 0;                    // guarded by mutex_
+  bool quit_ = false;                         // guarded by mutex_
+
+  // The worker's own state.
+  std::shared_ptr<const Session> used_session_;
+  std::optional<FlipProblem> problem_;
+  std::optional<Pso> pso_;
+  std::optional<Swarm> swarm_;
+  std::uint64_t taken_ = 0;
+  int remaining_ = 0;
+  int goal_ = 0;
+  int done_ = 0;
+  std::uint64_t best_revision_ = 0;
+  Evaluation best_;
+  double seconds_ = 0.0;
+  double rate_ = 0.0;
+  std::string restart_reason_;
+  std::string error_;
+
+  std::thread thread_;
+};
+
+}  // namespace felis::workbench
