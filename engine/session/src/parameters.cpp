@@ -58,7 +58,11 @@ std::string bound_text(double value) {
     }
   }
   char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%g", value);
+  if (value == std::round(value) && std::abs(value) < 1e15) {
+    std::snprintf(buffer, sizeof buffer, "%.0f", value);
+  } else {
+    std::snprintf(buffer, sizeof buffer, "%g", value);
+  }
   return buffer;
 }
 

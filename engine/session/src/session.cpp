@@ -549,6 +549,62 @@ std::string describe_parse_error(std::string_view text, const Json::parse_error&
          ": " + reason;
 }
 
+// The JSON pointer of the first string equal to `wanted`, or empty.
+std::string find_string(const Json& node, const std::string& wanted, const std::string& pointer) {
+  if (node.is_string() && node.get_ref<const std::string&>() == wanted) return pointer;
+  if (node.is_array()) {
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      std::string found = find_string(node[i], wanted, pointer + "/" + std::to_string(i));
+      if (!found.empty()) return found;
+    }
+  } else if (node.is_object()) {
+    for (auto it = node.cbegin(); it != node.cend(); ++it) {
+      std::string found = find_string(it.value(), wanted, pointer + "/" + escape_token(it.key()));
+      if (!found.empty()) return found;
+    }
+  }
+  return {};
+}
+
+// nlohmann rejects a number too large for a double ("1e999") without saying where. Put a marker
+// string in its place and parse again: the marker's JSON pointer is where the bad number is.
+[[noreturn]] void fail_overflow(std::string_view text, const Json::out_of_range& e,
+                                const Reader& reader) {
+  const std::string what = e.what();
+  const std::size_t open = what.find('\'');
+  const std::size_t close = open == std::string::npos ? open : what.find('\'', open + 1);
+  if (close != std::string::npos && close > open + 1) {
+    const std::string literal = what.substr(open + 1, close - open - 1);
+    std::size_t at = text.find(literal);
+    while (at != std::string_view::npos) {
+      const bool starts =
+          at == 0 || std::string_view(",:[ \t\r\n").find(text[at - 1]) != std::string_view::npos;
+      if (starts) break;
+      at = text.find(literal, at + 1);
+    }
+    if (at != std::string_view::npos) {
+      constexpr std::string_view kMarker = "\"felis-non-finite-number\"";
+      std::string marked(text);
+      marked.replace(at, literal.size(), kMarker);
+      try {
+        const std::string path = find_string(Json::parse(marked), "felis-non-finite-number", "");
+        if (!path.empty()) reader.fail(path, "expected a finite number, got " + literal);
+      } catch (const Json::exception&) {
+        // Another problem further on: report this one by its position below.
+      }
+      std::size_t line = 1;
+      std::size_t column = 1;
+      for (std::size_t i = 0; i < at; ++i) {
+        column = text[i] == '\n' ? 1 : column + 1;
+        if (text[i] == '\n') ++line;
+      }
+      reader.fail("", "invalid JSON at line " + std::to_string(line) + ", column " +
+                          std::to_string(column) + ": " + literal + " is not a finite number");
+    }
+  }
+  reader.fail("", "invalid JSON: " + what);
+}
+
 }  // namespace
 
 Session parse_session(std::string_view text, std::string source_name) {
@@ -558,6 +614,8 @@ Session parse_session(std::string_view text, std::string source_name) {
     doc = Json::parse(text.begin(), text.end());
   } catch (const Json::parse_error& e) {
     reader.fail("", describe_parse_error(text, e));
+  } catch (const Json::out_of_range& e) {
+    fail_overflow(text, e, reader);
   }
   if (!doc.is_object()) {
     reader.fail("",
@@ -724,10 +782,6 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
   auto fail = [&](const std::string& what) {
     throw SessionError(name, "", what + ": " + std::strerror(errno));
   };
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw SessionError(name, "", "cannot write: is a directory");
-  }
   const std::filesystem::path folder =
       path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
   std::string temp = (folder / ("." + path.filename().string() + ".tmp-XXXXXX")).string();

@@ -1,0 +1,3 @@
+felis_test(session_tests session_test.cpp parameters_test.cpp)
+target_link_libraries(session_tests PRIVATE felis_session)
+target_compile_definitions(session_tests PRIVATE FELIS_SESSIONS_DIR="${PROJECT_SOURCE_DIR}/sessions")
