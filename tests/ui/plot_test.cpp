@@ -31,7 +31,9 @@ TEST(Ticks, AnglesInRadiansStepByFractionsOfPi) {
   for (const Tick& t : ticks) {
     EXPECT_GE(t.value, -7.5 - 1e-9);
     EXPECT_LE(t.value, 3.2 + 1e-9);
-    if (t.value != 0.0) EXPECT_NE(t.label.find("π"), std::string::npos) << t.label;
+    if (t.value != 0.0) {
+      EXPECT_NE(t.label.find("π"), std::string::npos) << t.label;
+    }
   }
 }
 

@@ -48,16 +48,20 @@ std::string state_value_text(int i, double value, AngleUnit unit) {
   return angle_text(value, unit, i >= kBendRate);
 }
 
-// Same target value for several states: one marker with a combined label.
-void add_target(PlotSpec& spec, double value, const std::string& label, ImU32 colour) {
-  for (PlotTarget& t : spec.targets) {
+// Same target value for several states: one marker labelled "θ1, θ2 target" (grey when shared).
+void add_target(PlotSpec& spec, std::vector<std::string>& names, double value,
+                const std::string& name, ImU32 colour) {
+  for (std::size_t k = 0; k < spec.targets.size(); ++k) {
+    PlotTarget& t = spec.targets[k];
     if (std::abs(t.value - value) < 1e-12) {
-      t.label += ", " + label;
+      names[k] += ", " + name;
+      t.label = names[k] + " target";
       t.colour = IM_COL32(90, 90, 100, 255);
       return;
     }
   }
-  spec.targets.push_back({value, label, colour});
+  names.push_back(name);
+  spec.targets.push_back({value, name + " target", colour});
 }
 
 PlotSeries series(const std::string& label, const std::vector<double>& x,
@@ -84,10 +88,11 @@ PlotSpec state_figure(const ViewModel& view, const std::string& title, std::arra
     spec.series.push_back(series(kStateLabels[static_cast<std::size_t>(i)], view.time,
                                  view.states[static_cast<std::size_t>(i)], colours[k]));
   }
+  std::vector<std::string> names;
   for (std::size_t k = 0; k < 3; ++k) {
     const int i = states[k];
-    add_target(spec, view.settings.target[i],
-               std::string(kStateLabels[static_cast<std::size_t>(i)]) + " target", colours[k]);
+    add_target(spec, names, view.settings.target[i], kStateLabels[static_cast<std::size_t>(i)],
+               colours[k]);
   }
   return spec;
 }
@@ -203,6 +208,9 @@ SceneSpec scene_for(const ViewModel& view, const DashboardState& state, double a
   spec.radius = dims.radius;
   spec.camera = state.camera;
   if (state.ghosts >= 2) {
+    // The default view frames a strip seen along the spine; a camera the user moved is kept.
+    const Camera base =
+        state.camera == Camera{} ? camera_preset(CameraPreset::kStrip) : state.camera;
     const int k = state.ghosts;
     const double spacing = 3.2 * dims.half_length + 2.0 * dims.radius;
     for (int i = 0; i < k; ++i) {
@@ -214,7 +222,8 @@ SceneSpec scene_for(const ViewModel& view, const DashboardState& state, double a
       pose.fade = 0.0f;
       spec.poses.push_back(pose);
     }
-    spec.camera = frame_poses(state.camera, spec.poses, aspect);
+    spec.camera = frame_poses(base, spec.poses, aspect);
+    spec.axes_position = Eigen::Vector2d(spec.poses.front().offset.x() + spacing * 0.5, -5.0);
   } else {
     ScenePose pose;
     pose.state = state_at(view, shown_time(view, state));
@@ -249,11 +258,14 @@ const char* posture(const State& x, double half_length) {
   return "turning over";
 }
 
-void draw_robot(Renderer& renderer, const ViewModel& view, DashboardState& state, ImVec2 size) {
+// The 3D view into render slot `slot`. Compact: a strip of small poses inside the dashboard, with
+// only the instants labelled.
+void draw_robot(Renderer& renderer, const ViewModel& view, DashboardState& state, ImVec2 size,
+                int slot = 0, bool compact = false) {
   const int w = std::max(16, static_cast<int>(size.x));
   const int h = std::max(16, static_cast<int>(size.y));
   const ImVec2 origin = ImGui::GetCursorScreenPos();
-  if (state.interactive) {
+  if (state.interactive && !compact) {
     ImGui::InvisibleButton("robot_view", ImVec2(static_cast<float>(w), static_cast<float>(h)));
     const ImGuiIO& io = ImGui::GetIO();
     if (ImGui::IsItemActive() && ImGui::IsMouseDragging(ImGuiMouseButton_Left)) {
@@ -266,8 +278,9 @@ void draw_robot(Renderer& renderer, const ViewModel& view, DashboardState& state
     }
     ImGui::SetCursorScreenPos(origin);
   }
-  const SceneSpec spec = scene_for(view, state, static_cast<double>(w) / h);
-  const SceneView scene = renderer.scene().render(0, spec, w, h);
+  SceneSpec spec = scene_for(view, state, static_cast<double>(w) / h);
+  spec.axes = !compact;
+  const SceneView scene = renderer.scene().render(slot, spec, w, h);
   ImGui::Image(texture_id(scene.texture), ImVec2(static_cast<float>(w), static_cast<float>(h)),
                ImVec2(0, 1), ImVec2(1, 0));
   ImDrawList* draw = ImGui::GetWindowDrawList();
@@ -277,7 +290,7 @@ void draw_robot(Renderer& renderer, const ViewModel& view, DashboardState& state
   // Axis labels at the tips of the world axes.
   const Eigen::Vector3d axes = axes_origin(spec);
   const char* axis_names[3] = {"x", "y", "z up"};
-  for (int a = 0; a < 3; ++a) {
+  for (int a = 0; a < 3 && spec.axes; ++a) {
     Eigen::Vector3d tip = axes;
     tip[a] += kAxesLength + 0.9;
     if (const auto p = project(scene, tip)) {
@@ -291,14 +304,15 @@ void draw_robot(Renderer& renderer, const ViewModel& view, DashboardState& state
     for (std::size_t i = 0; i < spec.poses.size(); ++i) {
       const double t =
           view.end_time() * static_cast<double>(i) / static_cast<double>(spec.poses.size() - 1);
-      const Eigen::Vector3d below = spec.poses[i].offset + Eigen::Vector3d(0.0, 0.0, -6.5);
+      const Eigen::Vector3d below = spec.poses[i].offset + Eigen::Vector3d(0.0, 0.0, -5.5);
       if (const auto p = project(scene, below)) {
-        const std::string label = printf_string("t = %.2f s", t);
+        const std::string label = printf_string(compact ? "%.2f s" : "t = %.2f s", t);
         const float tw = ImGui::CalcTextSize(label.c_str()).x;
         text_with_halo(draw, to_screen(origin, *p + Eigen::Vector2f(-tw / 2, 0.0f)), ink,
                        label.c_str());
       }
     }
+    if (compact) return;
     const std::string strip = "the flip in " + std::to_string(spec.poses.size()) + " poses, " +
                               printf_string("0 … %.2f s, left to right", view.end_time());
     text_with_halo(draw, cursor, ink, strip.c_str());
@@ -339,13 +353,13 @@ void draw_robot(Renderer& renderer, const ViewModel& view, DashboardState& state
   const char* hint = "dark stripe: back · cylinders: legs";
   const ImVec2 hint_size = ImGui::CalcTextSize(hint);
   text_with_halo(draw,
-                 ImVec2(origin.x + static_cast<float>(w) - hint_size.x - 10.0f,
-                        origin.y + static_cast<float>(h) - line_h - 4.0f),
+                 ImVec2(origin.x + static_cast<float>(w) - hint_size.x - 10.0f, origin.y + 6.0f),
                  IM_COL32(70, 70, 80, 255), hint);
 
-  if (state.interactive) {
+  if (state.interactive && !compact) {
     const ImVec2 after = ImGui::GetCursorScreenPos();
-    ImGui::SetCursorScreenPos(ImVec2(origin.x + static_cast<float>(w) - 250.0f, origin.y + 6.0f));
+    ImGui::SetCursorScreenPos(
+        ImVec2(origin.x + static_cast<float>(w) - 250.0f, origin.y + 6.0f + line_h));
     for (CameraPreset preset : {CameraPreset::kThreeQuarter, CameraPreset::kSide,
                                 CameraPreset::kFront, CameraPreset::kTop}) {
       if (ImGui::SmallButton(to_string(preset))) state.camera = camera_preset(preset);
@@ -484,9 +498,23 @@ void draw_view(Renderer& renderer, const ViewModel& view, DashboardState& state,
       const float body_h = size.y - header - gap;
       const float left_w = std::floor(size.x * 0.44f);
       const float robot_h = std::floor(body_h * 0.60f);
+      // The pose at the chosen instant, and below it the whole flip as a strip of five poses.
+      const float strip_h = std::floor(robot_h * 0.30f);
       panel(
-          "robot", ImVec2(start.x, body_y), ImVec2(left_w, robot_h),
+          "robot", ImVec2(start.x, body_y), ImVec2(left_w, robot_h - strip_h),
           [&](ImVec2 avail) { draw_robot(renderer, view, state, avail); }, false);
+      panel(
+          "strip", ImVec2(start.x, body_y + robot_h - strip_h), ImVec2(left_w, strip_h),
+          [&](ImVec2 avail) {
+            DashboardState strip = state;
+            strip.ghosts = 5;
+            // Nearly end-on along the spine, low, so the five poses stand apart in a wide panel.
+            strip.camera = camera_preset(CameraPreset::kStrip);
+            strip.camera.yaw = 1.42;
+            strip.camera.pitch = 0.1;
+            draw_robot(renderer, view, strip, avail, 1, true);
+          },
+          false);
       const float lower_y = body_y + robot_h + gap;
       const float lower_h = body_h - robot_h - gap;
       const float table_w = std::floor(left_w * 0.5f - gap / 2);

@@ -33,7 +33,8 @@ Renderer::Renderer(const RendererOptions& options) : interactive_(options.intera
   io.IniFilename = nullptr;  // a frame must not depend on a file left by an earlier run
   io.LogFilename = nullptr;
 
-  // Latin, Greek (ψ θ χ φ π τ), punctuation, sub/superscripts, arrows, mathematical operators.
+  // Latin, combining marks (the dot of ψ̇), Greek (ψ θ χ φ π τ), punctuation, sub/superscripts,
+  // arrows, mathematical operators.
   glyph_ranges_ = {0x0020, 0x00FF, 0x0370, 0x03FF, 0x2000, 0x206F, 0x2070, 0x209F,
                    0x2190, 0x21FF, 0x2200, 0x22FF, 0x25A0, 0x25FF, 0};
   std::error_code ec;
@@ -75,7 +76,9 @@ Renderer::~Renderer() {
   ImGui::DestroyContext(imgui_);
 }
 
-void Renderer::new_frame() { new_frame({}); }
+void Renderer::new_frame() {
+  new_frame({});
+}
 
 void Renderer::new_frame(const std::function<void(ImGuiIO&)>& feed_input) {
   ImGui::SetCurrentContext(imgui_);

@@ -28,6 +28,7 @@ uniform mat4 u_model;
 uniform mat4 u_normal;
 uniform mat4 u_pre;
 uniform mat4 u_view_projection;
+uniform mat4 u_inverse_view_projection;
 uniform int u_mode;
 out vec3 v_world;
 out vec3 v_normal;
@@ -37,7 +38,8 @@ void main() {
   if (u_mode == 3) {  // sky: one triangle covering the screen
     vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
     v_screen = p;
-    v_world = vec3(0.0);
+    vec4 far_point = u_inverse_view_projection * vec4(p * 2.0 - 1.0, 1.0, 1.0);
+    v_world = far_point.xyz / far_point.w;  // the sky's direction is v_world − eye
     v_normal = vec3(0.0, 0.0, 1.0);
     v_local = vec3(0.0);
     gl_Position = vec4(p * 2.0 - 1.0, 0.9999, 1.0);
@@ -73,8 +75,9 @@ vec3 fog(vec3 colour) {
   return mix(colour, kHorizon, clamp((d - 35.0) / 110.0, 0.0, 1.0));
 }
 void main() {
-  if (u_mode == 3) {
-    frag_colour = vec4(mix(kHorizon, kSkyTop, clamp(v_screen.y * 1.6 - 0.5, 0.0, 1.0)), 1.0);
+  if (u_mode == 3) {  // brighter towards the horizon, seamless with the fogged ground
+    float elevation = normalize(v_world - u_eye).z;
+    frag_colour = vec4(mix(kHorizon, kSkyTop, smoothstep(0.0, 0.45, elevation)), 1.0);
     return;
   }
   if (u_mode == 1) {  // ground: a 2 m grid with a heavier line every 10 m
@@ -259,17 +262,19 @@ const char* to_string(CameraPreset preset) {
       return "front";
     case CameraPreset::kTop:
       return "top";
+    case CameraPreset::kStrip:
+      return "strip";
   }
   return "three-quarter";
 }
 
 CameraPreset parse_camera_preset(const std::string& name) {
   for (CameraPreset p : {CameraPreset::kThreeQuarter, CameraPreset::kSide, CameraPreset::kFront,
-                         CameraPreset::kTop}) {
+                         CameraPreset::kTop, CameraPreset::kStrip}) {
     if (name == to_string(p)) return p;
   }
-  throw std::invalid_argument("camera must be three-quarter, side, front or top, got '" + name +
-                              "'");
+  throw std::invalid_argument("camera must be three-quarter, side, front, top or strip, got '" +
+                              name + "'");
 }
 
 Camera camera_preset(CameraPreset preset) {
@@ -284,6 +289,10 @@ Camera camera_preset(CameraPreset preset) {
     case CameraPreset::kFront:  // looking along the spine e2 from the head's side
       camera.yaw = kPi / 2;
       camera.pitch = 0.12;
+      break;
+    case CameraPreset::kStrip:  // mostly along the spine: the half turn is seen in the image plane
+      camera.yaw = 1.2;
+      camera.pitch = 0.2;
       break;
     case CameraPreset::kTop:
       camera.yaw = 0.0;
@@ -307,7 +316,7 @@ std::optional<Eigen::Vector2f> project(const SceneView& view, const Eigen::Vecto
 }
 
 Eigen::Vector3d axes_origin(const SceneSpec& spec) {
-  return Eigen::Vector3d(3.0, -9.0, spec.ground_height + 0.05);
+  return Eigen::Vector3d(spec.axes_position.x(), spec.axes_position.y(), spec.ground_height + 0.05);
 }
 
 Camera frame_poses(const Camera& base, const std::vector<ScenePose>& poses, double aspect) {
@@ -319,8 +328,10 @@ Camera frame_poses(const Camera& base, const std::vector<ScenePose>& poses, doub
   for (const ScenePose& p : poses) spread = std::max(spread, (p.offset - centre).norm());
   Camera camera = base;
   camera.target = base.target + centre;
-  const double half_h = std::atan(std::tan(base.field_of_view / 2) * std::max(aspect, 0.1));
-  camera.distance = std::max(base.distance, (spread + 8.0) / std::sin(half_h) * 1.05);
+  // Far enough that the strip fits across and one robot (about ±6.5 m with legs) fits up and down.
+  const double tan_v = std::tan(base.field_of_view / 2);
+  const double tan_h = tan_v * std::max(aspect, 0.1);
+  camera.distance = std::max((spread + 5.0) / tan_h, 6.5 / tan_v);
   return camera;
 }
 
@@ -359,6 +370,7 @@ SceneRenderer::SceneRenderer(const GlApi& gl) : gl_(gl) {
   uniforms_.normal = gl_.GetUniformLocation(program_, "u_normal");
   uniforms_.pre = gl_.GetUniformLocation(program_, "u_pre");
   uniforms_.view_projection = gl_.GetUniformLocation(program_, "u_view_projection");
+  uniforms_.inverse_view_projection = gl_.GetUniformLocation(program_, "u_inverse_view_projection");
   uniforms_.colour = gl_.GetUniformLocation(program_, "u_colour");
   uniforms_.stripe = gl_.GetUniformLocation(program_, "u_stripe");
   uniforms_.light = gl_.GetUniformLocation(program_, "u_light");
@@ -590,6 +602,8 @@ SceneView SceneRenderer::render(int slot, const SceneSpec& spec, int width, int 
   gl_.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   gl_.UseProgram(program_);
   gl_.UniformMatrix4fv(uniforms_.view_projection, 1, GL_FALSE, view.view_projection.data());
+  const Eigen::Matrix4f inverse = view.view_projection.inverse();
+  gl_.UniformMatrix4fv(uniforms_.inverse_view_projection, 1, GL_FALSE, inverse.data());
   gl_.Uniform3fv(uniforms_.light, 1, kLight.data());
   gl_.Uniform3fv(uniforms_.eye, 1, eye.data());
   const float ground = static_cast<float>(spec.ground_height);

@@ -67,7 +67,7 @@ class Renderer {
   ImGuiContext* imgui_ = nullptr;
   bool interactive_ = false;
   Fonts fonts_;
-  std::array<unsigned short, 15> glyph_ranges_{};
+  std::array<unsigned short, 17> glyph_ranges_{};
   std::unique_ptr<SceneRenderer> scene_;
 };
 

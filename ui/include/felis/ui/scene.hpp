@@ -21,15 +21,16 @@ struct GlApi;
 struct Camera {
   double yaw = 0.6;        // [rad] about world z, 0 looks from +x (the side of the bending plane)
   double pitch = 0.32;     // [rad] elevation above the horizon
-  double distance = 25.0;  // [m] from the target
-  Eigen::Vector3d target = Eigen::Vector3d(0.0, 0.0, -1.5);
+  double distance = 22.0;  // [m] from the target
+  Eigen::Vector3d target = Eigen::Vector3d(0.0, 0.0, -1.2);
   double field_of_view = 0.61;  // vertical [rad]
   bool operator==(const Camera&) const = default;
 };
 
-enum class CameraPreset { kThreeQuarter, kSide, kFront, kTop };
+// kStrip looks along the spine, for a row of ghost poses.
+enum class CameraPreset { kThreeQuarter, kSide, kFront, kTop, kStrip };
 
-// "three-quarter" / "side" / "front" / "top"; parse throws std::invalid_argument.
+// "three-quarter" / "side" / "front" / "top" / "strip"; parse throws std::invalid_argument.
 const char* to_string(CameraPreset preset);
 CameraPreset parse_camera_preset(const std::string& name);
 Camera camera_preset(CameraPreset preset);
@@ -50,6 +51,7 @@ struct SceneSpec {
   bool ground = true;
   bool axes = true;
   bool shadows = true;
+  Eigen::Vector2d axes_position = Eigen::Vector2d(-8.0, 4.0);  // world (x, y) of the axes' origin
 };
 
 // What a render produced: the texture to show and the matrix to place labels.
@@ -104,8 +106,8 @@ class SceneRenderer {
   const GlApi& gl_;
   unsigned program_ = 0;
   struct Uniforms {
-    int model = -1, normal = -1, pre = -1, view_projection = -1, colour = -1, stripe = -1,
-        light = -1, eye = -1, mode = -1, ground = -1, fade = -1;
+    int model = -1, normal = -1, pre = -1, view_projection = -1, inverse_view_projection = -1,
+        colour = -1, stripe = -1, light = -1, eye = -1, mode = -1, ground = -1, fade = -1;
   } uniforms_;
   Mesh cylinder_, sphere_, quad_;
   unsigned empty_vao_ = 0;

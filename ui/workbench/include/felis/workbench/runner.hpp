@@ -84,7 +84,7 @@ class OptimiserRunner {
   void take(RunCommand& command);
   void prepare(const std::shared_ptr<const Session>& session);
   void iterate();
-  void publish(bool best_changed);
+  void publish();
 
   mutable std::mutex mutex_;
   mutable std::condition_variable wake_;      // commands or quit for the worker

@@ -1,0 +1,218 @@
+// The interactive workbench: one session being edited (with undo/redo), the optimiser running in
+// the background, and the tiled panels that show and edit everything. Every edit re-simulates at
+// once. Each widget a script may use records its screen rectangle by name, so the script player
+// drives the same widgets a person uses, through ImGui's input.
+#pragma once
+
+#include <imgui.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "felis/parameters.hpp"
+#include "felis/session.hpp"
+#include "felis/ui/dashboard.hpp"
+#include "felis/ui/view_model.hpp"
+#include "felis/workbench/history.hpp"
+#include "felis/workbench/runner.hpp"
+
+namespace felis::ui {
+class Renderer;
+}
+
+namespace felis::workbench {
+
+// Key indices in ImGuiIO::KeysDown: GLFW's key codes, which ImGui's GLFW backend uses, so the
+// shortcuts read the same keys with a window and with scripted input.
+namespace keys {
+inline constexpr int kSpace = 32;
+inline constexpr int kEscape = 256;
+inline constexpr int kEnter = 257;
+inline constexpr int kTab = 258;
+inline constexpr int kBackspace = 259;
+inline constexpr int kInsert = 260;
+inline constexpr int kDelete = 261;
+inline constexpr int kRight = 262;
+inline constexpr int kLeft = 263;
+inline constexpr int kDown = 264;
+inline constexpr int kUp = 265;
+inline constexpr int kPageUp = 266;
+inline constexpr int kPageDown = 267;
+inline constexpr int kHome = 268;
+inline constexpr int kEnd = 269;
+inline constexpr int kF1 = 290;
+inline constexpr int kF5 = 294;
+inline constexpr int kKeypadEnter = 335;
+// Letters are their upper-case ASCII code ('A' … 'Z').
+}  // namespace keys
+
+// Where each named widget was drawn in the last frame (visible widgets only).
+class WidgetRegistry {
+ public:
+  struct Rect {
+    ImVec2 min, max;
+    [[nodiscard]] ImVec2 centre() const { return ImVec2((min.x + max.x) / 2, (min.y + max.y) / 2); }
+  };
+  void clear() { rects_.clear(); }
+  void add(const std::string& name, ImVec2 min, ImVec2 max) { rects_[name] = Rect{min, max}; }
+  // The last item ImGui drew, when visible.
+  void add_last_item(const std::string& name);
+  [[nodiscard]] const Rect* find(const std::string& name) const;
+  [[nodiscard]] std::vector<std::string> names(const std::string& prefix) const;
+
+ private:
+  std::map<std::string, Rect> rects_;
+};
+
+// The left panel's tabs.
+enum class Tab { kRun, kModel, kControls, kHelp };
+const char* tab_label(Tab tab);  // "Run", "Model & problem", "Controls", "Help"
+
+struct WorkbenchOptions {
+  std::filesystem::path presets_dir;  // the sessions/ presets offered by "New"
+  std::filesystem::path recent_file;  // where recent files are remembered ("" keeps none)
+  bool window = false;                // a real window: quitting asks about unsaved changes
+};
+
+// The view settings kept in the session's "ui" object.
+struct ViewSettings {
+  Tab tab = Tab::kRun;
+  double time = -1.0;  // [s] shown instant; < 0: the end of the motion
+  bool playing = false;
+  double speed = 1.0;  // motion seconds per wall second
+  bool loop = true;
+  ui::AngleUnit angle_unit = ui::AngleUnit::kRadians;
+  ui::Camera camera;
+  bool operator==(const ViewSettings&) const = default;
+};
+Json view_settings_to_json(const ViewSettings& settings);
+// Unknown or malformed fields keep their defaults (the ui object is free-form).
+ViewSettings view_settings_from_json(const Json& ui);
+
+class Workbench {
+ public:
+  Workbench(ui::Renderer& renderer, WorkbenchOptions options);
+  ~Workbench();
+  Workbench(const Workbench&) = delete;
+  Workbench& operator=(const Workbench&) = delete;
+
+  // Shows a session: its settings and knots, its swarm and history (Continue goes on from it),
+  // its camera and view. path may be empty (a new, unsaved session).
+  void open(Session session, std::filesystem::path path);
+  // Writes the session with its run and view settings; throws SessionError.
+  void save_as(const std::filesystem::path& path);
+  void save();  // to the current path (throws when there is none)
+
+  // Draws one frame (ImGui frame, panels, render). feed_input sets scripted input. Pixels can be
+  // read from the renderer until end_frame().
+  void frame(const std::function<void(ImGuiIO&)>& feed_input = {});
+  void end_frame();
+
+  // The edited session (controls follow the optimiser's best while it runs), without its run.
+  [[nodiscard]] const Session& session() const { return session_; }
+  // What saving writes: the session, its run (swarm, history) and the view settings.
+  [[nodiscard]] Session session_with_run() const;
+  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+  [[nodiscard]] bool modified() const;
+  [[nodiscard]] const ui::ViewModel& view_model() const { return *view_; }
+  [[nodiscard]] const ViewSettings& view_settings() const { return view_settings_; }
+  [[nodiscard]] OptimiserRunner& runner() { return *runner_; }
+  [[nodiscard]] const EditHistory& history() const { return history_; }
+  [[nodiscard]] const WidgetRegistry& widgets() const { return widgets_; }
+  // The last edit that was refused, and why ("" when the last edit was accepted).
+  [[nodiscard]] const std::string& edit_error() const { return edit_error_; }
+  // The tab that holds a widget ("param:optimizer.pso.inertia" → kRun), nullopt when always shown.
+  [[nodiscard]] static std::optional<Tab> tab_of(const std::string& widget);
+  // Screen y of a torque value on the torque plot as last drawn (nullopt before it was drawn).
+  [[nodiscard]] std::optional<float> torque_plot_y(double value) const;
+  // The frame counter (frames drawn since construction).
+  [[nodiscard]] std::uint64_t frames() const { return frames_; }
+
+  // Edits, as the widgets make them. Each is validated, recorded for undo and re-simulated; a
+  // refused edit leaves the session unchanged and returns false (edit_error() says why).
+  bool set_parameter(const Parameter& parameter, const ParameterValue& value);
+  bool set_knot(int input, int knot, double value);  // input 0..2, knot 0..N (spline)
+  bool set_coefficient(int input, int index, double value);
+  void undo();
+  void redo();
+
+  // Window close: true when the application may quit now; otherwise a prompt about unsaved
+  // changes is open and the answer decides.
+  bool request_quit();
+  [[nodiscard]] bool quit_confirmed() const { return quit_confirmed_; }
+
+ private:
+  enum class Pending { kNone, kOpen, kNew, kQuit };
+  void commit(const Session& edited, const std::string& what);
+  void replace_session(const Session& session);
+  void sync_with_runner();
+  void rebuild_view();
+  void handle_shortcuts();
+  void advance_playback();
+  void send(RunCommandKind kind, int iterations = 0);
+
+  void draw_toolbar(float height);
+  void draw_left_panel(ImVec2 size);
+  void draw_run_tab();
+  void draw_model_tab();
+  void draw_controls_tab();
+  void draw_help_tab();
+  void draw_parameter(const Parameter& parameter, const char* label);
+  void draw_parameter_rows(const std::string& prefix, const std::vector<std::string>& skip = {});
+  void draw_state_table();
+  void draw_knot_table();
+  void draw_robot_panel(ImVec2 size);
+  void draw_torque_panel(ImVec2 size);
+  void draw_results_panel(ImVec2 size);
+  void draw_popups();
+  bool button(const char* label, ImVec2 size = ImVec2(0, 0), bool enabled = true);
+  void open_path(const std::filesystem::path& path);
+  void start_pending(Pending pending, std::filesystem::path path);
+  void finish_pending();
+
+  ui::Renderer& renderer_;
+  WorkbenchOptions options_;
+  Session session_;
+  std::filesystem::path path_;
+  EditHistory history_;
+  RecentFiles recent_;
+  std::unique_ptr<OptimiserRunner> runner_;
+  std::shared_ptr<const RunSnapshot> snapshot_;
+  std::uint64_t applied_best_revision_ = 0;
+  std::uint64_t ignore_best_until_ = 0;  // snapshots up to this command count keep the knots
+  bool was_running_ = false;
+  std::vector<double> loaded_history_;  // a loaded result's history when it holds no swarm
+  // The run as saved: (iteration, best revision) of the snapshot written last.
+  std::pair<int, std::uint64_t> saved_run_{0, 0};
+  bool run_saved_ = true;
+
+  std::unique_ptr<ui::ViewModel> view_;
+  bool view_dirty_ = true;
+  ViewSettings view_settings_;
+  ui::DashboardState dashboard_;
+  ui::PlotState torque_plot_;
+  std::optional<std::pair<int, int>> dragging_knot_;  // (input, knot)
+  Session drag_start_;
+  bool select_tab_ = true;  // apply view_settings_.tab to the tab bar on the next frame
+
+  WidgetRegistry widgets_;
+  std::string edit_error_;
+  std::string status_;  // the last file operation's result
+  std::uint64_t frames_ = 0;
+
+  Pending pending_ = Pending::kNone;
+  std::filesystem::path pending_path_;
+  bool open_unsaved_prompt_ = false;
+  bool open_path_prompt_ = false;
+  bool path_prompt_saves_ = false;
+  std::string path_buffer_;
+  bool quit_confirmed_ = false;
+};
+
+}  // namespace felis::workbench
