@@ -67,7 +67,7 @@ CubicSplineBasis::CubicSplineBasis(double duration, int intervals, bool zero_end
   const double h = duration / intervals;
   // Second derivatives M of the cardinal natural spline of each knot: M_0 = M_N = 0 and
   // M_{i−1} + 4 M_i + M_{i+1} = 6 (y_{i−1} − 2 y_i + y_{i+1}) / h² inside (Thomas algorithm).
-  second_derivatives_ = Eigen::MatrixXd::Zero(knots, knots);
+  second_derivatives_ = Eigen::MatrixXd::Zero(knots, knots);  // (cardinal k, knot i)
   const int inner = intervals - 1;
   Eigen::VectorXd c_prime(inner);
   Eigen::VectorXd d_prime(inner);
@@ -82,20 +82,24 @@ CubicSplineBasis::CubicSplineBasis(double duration, int intervals, bool zero_end
       d_prime[i] = (rhs - (i == 0 ? 0.0 : d_prime[i - 1])) / denom;
     }
     for (int i = inner - 1; i >= 0; --i) {
-      const double next = i + 1 < inner ? second_derivatives_(i + 2, k) : 0.0;
-      second_derivatives_(i + 1, k) = d_prime[i] - c_prime[i] * next;
+      const double next = i + 1 < inner ? second_derivatives_(k, i + 2) : 0.0;
+      second_derivatives_(k, i + 1) = d_prime[i] - c_prime[i] * next;
     }
   }
-  // Exact Gram matrix by Gauss–Legendre on every interval.
+  // Exact Gram matrix by Gauss–Legendre on every interval: G = Qᵀ Q with Q's rows the weights at
+  // the quadrature nodes, scaled by the square roots of the quadrature weights.
   const int n = coefficients_per_input();
-  gram_ = Eigen::MatrixXd::Zero(n, n);
+  Eigen::MatrixXd q(4 * intervals, n);
   Eigen::VectorXd w(n);
   for (int i = 0; i < intervals; ++i) {
-    for (int q = 0; q < 4; ++q) {
-      weights((i + kGaussNodes[q]) * h, w.data());
-      gram_.noalias() += (kGaussWeights[q] * h) * (w * w.transpose());
+    for (int k = 0; k < 4; ++k) {
+      weights((i + kGaussNodes[k]) * h, w.data());
+      q.row(4 * i + k) = std::sqrt(kGaussWeights[k] * h) * w.transpose();
     }
   }
+  gram_ = Eigen::MatrixXd::Zero(n, n);
+  gram_.selfadjointView<Eigen::Lower>().rankUpdate(q.transpose());
+  gram_.triangularView<Eigen::StrictlyUpper>() = gram_.transpose();
 }
 
 int CubicSplineBasis::coefficients_per_input() const {
@@ -114,7 +118,7 @@ void CubicSplineBasis::weights(double t, double* out) const {
   const int n = coefficients_per_input();
   for (int j = 0; j < n; ++j) {
     const int k = first + j;
-    double value = ca * second_derivatives_(i, k) + cb * second_derivatives_(i + 1, k);
+    double value = ca * second_derivatives_(k, i) + cb * second_derivatives_(k, i + 1);
     if (k == i) value += a;
     if (k == i + 1) value += b;
     out[j] = value;

@@ -158,14 +158,13 @@ TEST(Limits, SizesThatWouldExhaustMemoryAreRefusedWithTheLimit) {
   EXPECT_THROW(FourierBasis(2.5, 100'000), std::invalid_argument);
   EXPECT_THROW(rk4_step_count(1e3, 1e-6), std::invalid_argument);
   ProblemSettings fine;
-  fine.dt = 2.5 / 500'000;  // 10⁶ stages × 999 coefficients: over the table limit
-  EXPECT_THROW(
-      FlipProblem(ModelParams{}, fine, std::make_shared<CubicSplineBasis>(2.5, 1000, true)),
-      std::invalid_argument);
+  fine.dt = 2.5 / 50'000;  // 100 001 stage times × 299 coefficients: over the table limit
+  EXPECT_THROW(FlipProblem(ModelParams{}, fine, std::make_shared<CubicSplineBasis>(2.5, 300, true)),
+               std::invalid_argument);
   PsoSettings huge;
-  huge.particles = 100'000;
+  huge.particles = 100'000;  // × 903 dimensions: over the swarm limit
   const FlipProblem big(ModelParams{}, ProblemSettings{},
-                        std::make_shared<CubicSplineBasis>(2.5, 1000, false));
+                        std::make_shared<CubicSplineBasis>(2.5, 300, false));
   EXPECT_THROW((void)Pso(huge).initialize(big), std::invalid_argument);
 }
 

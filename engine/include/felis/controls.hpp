@@ -73,7 +73,8 @@ class CubicSplineBasis final : public ControlBasis {
   double duration_;
   int intervals_;
   bool zero_ends_;
-  // Column k: second derivatives at the N+1 knots of the cardinal natural spline of knot k.
+  // Entry (k, i): the second derivative at knot i of the cardinal natural spline of knot k, so
+  // that the weights at a time read two contiguous columns.
   Eigen::MatrixXd second_derivatives_;
   Eigen::MatrixXd gram_;
 };
