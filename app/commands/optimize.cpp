@@ -6,6 +6,7 @@
 
 #include "cli_support.hpp"
 #include "commands/commands.hpp"
+#include "commands/optimize_method.hpp"
 
 namespace felis::app {
 
@@ -20,6 +21,7 @@ struct OptimizeOptions {
   bool restart = false;
   bool json = false;
   std::vector<std::string> settings;
+  std::string method;
   CLI::Option* iterations_option = nullptr;
   CLI::Option* seed_option = nullptr;
   CLI::Option* threads_option = nullptr;
@@ -92,6 +94,7 @@ void print_summary(const Session& session, const OptimizeOptions& options, int i
     summary["feasible"] = r.feasible;
     summary["seed"] = session.optimizer.pso.seed;
     summary["output"] = output;
+    if (session.optimizer.method != "pso") summary["method"] = method_summary_json(session);
     out << summary.dump(2) << '\n';
     return;
   }
@@ -125,6 +128,7 @@ void run_optimize(const OptimizeOptions& options, const Context& context) {
   if (options.seed_option->count() > 0) {
     apply_setting(session, "optimizer.pso.seed=" + std::to_string(options.seed));
   }
+  if (!options.method.empty()) apply_setting(session, "optimizer.method=" + options.method);
   const int iterations =
       options.iterations_option->count() > 0 ? options.iterations : session.optimizer.iterations;
   const std::string output =
@@ -132,14 +136,22 @@ void run_optimize(const OptimizeOptions& options, const Context& context) {
   check_writable(output);
 
   // Each method of optimizer_methods() has its branch here.
+  std::string details;
   if (session.optimizer.method == "pso") {
     run_pso(session, options, iterations, context);
+  } else if (session.optimizer.method == "polish" || session.optimizer.method == "pso+polish") {
+    const std::optional<int> threads =
+        options.threads_option->count() > 0 ? std::optional<int>(options.threads) : std::nullopt;
+    details = run_method_optimize(session, options.session_path, iterations, threads, context);
   } else {
     throw SessionError(options.session_path, "/optimizer/method",
                        "\"" + session.optimizer.method + "\" is not supported by optimize");
   }
   save_session_atomic(session, output);
-  print_summary(session, options, iterations, output, context);
+  // A polish runs rounds, not PSO iterations.
+  print_summary(session, options, session.optimizer.method == "polish" ? 0 : iterations, output,
+                context);
+  if (!options.json) *context.out << details;
 }
 
 }  // namespace
@@ -168,6 +180,12 @@ void add_optimize_command(CLI::App& app, Context& context) {
   command->add_flag("--restart", options->restart,
                     "Discard the stored swarm and result and start a new run");
   command->add_flag("--json", options->json, "Print a JSON summary on stdout");
+  command
+      ->add_option("--method", options->method,
+                   "pso, polish (gradient-based, from the current controls; continues a stored "
+                   "polish) or pso+polish (PSO, then polish its best points); sets "
+                   "optimizer.method")
+      ->check(CLI::IsMember(optimizer_methods()));
   add_set_option(*command, options->settings);
   command->callback([options, &context] { run_optimize(*options, context); });
 }

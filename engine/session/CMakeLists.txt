@@ -3,7 +3,8 @@
 add_library(felis_session
   src/session.cpp
   src/parameters.cpp
+  src/polish_session.cpp
 )
 target_include_directories(felis_session PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(felis_session PUBLIC felis_engine nlohmann_json::nlohmann_json)
+target_link_libraries(felis_session PUBLIC felis_engine felis_polish nlohmann_json::nlohmann_json)
 target_compile_options(felis_session PRIVATE ${FELIS_WARNINGS})

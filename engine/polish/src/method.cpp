@@ -85,7 +85,16 @@ void begin_run(const FlipProblem& problem, const MethodSettings& settings, Metho
                int iterations, const std::optional<Eigen::VectorXd>& start) {
   validate(settings);
   require(iterations >= 0, "iterations must be >= 0, got " + std::to_string(iterations));
-  if (!state.empty() && state.method != settings.method) state = MethodState{};
+  if (!state.empty() && state.method != settings.method) {
+    if (uses_pso(state.method) && uses_pso(settings.method)) {
+      // pso <-> pso+polish: the swarm carries over, the polish starts are chosen anew.
+      state.polishes.clear();
+      state.polished_at = -1;
+      state.polish_round_target = 0;
+    } else {
+      state = MethodState{};
+    }
+  }
   state.method = settings.method;
   const Pso pso(settings.pso);
   const Polish polish(settings.polish);

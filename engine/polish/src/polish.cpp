@@ -66,8 +66,11 @@ const char* to_string(PolishAlgorithm algorithm) {
 }
 
 PolishAlgorithm parse_polish_algorithm(const std::string& name) {
-  if (name == "lbfgs") return PolishAlgorithm::kLbfgs;
-  if (name == "slsqp" || name == "constrained") return PolishAlgorithm::kConstrained;
+  // NLopt's own names are accepted too.
+  if (name == "lbfgs" || name == "LD_LBFGS") return PolishAlgorithm::kLbfgs;
+  if (name == "slsqp" || name == "constrained" || name == "LD_SLSQP") {
+    return PolishAlgorithm::kConstrained;
+  }
   throw std::invalid_argument("unknown polish algorithm '" + name +
                               "': use lbfgs (soft penalty J) or slsqp (x(T) = x_f exactly)");
 }

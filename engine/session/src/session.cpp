@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "felis/parameters.hpp"
+#include "felis/polish_session.hpp"
 
 namespace felis {
 
@@ -82,7 +83,7 @@ Session::Session() {
 
 const std::vector<std::string>& optimizer_methods() {
   // A constant list, built once on first use; the one place that names the methods.
-  static const std::vector<std::string> methods = {"pso"};
+  static const std::vector<std::string> methods = {"pso", "polish", "pso+polish"};
   return methods;
 }
 
@@ -448,7 +449,7 @@ RunResult read_result(const Json& node, const Reader& reader) {
   reader.object(node, path);
   reader.only_keys(node, path,
                    {"J", "energy", "terminal_error", "xT", "feasible", "history", "iterations",
-                    "evaluations", "seconds", "swarm"});
+                    "evaluations", "seconds", "swarm", "polish"});
   reader.require_keys(node, path, {"J", "energy", "terminal_error", "xT"});
   RunResult result;
   result.cost = reader.number(node["J"], path + "/J");
@@ -478,6 +479,7 @@ RunResult read_result(const Json& node, const Reader& reader) {
   if (node.contains("swarm") && !node["swarm"].is_null()) {
     result.swarm = read_swarm(node["swarm"], reader);
   }
+  if (node.contains("polish")) result.polish = node["polish"];  // checked by validate_polish
   return result;
 }
 
@@ -712,6 +714,7 @@ Json result_json(const RunResult& r) {
   out["seconds"] = r.seconds;
   out["history"] = r.history;
   if (r.swarm) out["swarm"] = swarm_json(*r.swarm);
+  if (!r.polish.is_null()) out["polish"] = r.polish;
   return out;
 }
 
@@ -925,6 +928,7 @@ void validate_session(const Session& session, const std::string& source_name) {
                                          std::to_string(s.history.size()));
     }
   }
+  validate_polish(session, source_name);
 }
 
 // [SECTION] engine objects

@@ -71,7 +71,8 @@ MethodBest best_of(const MethodState& state);
 // `start` as particle 0 when given) and a polish of up to polish.max_rounds more rounds per start
 // (polish starts from `start`, which it then requires, or continues its stored point; pso+polish
 // re-selects its starts after the PSO phase, or continues them when iterations is 0).
-// A state made by another method is discarded. Throws std::invalid_argument on a misfit.
+// A state made by another method is discarded, except that pso and pso+polish share the swarm.
+// Throws std::invalid_argument on a misfit.
 void begin_run(const FlipProblem& problem, const MethodSettings& settings, MethodState& state,
                int iterations, const std::optional<Eigen::VectorXd>& start);
 

@@ -19,7 +19,8 @@ enum class PolishAlgorithm {
   kConstrained  // "slsqp": minimise the energy s.t. x(T) = x_f (9 equalities), NLopt's LD_SLSQP
 };
 const char* to_string(PolishAlgorithm algorithm);
-// "lbfgs" / "slsqp" (also "constrained"); throws std::invalid_argument naming the accepted names.
+// "lbfgs" / "slsqp" (also "constrained", and NLopt's "LD_LBFGS" / "LD_SLSQP"); throws
+// std::invalid_argument naming the accepted names.
 PolishAlgorithm parse_polish_algorithm(const std::string& name);
 
 struct PolishSettings {

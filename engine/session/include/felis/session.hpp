@@ -59,7 +59,7 @@ struct ControlsConfig {
 };
 
 struct OptimizerConfig {
-  // "pso" (the methods known to this build: optimizer_methods()).
+  // "pso", "polish" or "pso+polish" (the methods known to this build: optimizer_methods()).
   std::string method = "pso";
   int iterations = 500;     // iterations one `felis optimize` runs (continuing a swarm: more)
   bool warm_start = false;  // particle 0 starts at the session's current controls
@@ -80,6 +80,8 @@ struct RunResult {
   std::int64_t evaluations = 0;
   double seconds = 0.0;        // wall time of all runs that led here [s]
   std::optional<Swarm> swarm;  // the PSO's state, to continue the run exactly
+  // The polish runs' state (felis/polish_session.hpp), to continue them exactly (null when absent).
+  Json polish;
 };
 
 struct Session {

@@ -1,0 +1,93 @@
+// `felis optimize --method polish | pso+polish`: the method driver of felis_polish on a session.
+#include "commands/optimize_method.hpp"
+
+#include <chrono>
+
+#include "cli_support.hpp"
+#include "felis/polish_session.hpp"
+
+namespace felis::app {
+
+std::string run_method_optimize(Session& session, const std::string& session_path, int iterations,
+                                std::optional<int> threads, const Context& context) {
+  MethodSettings settings = method_settings(session, session_path);
+  if (threads) settings.pso.threads = *threads;
+  const FlipProblem problem = make_problem(session);
+  MethodState state = method_state(session, session_path);
+  std::optional<Eigen::VectorXd> start;
+  const bool fresh = state.empty() || state.method != settings.method;
+  if (settings.method == Method::kPolish) {
+    // Polish from the current controls unless the session continues its own polish.
+    if (fresh || state.method != Method::kPolish) start = decision_vector(session);
+  } else if ((fresh && state.swarm.empty()) && session.optimizer.warm_start) {
+    start = decision_vector(session);
+  }
+  const int pso_iterations = uses_pso(settings.method) ? iterations : 0;
+  const auto begin = std::chrono::steady_clock::now();
+  try {
+    begin_run(problem, settings, state, pso_iterations, start);
+  } catch (const std::invalid_argument& e) {
+    throw SessionError(session_path, "/result", e.what());
+  }
+  const int first_iteration = state.swarm.iteration;
+  const std::int64_t first_evaluations = state.swarm.evaluations;
+  Progress progress(context, pso_iterations);
+  while (advance(problem, settings, state)) {
+    if (uses_pso(settings.method) && state.polished_at < 0) {
+      progress.update(state.swarm.iteration - first_iteration, state.swarm.global_best_cost,
+                      state.swarm.evaluations - first_evaluations);
+    }
+  }
+  progress.finish();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  store_method_state(session, problem, state, seconds);
+
+  std::string text;
+  const char* algorithm = to_string(settings.polish.algorithm);
+  if (uses_pso(settings.method)) {
+    text += format("  PSO alone   J = %.4f after %d iterations\n", state.swarm.global_best_cost,
+                   state.swarm.iteration);
+  }
+  const MethodBest best = best_of(state);
+  for (std::size_t k = 0; k < state.polishes.size(); ++k) {
+    const PolishState& p = state.polishes[k];
+    std::string from = settings.method == Method::kPolish ? "the controls"
+                       : k == 0                           ? "the global best"
+                                                          : "a personal best";
+    text += format(
+        "  polish %zu (%s, from %s): J %.4f -> %.4f, energy %.4f, max|x(T) - x_f| %.3g,"
+        " %d rounds, %lld evaluations, %s%s\n",
+        k, algorithm, from.c_str(), p.history.front(), p.cost, p.energy, p.constraint_violation,
+        p.rounds, static_cast<long long>(p.evaluations), p.status.c_str(),
+        static_cast<int>(k) == best.source ? "  <- best" : "");
+  }
+  return text;
+}
+
+Json method_summary_json(const Session& session) {
+  Json out = Json::object();
+  out["method"] = session.optimizer.method;
+  if (!session.result) return out;
+  const MethodState state = method_state(session);
+  if (!state.swarm.empty()) {
+    out["pso_J"] = state.swarm.global_best_cost;
+    out["pso_iterations"] = state.swarm.iteration;
+  }
+  Json runs = Json::array();
+  for (const PolishState& p : state.polishes) {
+    Json run = Json::object();
+    run["start_J"] = p.history.front();
+    run["J"] = p.cost;
+    run["energy"] = p.energy;
+    run["constraint_violation"] = p.constraint_violation;
+    run["rounds"] = p.rounds;
+    run["evaluations"] = p.evaluations;
+    run["status"] = p.status;
+    runs.push_back(run);
+  }
+  out["polish"] = runs;
+  return out;
+}
+
+}  // namespace felis::app

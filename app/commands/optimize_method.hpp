@@ -1,0 +1,23 @@
+// `felis optimize` for the methods of the polish library ("polish", "pso+polish"): runs or
+// continues the session's MethodState and stores it back, with a report of every polish start.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "context.hpp"
+#include "felis/session.hpp"
+
+namespace felis::app {
+
+// Runs `iterations` more PSO iterations (pso+polish) and the polish, continuing the session's
+// stored run when it has one. `threads` overrides optimizer.pso.threads (never changes a result).
+// Returns the text report of the polish starts for the summary.
+std::string run_method_optimize(Session& session, const std::string& session_path, int iterations,
+                                std::optional<int> threads, const Context& context);
+
+// The polish part of `felis optimize --json`: method, PSO J, and each start's J, energy,
+// constraint violation, rounds, evaluations and status.
+Json method_summary_json(const Session& session);
+
+}  // namespace felis::app
