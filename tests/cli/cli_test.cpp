@@ -1,0 +1,348 @@
+// The felis command line, run as a user would: exit codes (0 ok, 2 bad input), messages that name
+// what and where, nothing written on error, resuming equals an uninterrupted run, JSON summaries.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Outcome {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+std::string preset(const std::string& name) {
+  return (fs::path(FELIS_SESSIONS_DIR) / name).string();
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string pattern = (fs::temp_directory_path() / "felis-cli-XXXXXX").string();
+    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
+    dir_ = pattern;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Runs `felis ARGS` (ARGS are shell words, paths inside quoted by the caller when needed).
+  Outcome felis(const std::string& args) const {
+    const fs::path out = dir_ / "stdout.txt";
+    const fs::path err = dir_ / "stderr.txt";
+    const std::string command = std::string("'") + FELIS_BINARY + "' " + args + " >'" +
+                                out.string() + "' 2>'" + err.string() + "' </dev/null";
+    const int status = std::system(command.c_str());
+    Outcome run;
+    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    run.out = read_text(out);
+    run.err = read_text(err);
+    fs::remove(out);
+    fs::remove(err);
+    return run;
+  }
+
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+  // A copy of a preset with one JSON change, written into the test folder.
+  std::string variant(const std::string& name, const std::function<void(json&)>& change) const {
+    json doc = json::parse(read_text(preset("paper.json")));
+    change(doc);
+    write_text(dir_ / name, doc.dump(2));
+    return path(name);
+  }
+
+  std::vector<std::string> entries() const {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename());
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(Cli, HelpAndVersion) {
+  Outcome run = felis("--version");
+  EXPECT_EQ(run.exit_code, 0);
+  EXPECT_EQ(run.out.rfind("felis ", 0), 0u) << run.out;
+  run = felis("--help");
+  EXPECT_EQ(run.exit_code, 0);
+  for (const char* command : {"optimize", "simulate", "validate"}) {
+    EXPECT_NE(run.out.find(command), std::string::npos) << command;
+  }
+  run = felis("optimize --help");
+  EXPECT_EQ(run.exit_code, 0);
+  EXPECT_NE(run.out.find("--restart"), std::string::npos);
+  EXPECT_NE(run.out.find("--set"), std::string::npos);
+}
+
+TEST_F(Cli, BadCommandLinesExitTwo) {
+  for (const char* args :
+       {"", "frobnicate", "optimize", "optimize --bogus x.json", "optimize --iterations -3 x.json",
+        "simulate --integrator euler x.json", "optimize --threads many x.json"}) {
+    const Outcome run = felis(args);
+    EXPECT_EQ(run.exit_code, 2) << args << "\n" << run.err;
+    EXPECT_FALSE(run.err.empty()) << args;
+  }
+}
+
+TEST_F(Cli, PresetsValidate) {
+  for (const char* name :
+       {"paper.json", "paper-table-target.json", "paper-replay.json", "fourier.json"}) {
+    const Outcome run = felis("validate '" + preset(name) + "'");
+    EXPECT_EQ(run.exit_code, 0) << run.err;
+    EXPECT_EQ(run.out.rfind("ok: ", 0), 0u) << run.out;
+  }
+}
+
+// Every bad-input class: exit 2, one message naming the file and the JSON path, and nothing
+// written: the output file absent, the input untouched byte for byte.
+TEST_F(Cli, BadSessionsExitTwoAndWriteNothing) {
+  struct Case {
+    std::string name;
+    std::function<void(json&)> change;
+    std::string fragment;
+  };
+  const std::vector<Case> cases = {
+      {"unknown-key", [](json& d) { d["problem"]["penalti"] = 1; },
+       "/problem/penalti: unknown key \"penalti\" (did you mean \"penalty\"?)"},
+      {"wrong-type", [](json& d) { d["problem"]["dt"] = "fast"; },
+       "/problem/dt: expected a number"},
+      {"length", [](json& d) { d["problem"]["xf"].erase(0); },
+       "/problem/xf: expected an array of 9 numbers, got 8"},
+      {"T", [](json& d) { d["problem"]["T"] = 0; }, "/problem/T: expected a number in (0, 1000]"},
+      {"dt", [](json& d) { d["problem"]["dt"] = -0.05; },
+       "/problem/dt: expected a number in (0, 10]"},
+      {"ratio", [](json& d) { d["problem"]["dt"] = 0.07; },
+       "/problem/dt: T = 2.5 s is not a whole"},
+      {"N", [](json& d) { d["controls"]["intervals"] = 1; },
+       "/controls/intervals: expected an integer in [2, 1000]"},
+      {"particles", [](json& d) { d["optimizer"]["pso"]["particles"] = 0; },
+       "/optimizer/pso/particles"},
+      {"tau", [](json& d) { d["problem"]["penalty"] = -1; },
+       "/problem/penalty: expected a number in [0, ∞)"},
+      {"x0", [](json& d) { d["problem"]["x0"][3] = "pi/"; },
+       "/problem/x0/3: expected a finite number (or an angle"},
+      {"bend", [](json& d) { d["problem"]["x0"][0] = 3.5; },
+       "/problem/x0/0: expected a number in (0, π)"},
+      {"version", [](json& d) { d["version"] = 7; }, "/version: version 7 is newer"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const std::string input = variant(c.name + ".json", c.change);
+    const std::string before = read_text(input);
+    const std::string output = path(c.name + "-out.json");
+    for (const std::string command : {"optimize", "simulate", "validate"}) {
+      std::string args = command + " '" + input + "'";
+      if (command == "optimize") args += " -o '" + output + "'";
+      if (command == "simulate") args += " --csv '" + path("t.csv") + "'";
+      const Outcome run = felis(args);
+      EXPECT_EQ(run.exit_code, 2) << command << ": " << run.err;
+      EXPECT_NE(run.err.find(input + ": "), std::string::npos) << run.err;
+      EXPECT_NE(run.err.find(c.fragment), std::string::npos) << run.err;
+      EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+      EXPECT_TRUE(run.out.empty()) << run.out;
+    }
+    EXPECT_FALSE(fs::exists(output));
+    EXPECT_FALSE(fs::exists(path("t.csv")));
+    EXPECT_EQ(read_text(input), before);
+  }
+  // Invalid JSON and a missing file.
+  write_text(dir_ / "broken.json", "{\n  \"format\": \"felis-session\",\n  \"version\": 1,,\n}\n");
+  Outcome run = felis("optimize '" + path("broken.json") + "' -o '" + path("o.json") + "'");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("invalid JSON at line 3, column 16"), std::string::npos) << run.err;
+  run = felis("simulate '" + path("absent.json") + "'");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("absent.json: cannot read"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(path("o.json")));
+}
+
+TEST_F(Cli, BadSettingsExitTwoAndWriteNothing) {
+  const std::string output = path("out.json");
+  for (const std::string& setting :
+       {std::string("problem.penalti=3"), std::string("problem.penalty=-3"),
+        std::string("controls.intervals=x"), std::string("novalue")}) {
+    const Outcome run =
+        felis("optimize '" + preset("paper.json") + "' -o '" + output + "' --set " + setting);
+    EXPECT_EQ(run.exit_code, 2) << setting;
+    EXPECT_NE(run.err.find("--set "), std::string::npos) << run.err;
+    EXPECT_FALSE(fs::exists(output));
+  }
+  const Outcome run =
+      felis("optimize '" + preset("paper.json") + "' -o '" + output + "' --set problem.penalti=3");
+  EXPECT_NE(run.err.find("did you mean \"problem.penalty\""), std::string::npos) << run.err;
+}
+
+TEST_F(Cli, ResumingEqualsAnUninterruptedRun) {
+  const std::string whole = path("whole.json");
+  const std::string halves = path("halves.json");
+  Outcome one =
+      felis("optimize '" + preset("paper.json") + "' -o '" + whole + "' --json --iterations 500");
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  Outcome first = felis("optimize '" + preset("paper.json") + "' -o '" + halves +
+                    "' --iterations 250 --threads 1");
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  Outcome second = felis("optimize '" + halves + "' --json --iterations 250 --threads 2");
+  ASSERT_EQ(second.exit_code, 0) << second.err;
+
+  json a = json::parse(one.out);
+  json b = json::parse(second.out);
+  EXPECT_EQ(a["iterations"], 500);
+  EXPECT_EQ(a["evaluations"], 20 * 501);
+  a.erase("seconds");
+  b.erase("seconds");
+  a.erase("output");
+  b.erase("output");
+  EXPECT_EQ(a, b);
+
+  // The saved sessions agree too, swarm and controls included (wall times aside).
+  json sa = json::parse(read_text(whole));
+  json sb = json::parse(read_text(halves));
+  sa["result"].erase("seconds");
+  sb["result"].erase("seconds");
+  EXPECT_EQ(sa, sb);
+  EXPECT_EQ(sa["result"]["swarm"]["iteration"], 500);
+  EXPECT_EQ(sa["result"]["history"].size(), 501u);
+}
+
+TEST_F(Cli, JsonSummaryHasTheKeys) {
+  const Outcome run = felis("optimize '" + preset("paper.json") + "' -o '" + path("s.json") +
+                        "' --json --iterations 20 --seed 7");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const json summary = json::parse(run.out);
+  for (const char* key :
+       {"J", "energy", "terminal_error", "xT", "iterations", "evaluations", "seconds"}) {
+    EXPECT_TRUE(summary.contains(key)) << key;
+  }
+  EXPECT_EQ(summary["terminal_error"].size(), 9u);
+  EXPECT_EQ(summary["xT"].size(), 9u);
+  EXPECT_EQ(summary["iterations"], 20);
+  EXPECT_EQ(summary["seed"], 7);
+  // J = energy + τ‖error‖², as stored in the session.
+  double squared = 0.0;
+  for (const auto& e : summary["terminal_error"]) squared += e.get<double>() * e.get<double>();
+  EXPECT_NEAR(summary["J"].get<double>(), summary["energy"].get<double>() + 194.85 * squared,
+              1e-9 * summary["J"].get<double>());
+  const json session = json::parse(read_text(path("s.json")));
+  EXPECT_EQ(session["result"]["J"], summary["J"]);
+  EXPECT_EQ(session["optimizer"]["pso"]["seed"], 7);
+  // Progress went to stderr as plain lines (not a terminal), every 10 %.
+  EXPECT_NE(run.err.find("iteration 2/20 (10%)"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("iteration 20/20 (100%)"), std::string::npos) << run.err;
+}
+
+TEST_F(Cli, HumanSummaryComparesWithThePaper) {
+  const Outcome run =
+      felis("optimize '" + preset("paper.json") + "' -o '" + path("s.json") + "' --iterations 10");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find("(paper: 64.81)"), std::string::npos) << run.out;
+  const Outcome fourier = felis("optimize '" + preset("fourier.json") + "' -o '" + path("f.json") +
+                            "' --iterations 10");
+  ASSERT_EQ(fourier.exit_code, 0) << fourier.err;
+  EXPECT_EQ(fourier.out.find("paper:"), std::string::npos) << fourier.out;
+}
+
+TEST_F(Cli, SeedOnAStoredSwarmNeedsRestart) {
+  const std::string session = path("s.json");
+  ASSERT_EQ(felis("optimize '" + preset("paper.json") + "' -o '" + session + "' --iterations 5")
+                .exit_code,
+            0);
+  const std::string before = read_text(session);
+  Outcome run = felis("optimize '" + session + "' --seed 3 --iterations 5");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("--restart"), std::string::npos) << run.err;
+  run = felis("optimize '" + session + "' --set optimizer.pso.particles=10 --iterations 5");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("--set optimizer.pso.particles"), std::string::npos) << run.err;
+  EXPECT_EQ(read_text(session), before);
+  // A setting that keeps the cost function may change mid-run.
+  run = felis("optimize '" + session + "' -o '" + path("c.json") +
+              "' --set optimizer.pso.inertia=0.6 --iterations 5 --json");
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(json::parse(run.out)["iterations"], 10);
+
+  run = felis("optimize '" + session + "' --seed 3 --restart --iterations 5 --json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const json summary = json::parse(run.out);
+  EXPECT_EQ(summary["iterations"], 5);
+  EXPECT_EQ(summary["seed"], 3);
+  EXPECT_EQ(json::parse(read_text(session))["result"]["swarm"]["seed"], 3);
+}
+
+TEST_F(Cli, OptimizeWritesInPlaceAtomically) {
+  const std::string session = path("s.json");
+  fs::copy_file(preset("paper.json"), session);
+  const Outcome run = felis("optimize '" + session + "' --iterations 3");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(felis("validate '" + session + "'").exit_code, 0);
+  EXPECT_EQ(entries(), std::vector<std::string>{"s.json"});  // no temporary file left behind
+  // An output in a missing folder fails before the run, writing nothing.
+  const Outcome missing = felis("optimize '" + session + "' -o '" + path("no/such/out.json") + "'");
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("does not exist"), std::string::npos) << missing.err;
+}
+
+TEST_F(Cli, SimulateReplaysThePaper) {
+  const std::string csv = path("replay.csv");
+  Outcome run = felis("simulate '" + preset("paper-replay.json") + "' --json --csv '" + csv + "'");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const json summary = json::parse(run.out);
+  EXPECT_NEAR(summary["energy"].get<double>(), 34.672, 5e-4);
+  EXPECT_NEAR(summary["J"].get<double>(), 1847.30, 5e-3);
+  EXPECT_NEAR(summary["xT"][4].get<double>(), 3.038, 1e-3);
+  EXPECT_TRUE(summary["violation"].is_null());
+  const std::string text = read_text(csv);
+  EXPECT_EQ(text.substr(0, text.find('\n')),
+            "t,psi,theta1,theta2,chi1,chi2,chi3,psi_dot,phi1_dot,phi2_dot,u1,u2,u3");
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 52);  // header + 51 samples (50 steps)
+  // The last row is x(T).
+  const std::string last = text.substr(text.rfind('\n', text.size() - 2) + 1);
+  EXPECT_EQ(last.rfind("2.5,", 0), 0u) << last;
+
+  run = felis("simulate '" + preset("paper-replay.json") + "'");
+  ASSERT_EQ(run.exit_code, 0);
+  EXPECT_NE(run.out.find("J = 1847.29"), std::string::npos) << run.out;
+  run = felis("simulate '" + preset("paper-replay.json") + "' --integrator dopri5 --json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const json reference = json::parse(run.out);
+  EXPECT_EQ(reference["integrator"], "dopri5");
+  EXPECT_NEAR(reference["xT"][4].get<double>(), summary["xT"][4].get<double>(), 1e-3);
+}
+
+TEST_F(Cli, SimulateReportsADomainViolation) {
+  const std::string input = variant("wild.json", [](json& d) {
+    d["controls"]["knots"] =
+        json::parse("[[0, 80, 80, 80, 80, 0], [0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0]]");
+  });
+  const Outcome run = felis("simulate '" + input + "' --json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const json summary = json::parse(run.out);
+  EXPECT_FALSE(summary["feasible"].get<bool>());
+  ASSERT_TRUE(summary["violation"].is_object());
+  EXPECT_EQ(summary["violation"]["component"], "psi");
+  EXPECT_GT(summary["J"].get<double>(), 1e9);
+}
+
+}  // namespace
