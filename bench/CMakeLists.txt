@@ -9,3 +9,6 @@ endfunction()
 
 felis_benchmark(engine_bench engine_bench.cpp)
 target_link_libraries(engine_bench PRIVATE felis_engine)
+
+felis_benchmark(polish_bench polish_bench.cpp)
+target_link_libraries(polish_bench PRIVATE felis_polish)
