@@ -16,7 +16,7 @@ struct OptimizeOptions {
   std::string session_path;
   std::string output_path;
   int iterations = 0;
-  std::uint64_t seed = 0;
+  std::string seed;  // parsed by the parameter table: a 64-bit unsigned integer
   int threads = 0;
   bool restart = false;
   bool json = false;
@@ -98,9 +98,10 @@ void print_summary(const Session& session, const OptimizeOptions& options, int i
     out << summary.dump(2) << '\n';
     return;
   }
-  out << format("optimized %s: %d iterations of %s (%d in total), %lld evaluations, %.3f s\n",
-                options.session_path.c_str(), iterations, session.optimizer.method.c_str(),
-                r.iterations, static_cast<long long>(r.evaluations), r.seconds);
+  out << format("optimized %s: %d iteration%s of %s (%d in total), %lld evaluations, %.3f s\n",
+                options.session_path.c_str(), iterations, iterations == 1 ? "" : "s",
+                session.optimizer.method.c_str(), r.iterations,
+                static_cast<long long>(r.evaluations), r.seconds);
   std::string headline = format("J = %.2f", r.cost);
   if (is_table_one(session)) headline += format(" (paper: %.2f)", kPaperCost);
   if (!r.feasible) headline += " (infeasible: the best candidate leaves the model's domain)";
@@ -126,7 +127,11 @@ void run_optimize(const OptimizeOptions& options, const Context& context) {
   if (options.restart) session.result.reset();
   apply_settings(session, options.settings, options.restart);
   if (options.seed_option->count() > 0) {
-    apply_setting(session, "optimizer.pso.seed=" + std::to_string(options.seed));
+    try {
+      apply_setting(session, "optimizer.pso.seed=" + options.seed);
+    } catch (const SessionError& e) {
+      throw SessionError("", "--seed", e.message());
+    }
   }
   if (!options.method.empty()) apply_setting(session, "optimizer.method=" + options.method);
   const int iterations =
@@ -170,8 +175,11 @@ void add_optimize_command(CLI::App& app, Context& context) {
                        "Iterations to run now (default: optimizer.iterations); a stored swarm "
                        "continues for this many more")
           ->check(CLI::Range(0, 10'000'000));
-  options->seed_option = command->add_option(
-      "--seed", options->seed, "Seed of a new run (with a stored swarm: needs --restart)");
+  options->seed_option =
+      command
+          ->add_option("--seed", options->seed,
+                       "Seed of a new run, 0 to 2^64 - 1 (with a stored swarm: needs --restart)")
+          ->type_name("UINT64");
   options->threads_option =
       command
           ->add_option("--threads", options->threads,

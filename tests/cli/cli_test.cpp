@@ -181,6 +181,14 @@ TEST_F(Cli, BadSessionsExitTwoAndWriteNothing) {
 
 TEST_F(Cli, BadSettingsExitTwoAndWriteNothing) {
   const std::string output = path("out.json");
+  for (const char* seed : {"-1", "18446744073709551616", "abc"}) {
+    const Outcome run =
+        felis("optimize '" + preset("paper.json") + "' -o '" + output + "' --seed " + seed);
+    EXPECT_EQ(run.exit_code, 2) << seed;
+    EXPECT_NE(run.err.find("--seed: expected an integer in [0, 2^64 - 1]"), std::string::npos)
+        << run.err;
+    EXPECT_FALSE(fs::exists(output));
+  }
   for (const std::string& setting :
        {std::string("problem.penalti=3"), std::string("problem.penalty=-3"),
         std::string("controls.intervals=x"), std::string("novalue")}) {
@@ -202,7 +210,7 @@ TEST_F(Cli, ResumingEqualsAnUninterruptedRun) {
       felis("optimize '" + preset("paper.json") + "' -o '" + whole + "' --json --iterations 500");
   ASSERT_EQ(one.exit_code, 0) << one.err;
   Outcome first = felis("optimize '" + preset("paper.json") + "' -o '" + halves +
-                    "' --iterations 250 --threads 1");
+                        "' --iterations 250 --threads 1");
   ASSERT_EQ(first.exit_code, 0) << first.err;
   Outcome second = felis("optimize '" + halves + "' --json --iterations 250 --threads 2");
   ASSERT_EQ(second.exit_code, 0) << second.err;
@@ -229,7 +237,7 @@ TEST_F(Cli, ResumingEqualsAnUninterruptedRun) {
 
 TEST_F(Cli, JsonSummaryHasTheKeys) {
   const Outcome run = felis("optimize '" + preset("paper.json") + "' -o '" + path("s.json") +
-                        "' --json --iterations 20 --seed 7");
+                            "' --json --iterations 20 --seed 7");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const json summary = json::parse(run.out);
   for (const char* key :
@@ -259,7 +267,7 @@ TEST_F(Cli, HumanSummaryComparesWithThePaper) {
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_NE(run.out.find("(paper: 64.81)"), std::string::npos) << run.out;
   const Outcome fourier = felis("optimize '" + preset("fourier.json") + "' -o '" + path("f.json") +
-                            "' --iterations 10");
+                                "' --iterations 10");
   ASSERT_EQ(fourier.exit_code, 0) << fourier.err;
   EXPECT_EQ(fourier.out.find("paper:"), std::string::npos) << fourier.out;
 }
