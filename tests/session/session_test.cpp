@@ -188,6 +188,21 @@ TEST(SessionErrors, InvalidJsonReportsLineAndColumn) {
   expect_text_error("[1, 2]", "", "expected a JSON object");
 }
 
+TEST(SessionErrors, DuplicateKeysAreNamed) {
+  expect_text_error(R"({"format": "felis-session", "version": 1, "version": 1})", "/version",
+                    "duplicate key \"version\"");
+  expect_text_error(
+      R"({"format": "felis-session", "version": 1, "problem": {"x0": [1, 0, 0, 0, 0, 0, 0, 0, 0],)"
+      R"( "T": 2.5, "dopri5": {"rtol": 1e-9, "rtol": 1e-8}}})",
+      "/problem/dopri5/rtol", "duplicate key");
+  expect_text_error(
+      R"({"format": "felis-session", "version": 1, "ui": {"views": [{"a": 1}, {"b": 2, "b": 3}]}})",
+      "/ui/views/1/b", "duplicate key \"b\"");
+  // The same key in different objects is fine.
+  EXPECT_NO_THROW(parse_session(
+      R"({"format": "felis-session", "version": 1, "ui": {"a": {"k": 1}, "b": {"k": 2}}})", "ok"));
+}
+
 TEST(SessionErrors, FormatAndVersion) {
   Json doc = preset_json("paper.json");
   doc.erase("format");

@@ -14,7 +14,9 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <limits>
+#include <set>
 #include <sstream>
 
 #include "felis/parameters.hpp"
@@ -551,6 +553,59 @@ std::string describe_parse_error(std::string_view text, const Json::parse_error&
          ": " + reason;
 }
 
+// A parser callback that notes the first key repeated within one object (nlohmann would keep the
+// last value silently) and its JSON pointer.
+struct DuplicateKeyFinder {
+  struct Frame {
+    bool object = false;
+    std::set<std::string> keys;
+    std::string key;        // object: the key whose value is being read
+    std::size_t index = 0;  // array: the element being read
+  };
+  std::vector<Frame> stack;
+  bool found = false;
+  std::string path;
+  std::string key;
+
+  bool operator()(int /*depth*/, nlohmann::json::parse_event_t event, Json& parsed) {
+    using Event = nlohmann::json::parse_event_t;
+    switch (event) {
+      case Event::object_start:
+      case Event::array_start:
+        stack.push_back(Frame{event == Event::object_start, {}, {}, 0});
+        break;
+      case Event::key: {
+        Frame& frame = stack.back();
+        const std::string& name = parsed.get_ref<const std::string&>();
+        if (!frame.keys.insert(name).second && !found) {
+          found = true;
+          key = name;
+          for (std::size_t i = 0; i + 1 < stack.size(); ++i) {
+            path += "/" +
+                    (stack[i].object ? escape_token(stack[i].key) : std::to_string(stack[i].index));
+          }
+          path += "/" + escape_token(name);
+        }
+        frame.key = name;
+        break;
+      }
+      case Event::object_end:
+      case Event::array_end:
+        stack.pop_back();
+        element_done();
+        break;
+      case Event::value:
+        element_done();
+        break;
+    }
+    return true;
+  }
+
+  void element_done() {
+    if (!stack.empty() && !stack.back().object) ++stack.back().index;
+  }
+};
+
 // The JSON pointer of the first string equal to `wanted`, or empty.
 std::string find_string(const Json& node, const std::string& wanted, const std::string& pointer) {
   if (node.is_string() && node.get_ref<const std::string&>() == wanted) return pointer;
@@ -612,12 +667,17 @@ std::string find_string(const Json& node, const std::string& wanted, const std::
 Session parse_session(std::string_view text, std::string source_name) {
   const Reader reader(std::move(source_name));
   Json doc;
+  DuplicateKeyFinder duplicates;
   try {
-    doc = Json::parse(text.begin(), text.end());
+    doc = Json::parse(text.begin(), text.end(), std::ref(duplicates));
   } catch (const Json::parse_error& e) {
     reader.fail("", describe_parse_error(text, e));
   } catch (const Json::out_of_range& e) {
     fail_overflow(text, e, reader);
+  }
+  if (duplicates.found) {
+    reader.fail(duplicates.path, "duplicate key \"" + duplicates.key +
+                                     "\": a key may appear only once in an object");
   }
   if (!doc.is_object()) {
     reader.fail("",
@@ -923,7 +983,8 @@ void validate_session(const Session& session, const std::string& source_name) {
                                       std::to_string(s.seed));
     }
     if (s.history.size() != static_cast<std::size_t>(s.iteration) + 1) {
-      reader.fail(path + "/history", "expected " + std::to_string(s.iteration + 1) +
+      reader.fail(path + "/history", "expected " +
+                                         std::to_string(static_cast<long long>(s.iteration) + 1) +
                                          " values (one per iteration and the initial one), got " +
                                          std::to_string(s.history.size()));
     }
