@@ -235,6 +235,30 @@ TEST_F(Cli, ResumingEqualsAnUninterruptedRun) {
   EXPECT_EQ(sa["result"]["history"].size(), 501u);
 }
 
+TEST_F(Cli, ZeroIterationsOnAStoredSwarmChangesNothingButTheClock) {
+  const std::string session = path("s.json");
+  ASSERT_EQ(felis("optimize '" + preset("paper.json") + "' -o '" + session + "' --iterations 7")
+                .exit_code,
+            0);
+  json before = json::parse(read_text(session));
+  ASSERT_EQ(felis("optimize '" + session + "' --iterations 0").exit_code, 0);
+  json after = json::parse(read_text(session));
+  before["result"].erase("seconds");
+  after["result"].erase("seconds");
+  EXPECT_EQ(before, after);
+}
+
+TEST_F(Cli, SimulateAppliesSettingsWithoutWriting) {
+  const std::string before = read_text(preset("paper-replay.json"));
+  const Outcome run = felis("simulate '" + preset("paper-replay.json") +
+                            "' --json --set problem.penalty=0 --set 'problem.xf.4=pi/2'");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const json summary = json::parse(run.out);
+  EXPECT_EQ(summary["J"], summary["energy"]);  // τ = 0: J is the energy alone
+  EXPECT_NEAR(summary["xf"][4].get<double>(), 1.5707963267948966, 1e-15);
+  EXPECT_EQ(read_text(preset("paper-replay.json")), before);
+}
+
 TEST_F(Cli, JsonSummaryHasTheKeys) {
   const Outcome run = felis("optimize '" + preset("paper.json") + "' -o '" + path("s.json") +
                             "' --json --iterations 20 --seed 7");
