@@ -1,6 +1,27 @@
 // A Felis session: everything needed to reproduce a planning run (model, problem, controls,
 // optimiser settings) and its result, with the JSON format "felis-session" that stores it.
 // Links the engine and nlohmann_json; knows nothing of screens.
+//
+// The format, version 1 (`felis parameters` lists every scalar key with its range and unit):
+//   {"format": "felis-session", "version": 1, "description": "...",
+//    "model":     {"I1", "nu", "lambda"},
+//    "problem":   {"T", "dt", "x0": [9], "xf": [9], "penalty", "integrator": "rk4" | "dopri5",
+//                  "dopri5": {"rtol", "atol", "max_steps"}},
+//    "controls":  {"basis": "spline" | "fourier", "intervals", "zero_ends", "harmonics",
+//                  "knots": [[N+1] × 3] (spline, fixed zero ends included)
+//                  | "coefficients": [[a0, a1, b1, …, aK, bK] × 3] (fourier)},
+//    "optimizer": {"method", "iterations", "warm_start",
+//                  "pso": {"particles", "inertia", "cognitive", "social", "init_low",
+//                          "init_high", "initial_velocity", "bound_low", "bound_high",
+//                          "max_velocity", "seed", "threads"},
+//                  "polish": {...}},
+//    "result":    {"J", "energy", "terminal_error": [9], "xT": [9], "feasible", "iterations",
+//                  "evaluations", "seconds", "history": [...], "swarm": {...}, "polish": {...}},
+//    "ui":        {...}}
+// Missing keys take their defaults (Table I); unknown keys, wrong types or lengths, non-finite
+// numbers, out-of-range values and repeated keys are errors naming their JSON path. Angles of x0
+// and xf may be written "7pi/12", "-2pi", "5*pi/6"; they are written back as numbers. Doubles are
+// written in their shortest form that reads back bit for bit; the seed is a 64-bit integer.
 #pragma once
 
 #include <Eigen/Core>
