@@ -37,3 +37,4 @@ set_source_files_properties(src/imgui_opengl3.cpp PROPERTIES
   INCLUDE_DIRECTORIES "/usr/include/imgui/backends"
   COMPILE_OPTIONS "-w")
 target_include_directories(felis_ui PRIVATE /usr/include/imgui/backends)
+add_subdirectory(workbench)

@@ -116,7 +116,8 @@ void OptimiserRunner::prepare(const std::shared_ptr<const Session>& session) {
   try {
     problem_.reset();
     problem_.emplace(make_problem(*session));
-    if (!pso_ || !(pso_->settings() == session->optimizer.pso)) pso_.emplace(session->optimizer.pso);
+    if (!pso_ || !(pso_->settings() == session->optimizer.pso))
+      pso_.emplace(session->optimizer.pso);
     error_.clear();
   } catch (const std::exception& e) {
     problem_.reset();

@@ -39,14 +39,14 @@ struct RunCommand {
 
 // What the UI sees of the run. Immutable once published.
 struct RunSnapshot {
-  std::uint64_t commands_done = 0;  // commands taken from the queue so far
-  bool running = false;             // iterations are left to do
-  int remaining = 0;                // iterations still to do for the current command
-  int goal = 0;                     // iterations the current command asked for (progress bar)
-  int done = 0;                     // of which done
+  std::uint64_t commands_done = 0;     // commands taken from the queue so far
+  bool running = false;                // iterations are left to do
+  int remaining = 0;                   // iterations still to do for the current command
+  int goal = 0;                        // iterations the current command asked for (progress bar)
+  int done = 0;                        // of which done
   std::shared_ptr<const Swarm> swarm;  // nullptr: no run yet
-  std::uint64_t best_revision = 0;  // changes whenever the best decision vector may have changed
-  Evaluation best;                  // the best decision vector's evaluation (when swarm)
+  std::uint64_t best_revision = 0;     // changes whenever the best decision vector may have changed
+  Evaluation best;                     // the best decision vector's evaluation (when swarm)
   double evaluations_per_second = 0.0;
   double seconds = 0.0;  // wall time spent on this swarm, loaded time included [s]
   // The swarm does not fit the edited problem (size, particles or seed changed): a new run is
@@ -87,13 +87,13 @@ class OptimiserRunner {
   void publish();
 
   mutable std::mutex mutex_;
-  mutable std::condition_variable wake_;      // commands or quit for the worker
-  mutable std::condition_variable published_;  // for wait_idle
-  std::deque<RunCommand> queue_;              // guarded by mutex_
-  std::shared_ptr<const Session> session_;    // guarded by mutex_
+  mutable std::condition_variable wake_;         // commands or quit for the worker
+  mutable std::condition_variable published_;    // for wait_idle
+  std::deque<RunCommand> queue_;                 // guarded by mutex_
+  std::shared_ptr<const Session> session_;       // guarded by mutex_
   std::shared_ptr<const RunSnapshot> snapshot_;  // guarded by mutex_
-  std::uint64_t sent_ = 0;                    // guarded by mutex_
-  bool quit_ = false;                         // guarded by mutex_
+  std::uint64_t sent_ = 0;                       // guarded by mutex_
+  bool quit_ = false;                            // guarded by mutex_
 
   // The worker's own state.
   std::shared_ptr<const Session> used_session_;

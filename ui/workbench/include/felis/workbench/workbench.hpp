@@ -95,6 +95,9 @@ Json view_settings_to_json(const ViewSettings& settings);
 // Unknown or malformed fields keep their defaults (the ui object is free-form).
 ViewSettings view_settings_from_json(const Json& ui);
 
+// value rounded to a multiple of step (1, 2 or 5 × 10^k), as close to decimal as doubles allow.
+double snap_to_step(double value, double step);
+
 class Workbench {
  public:
   Workbench(ui::Renderer& renderer, WorkbenchOptions options);
@@ -129,8 +132,12 @@ class Workbench {
   [[nodiscard]] const std::string& edit_error() const { return edit_error_; }
   // The tab that holds a widget ("param:optimizer.pso.inertia" → kRun), nullopt when always shown.
   [[nodiscard]] static std::optional<Tab> tab_of(const std::string& widget);
+  // The labels of the optimiser's buttons (on the Run tab).
+  [[nodiscard]] static const std::vector<const char*>& run_buttons();
   // Screen y of a torque value on the torque plot as last drawn (nullopt before it was drawn).
   [[nodiscard]] std::optional<float> torque_plot_y(double value) const;
+  // A dragged knot moves in steps of this size [N·m]: 1, 2 or 5 × 10^k, at least one pixel.
+  [[nodiscard]] double torque_drag_step() const;
   // The frame counter (frames drawn since construction).
   [[nodiscard]] std::uint64_t frames() const { return frames_; }
 

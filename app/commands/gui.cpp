@@ -1,0 +1,157 @@
+// `felis gui [SESSION]`: the interactive workbench in a window, or headless driven by a script of
+// UI actions (--headless --script SCRIPT.json --out DIR).
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+
+#include "cli_support.hpp"
+#include "commands/commands.hpp"
+#include "felis/ui/renderer.hpp"
+#include "felis/workbench/script.hpp"
+#include "felis/workbench/workbench.hpp"
+
+namespace felis::app {
+
+namespace {
+
+struct GuiOptions {
+  std::string session_path;
+  std::string backend = "auto";
+  bool headless = false;
+  std::string script_path;
+  std::string out_dir;
+  std::string size = "1280x800";
+  std::string presets_dir = FELIS_PRESETS_DIR;
+  std::string recent_file;
+  CLI::Option* recent_option = nullptr;
+};
+
+std::pair<int, int> parse_size(const std::string& text) {
+  int w = 0, h = 0;
+  char x = 0;
+  char rest = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < 320 ||
+      h < 240 || w > 8192 || h > 8192) {
+    throw SessionError("", "--size",
+                       "expected WIDTHxHEIGHT within 320x240 … 8192x8192, got \"" + text + "\"");
+  }
+  return {w, h};
+}
+
+// $XDG_CONFIG_HOME/felis/recent-sessions.txt, or ~/.config/…; empty without either variable.
+std::filesystem::path default_recent_file() {
+  if (const char* config = std::getenv("XDG_CONFIG_HOME"); config != nullptr && *config != '\0') {
+    return std::filesystem::path(config) / "felis" / "recent-sessions.txt";
+  }
+  if (const char* home = std::getenv("HOME"); home != nullptr && *home != '\0') {
+    return std::filesystem::path(home) / ".config" / "felis" / "recent-sessions.txt";
+  }
+  return {};
+}
+
+void run_gui(const GuiOptions& options, const Context& context) {
+  ui::BackendKind kind;
+  try {
+    kind = ui::parse_backend(options.backend);
+  } catch (const std::invalid_argument& e) {
+    throw SessionError("", "--backend", e.what());
+  }
+  if (options.headless) {
+    if (kind == ui::BackendKind::kWindow) {
+      throw SessionError("", "--headless", "contradicts --backend window");
+    }
+    kind = ui::BackendKind::kHeadless;
+  }
+  const bool scripted = !options.script_path.empty();
+  if (scripted && options.out_dir.empty()) {
+    throw SessionError("", "--script", "needs --out DIR for the snapshots and sessions it writes");
+  }
+  if (!scripted && !options.out_dir.empty()) {
+    throw SessionError("", "--out", "is only used with --script");
+  }
+  if (!scripted && kind == ui::BackendKind::kHeadless) {
+    throw SessionError("", "--headless",
+                       "without a window there is nothing to interact with: give --script "
+                       "SCRIPT.json --out DIR (or use `felis render` for pictures)");
+  }
+  const auto [width, height] = parse_size(options.size);
+
+  // Everything that can be wrong with the input is checked before a window opens.
+  Session session;
+  std::filesystem::path session_path;
+  if (!options.session_path.empty()) {
+    session_path = options.session_path;
+    session = load_session(session_path);
+  }
+  std::vector<workbench::ScriptAction> actions;
+  if (scripted) actions = workbench::load_script(options.script_path);
+
+  ui::RendererOptions renderer_options;
+  renderer_options.backend.kind = kind;
+  renderer_options.backend.width = width;
+  renderer_options.backend.height = height;
+  renderer_options.backend.title = "Felis workbench";
+  // A script drives the widgets itself; a person uses the window's mouse and keyboard.
+  renderer_options.interactive = !scripted;
+  std::optional<ui::Renderer> renderer;
+  try {
+    renderer.emplace(renderer_options);
+  } catch (const std::runtime_error& e) {
+    throw SessionError("", "--backend " + options.backend, e.what());
+  }
+  *context.err << "felis gui: " << renderer->backend_reason() << '\n';
+
+  workbench::WorkbenchOptions wb_options;
+  wb_options.presets_dir = options.presets_dir;
+  if (options.recent_option->count() > 0) {
+    wb_options.recent_file = options.recent_file;
+  } else if (!scripted) {
+    wb_options.recent_file = default_recent_file();
+  }
+  wb_options.window = !scripted && !renderer->backend().is_headless();
+  workbench::Workbench bench(*renderer, wb_options);
+  bench.open(std::move(session), session_path);
+
+  if (scripted) {
+    workbench::ScriptOptions script_options;
+    script_options.out_dir = options.out_dir;
+    script_options.source = options.script_path;
+    workbench::ScriptPlayer player(bench, *renderer, script_options);
+    player.run(actions);
+    for (const auto& path : player.written()) *context.out << "wrote " << path.string() << '\n';
+    return;
+  }
+  while (!bench.quit_confirmed()) {
+    bench.frame();
+    bench.end_frame();
+  }
+}
+
+}  // namespace
+
+void add_gui_command(CLI::App& app, Context& context) {
+  auto options = std::make_shared<GuiOptions>();
+  CLI::App* command = app.add_subcommand(
+      "gui", "The interactive workbench: edit, optimise, watch and save a session");
+  command->add_option("SESSION", options->session_path,
+                      "Session file to open (default: Table I with zero controls)");
+  command->add_option("--backend", options->backend,
+                      "auto (a window when a display is there, else headless), window or headless");
+  command->add_flag("--headless", options->headless, "Same as --backend headless");
+  command->add_option("--script", options->script_path,
+                      "JSON list of UI actions to replay (set, click, drag_knot, wait, "
+                      "wait_iterations, snapshot, save, frames, key)");
+  command->add_option("--out", options->out_dir, "Directory for the script's snapshots and saves");
+  command->add_option("--size", options->size, "Window or frame size WIDTHxHEIGHT")
+      ->capture_default_str();
+  command->add_option("--presets", options->presets_dir, "Folder of preset sessions for New")
+      ->capture_default_str();
+  options->recent_option =
+      command->add_option("--recent", options->recent_file,
+                          "File that remembers recent sessions (default: ~/.config/felis/…)");
+  command->callback([options, &context] { run_gui(*options, context); });
+}
+
+}  // namespace felis::app

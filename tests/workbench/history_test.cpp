@@ -1,0 +1,158 @@
+// Undo/redo round trips (the history alone and through the workbench), the unsaved marker, the
+// recent-files list, and the view settings kept in the session's ui object.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "felis/parameters.hpp"
+#include "felis/workbench/history.hpp"
+#include "fixture.hpp"
+
+namespace felis::workbench {
+namespace {
+
+using testing::WorkbenchFixture;
+
+double penalty(const Session& s) {
+  return s.problem.penalty;
+}
+
+TEST(EditHistory, UndoRedoRoundTrip) {
+  Session s;
+  EditHistory history(s);
+  EXPECT_FALSE(history.can_undo());
+  EXPECT_FALSE(history.modified());
+  Session a = s;
+  a.problem.penalty = 10;
+  history.commit(a, "τ = 10");
+  Session b = a;
+  b.problem.penalty = 20;
+  history.commit(b, "τ = 20");
+  EXPECT_TRUE(history.modified());
+  EXPECT_EQ(history.undo_label(), "τ = 20");
+  EXPECT_EQ(penalty(history.undo()), 10);
+  EXPECT_EQ(penalty(history.undo()), s.problem.penalty);
+  EXPECT_FALSE(history.can_undo());
+  EXPECT_FALSE(history.modified());  // back at what was saved
+  EXPECT_EQ(history.redo_label(), "τ = 10");
+  EXPECT_EQ(penalty(history.redo()), 10);
+  EXPECT_EQ(penalty(history.redo()), 20);
+  EXPECT_FALSE(history.can_redo());
+
+  // A new edit after an undo drops the redo branch.
+  history.undo();
+  Session c = a;
+  c.problem.penalty = 30;
+  history.commit(c, "τ = 30");
+  EXPECT_FALSE(history.can_redo());
+  EXPECT_EQ(penalty(history.current()), 30);
+  EXPECT_EQ(penalty(history.undo()), 10);
+}
+
+TEST(EditHistory, SavedMarkerOnAnAbandonedBranchStaysModified) {
+  Session s;
+  EditHistory history(s);
+  Session a = s;
+  a.problem.penalty = 10;
+  history.commit(a, "a");
+  history.mark_saved();
+  history.undo();
+  EXPECT_TRUE(history.modified());
+  history.commit(s, "b");  // the saved entry is gone from the history
+  EXPECT_TRUE(history.modified());
+  history.undo();
+  EXPECT_TRUE(history.modified());
+}
+
+TEST(RecentFiles, NewestFirstWithoutDuplicatesAndPersistent) {
+  const auto dir = testing::scratch_dir("recent");
+  const auto storage = dir / "sub" / "recent.txt";
+  {
+    RecentFiles recent(storage, 3);
+    EXPECT_TRUE(recent.paths().empty());
+    EXPECT_EQ(recent.add(dir / "a.json"), "");
+    recent.add(dir / "b.json");
+    recent.add(dir / "a.json");
+    recent.add(dir / "c.json");
+    recent.add(dir / "d.json");
+    ASSERT_EQ(recent.paths().size(), 3u);
+    EXPECT_EQ(recent.paths()[0], (dir / "d.json").string());
+    EXPECT_EQ(recent.paths()[1], (dir / "c.json").string());
+    EXPECT_EQ(recent.paths()[2], (dir / "a.json").string());
+  }
+  RecentFiles reloaded(storage, 3);
+  ASSERT_EQ(reloaded.paths().size(), 3u);
+  EXPECT_EQ(reloaded.paths()[0], (dir / "d.json").string());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ViewSettings, JsonRoundTripAndTolerance) {
+  ViewSettings s;
+  s.tab = Tab::kControls;
+  s.time = 1.25;
+  s.playing = true;
+  s.speed = 0.5;
+  s.loop = false;
+  s.angle_unit = ui::AngleUnit::kDegrees;
+  s.camera.yaw = 1.1;
+  s.camera.target = Eigen::Vector3d(1, 2, 3);
+  Json ui = Json::object();
+  ui["workbench"] = view_settings_to_json(s);
+  EXPECT_TRUE(view_settings_from_json(ui) == s);
+  // The ui object is free-form: junk keeps the defaults instead of failing.
+  ui["workbench"]["speed"] = "fast";
+  ui["workbench"]["camera"] = 3;
+  const ViewSettings tolerant = view_settings_from_json(ui);
+  EXPECT_EQ(tolerant.speed, ViewSettings{}.speed);
+  EXPECT_TRUE(tolerant.camera == ui::Camera{});
+  EXPECT_TRUE(view_settings_from_json(Json()) == ViewSettings{});
+}
+
+TEST_F(WorkbenchFixture, UndoRedoOfParameterAndKnotEdits) {
+  bench->open(load_session(testing::source_dir() / "sessions" / "paper.json"), {});
+  frames(2);
+  const Session original = bench->session();
+  ASSERT_TRUE(bench->set_parameter(*find_parameter("problem.penalty"), 100.0));
+  ASSERT_TRUE(bench->set_knot(1, 3, 1.5));
+  ASSERT_TRUE(bench->set_parameter(*find_parameter("controls.intervals"), std::int64_t{7}));
+  EXPECT_EQ(bench->session().controls.intervals, 7);
+  EXPECT_EQ(bench->session().controls.coefficients[1].size(), 8u);
+  EXPECT_TRUE(bench->modified());
+
+  bench->undo();
+  EXPECT_EQ(bench->session().controls.intervals, 5);
+  EXPECT_EQ(bench->session().controls.coefficients[1][3], 1.5);
+  bench->undo();
+  EXPECT_EQ(bench->session().controls.coefficients[1][3], 0.0);
+  EXPECT_EQ(bench->session().problem.penalty, 100.0);
+  bench->undo();
+  EXPECT_EQ(dump_session(bench->session()), dump_session(original));
+  EXPECT_FALSE(bench->history().can_undo());
+  bench->redo();
+  bench->redo();
+  bench->redo();
+  EXPECT_EQ(bench->session().controls.intervals, 7);
+  EXPECT_EQ(bench->session().problem.penalty, 100.0);
+  // The view follows: the evaluation is of the session's controls, as re-simulated.
+  frames(1);
+  const FlipProblem problem = make_problem(bench->session());
+  EXPECT_DOUBLE_EQ(bench->view_model().evaluation.cost,
+                   problem.evaluate(decision_vector(bench->session())).cost);
+}
+
+TEST_F(WorkbenchFixture, RefusedEditsChangeNothingAndSayWhy) {
+  frames(1);
+  const std::string before = dump_session(bench->session());
+  EXPECT_FALSE(bench->set_parameter(*find_parameter("problem.dt"), 0.07));
+  EXPECT_NE(bench->edit_error().find("problem.dt"), std::string::npos) << bench->edit_error();
+  EXPECT_FALSE(bench->set_knot(0, 0, 1.0));  // a fixed end
+  EXPECT_NE(bench->edit_error().find("fixed"), std::string::npos);
+  EXPECT_FALSE(bench->set_knot(0, 9, 1.0));
+  EXPECT_FALSE(bench->set_parameter(*find_parameter("model.I1"), -1.0));
+  EXPECT_EQ(dump_session(bench->session()), before);
+  EXPECT_FALSE(bench->history().can_undo());
+  EXPECT_FALSE(bench->modified());
+}
+
+}  // namespace
+}  // namespace felis::workbench

@@ -1,0 +1,163 @@
+// The optimiser runner: a run driven through its queue equals Pso::run, edits reach the next
+// iteration, size changes ask for a restart, and the UI's snapshot never waits for an iteration.
+#include <gtest/gtest.h>
+
+#include "felis/parameters.hpp"
+#include "felis/workbench/runner.hpp"
+
+namespace felis::workbench {
+namespace {
+
+Session small_session() {
+  Session s;
+  s.optimizer.pso.particles = 8;
+  s.optimizer.pso.seed = 7;
+  s.optimizer.pso.threads = 2;
+  return s;
+}
+
+RunCommand command(RunCommandKind kind, int iterations = 0) {
+  RunCommand c;
+  c.kind = kind;
+  c.iterations = iterations;
+  return c;
+}
+
+TEST(Runner, OptimiseEqualsPsoRun) {
+  const Session session = small_session();
+  OptimiserRunner runner(session);
+  runner.send(command(RunCommandKind::kOptimise, 15));
+  ASSERT_TRUE(runner.wait_idle(60.0));
+  const auto run = runner.snapshot();
+  ASSERT_TRUE(run->has_swarm());
+
+  const FlipProblem problem = make_problem(session);
+  const Pso pso = make_pso(session);
+  Swarm expected = pso.initialize(problem);
+  pso.run(problem, expected, 15);
+  EXPECT_EQ(run->iteration(), 15);
+  EXPECT_TRUE(*run->swarm == expected);
+  EXPECT_EQ(run->swarm->history.size(), 16u);
+  EXPECT_DOUBLE_EQ(run->best.cost, problem.evaluate(expected.global_best).cost);
+  EXPECT_EQ(run->done, 15);
+  EXPECT_FALSE(run->running);
+}
+
+TEST(Runner, StepsAndLoadContinueExactly) {
+  const Session session = small_session();
+  OptimiserRunner runner(session);
+  runner.send(command(RunCommandKind::kStep, 4));  // no swarm yet: a new one, then 4
+  runner.send(command(RunCommandKind::kStep, 1));
+  ASSERT_TRUE(runner.wait_idle(60.0));
+  const Swarm after_five = *runner.snapshot()->swarm;
+  runner.send(command(RunCommandKind::kStep, 3));
+  ASSERT_TRUE(runner.wait_idle(60.0));
+  const Swarm after_eight = *runner.snapshot()->swarm;
+
+  // A second runner that loads the five-iteration swarm and continues by three.
+  OptimiserRunner other(session);
+  RunCommand load = command(RunCommandKind::kLoad);
+  load.swarm = after_five;
+  other.send(load);
+  other.send(command(RunCommandKind::kStep, 3));
+  ASSERT_TRUE(other.wait_idle(60.0));
+  EXPECT_TRUE(*other.snapshot()->swarm == after_eight);
+  EXPECT_EQ(after_eight.iteration, 8);
+}
+
+TEST(Runner, WarmStartAndSeedFromKnots) {
+  Session session = small_session();
+  session.controls.coefficients[1] = {0, 1.0, -2.0, 0.5, 1.5, 0};
+  OptimiserRunner runner(session);
+  RunCommand seed = command(RunCommandKind::kSeedFromKnots);
+  seed.decision = decision_vector(session);
+  runner.send(seed);
+  ASSERT_TRUE(runner.wait_idle(60.0));
+  const auto run = runner.snapshot();
+  ASSERT_TRUE(run->has_swarm());
+  EXPECT_EQ(run->iteration(), 0);
+  const Eigen::VectorXd particle0 = run->swarm->positions.col(0);
+  EXPECT_TRUE(particle0.isApprox(decision_vector(session)));
+
+  RunCommand wrong = command(RunCommandKind::kSeedFromKnots);
+  wrong.decision = Eigen::VectorXd::Zero(3);
+  runner.send(wrong);
+  ASSERT_TRUE(runner.wait_idle(60.0));
+  EXPECT_NE(runner.snapshot()->error.find("free values"), std::string::npos);
+}
+
+TEST(Runner, EditsApplyFromTheNextIterationAndSizeChangesAskForARestart) {
+  Session session = small_session();
+  OptimiserRunner runner(session);
+  runner.send(command(RunCommandKind::kOptimise, 3));
+  ASSERT_TRUE(runner.wait_idle(60.0));
+  const Swarm swarm = *runner.snapshot()->swarm;
+
+  // τ changes the cost but not the size: the best is re-evaluated and the run continues.
+  apply_setting(session, "problem.penalty=50");
+  runner.update_session(session);
+  runner.send(command(RunCommandKind::kStep, 2));
+  ASSERT_TRUE(runner.wait_idle(60.0));
+  auto run = runner.snapshot();
+  EXPECT_EQ(run->iteration(), 5);
+  EXPECT_TRUE(run->restart_reason.empty());
+  const FlipProblem problem = make_problem(session);
+  EXPECT_DOUBLE_EQ(run->best.cost, problem.evaluate(run->swarm->global_best).cost);
+  // The same as stepping the 3-iteration swarm twice with the new τ.
+  Swarm expected = swarm;
+  make_pso(session).run(problem, expected, 2);
+  EXPECT_TRUE(*run->swarm == expected);
+
+  // N = 6 changes the decision vector's size: no more iterations until a new run.
+  apply_setting(session, "controls.intervals=6");
+  runner.update_session(session);
+  runner.send(command(RunCommandKind::kStep, 2));
+  ASSERT_TRUE(runner.wait_idle(60.0));
+  run = runner.snapshot();
+  EXPECT_EQ(run->iteration(), 5);
+  EXPECT_NE(run->restart_reason.find("dimension"), std::string::npos) << run->restart_reason;
+  runner.send(command(RunCommandKind::kOptimise, 1));
+  ASSERT_TRUE(runner.wait_idle(60.0));
+  run = runner.snapshot();
+  EXPECT_TRUE(run->restart_reason.empty());
+  EXPECT_EQ(run->swarm->dimension(), 15);
+  EXPECT_EQ(run->iteration(), 1);
+
+  // A new seed: the stored swarm's random stream no longer matches.
+  apply_setting(session, "optimizer.pso.seed=8");
+  runner.update_session(session);
+  runner.send(command(RunCommandKind::kStep, 1));
+  ASSERT_TRUE(runner.wait_idle(60.0));
+  EXPECT_NE(runner.snapshot()->restart_reason.find("seed"), std::string::npos);
+}
+
+TEST(Runner, StopAndReset) {
+  const Session session = small_session();
+  OptimiserRunner runner(session);
+  runner.send(command(RunCommandKind::kOptimise, 10'000'000));
+  runner.send(command(RunCommandKind::kStop));
+  ASSERT_TRUE(runner.wait_idle(60.0));
+  auto run = runner.snapshot();
+  EXPECT_FALSE(run->running);
+  EXPECT_LT(run->iteration(), 10'000'000);
+  runner.send(command(RunCommandKind::kResetSwarm));
+  ASSERT_TRUE(runner.wait_idle(60.0));
+  run = runner.snapshot();
+  EXPECT_FALSE(run->has_swarm());
+  EXPECT_EQ(run->commands_done, 3u);
+}
+
+TEST(Runner, BadSettingsAreReportedNotThrown) {
+  Session session = small_session();
+  OptimiserRunner runner(session);
+  session.problem.dt = 0.07;  // T/dt is not an integer: no problem can be made
+  runner.update_session(session);
+  runner.send(command(RunCommandKind::kOptimise, 5));
+  ASSERT_TRUE(runner.wait_idle(60.0));
+  const auto run = runner.snapshot();
+  EXPECT_FALSE(run->has_swarm());
+  EXPECT_NE(run->error.find("dt"), std::string::npos) << run->error;
+}
+
+}  // namespace
+}  // namespace felis::workbench

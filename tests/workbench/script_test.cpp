@@ -1,0 +1,219 @@
+// Scripts: every bad action is named by its index; the issue's scripted session (load paper.json,
+// change τ, run 20 iterations, drag a knot, save) through the real widgets; saved sessions reopen
+// exactly and continue exactly; frames keep coming while an iteration runs.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+
+#include "felis/parameters.hpp"
+#include "felis/ui/snapshot.hpp"
+#include "felis/workbench/script.hpp"
+#include "fixture.hpp"
+
+namespace felis::workbench {
+namespace {
+
+using testing::WorkbenchFixture;
+
+std::string script_error(const std::string& text) {
+  try {
+    parse_script(text, "s.json");
+  } catch (const SessionError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ScriptParse, EveryErrorNamesTheAction) {
+  EXPECT_EQ(script_error(R"([{"frames": 1}, {"frames": 1}, {"frames": 2},
+                            {"set": "problem.tau", "value": 3}])"),
+            "s.json: /3/set: unknown parameter 'problem.tau' (did you mean 'problem.T'?)");
+  EXPECT_EQ(script_error(R"([{"set": "problem.penalty", "value": -1}])"),
+            "s.json: /0/value: expected a number in [0, ∞), got \"-1\"");
+  EXPECT_EQ(script_error(R"([{"set": "problem.penalty"}])"),
+            "s.json: /0: \"set\" needs a \"value\"");
+  EXPECT_NE(script_error(R"([{"clack": "Optimise"}])").find("/0: unknown action \"clack\""),
+            std::string::npos);
+  EXPECT_NE(
+      script_error(R"([{"click": "Optimise", "wait": "idle"}])").find("one action per object"),
+      std::string::npos);
+  EXPECT_EQ(script_error(R"([{"drag_knot": {"input": 4, "knot": 1, "value": 0}}])"),
+            "s.json: /0/drag_knot/input: expected the input 1, 2 or 3 (u1, u2, u3)");
+  EXPECT_EQ(script_error(R"([{"snapshot": "../up.png"}])"),
+            "s.json: /0/snapshot: \"../up.png\" must be a file name inside the --out directory");
+  EXPECT_EQ(script_error(R"([{"save": "x.png"}])"), "s.json: /0/save: \"x.png\" must end in .json");
+  EXPECT_EQ(script_error(R"([{"wait": "forever"}])"), "s.json: /0/wait: expected \"idle\"");
+  EXPECT_EQ(script_error(R"([{"key": "hyper+z"}])"),
+            "s.json: /0/key: unknown modifier \"hyper\" (ctrl, shift, alt)");
+  EXPECT_NE(script_error(R"({"click": "Optimise"})").find("expected a JSON list"),
+            std::string::npos);
+  EXPECT_NE(script_error("[{").find("not valid JSON"), std::string::npos);
+  // Valid values of every kind parse.
+  const auto ok = parse_script(
+      R"([{"set": "problem.xf.4", "value": "pi"}, {"set": "controls.zero_ends", "value": false},
+          {"set": "optimizer.pso.max_velocity", "value": null}, {"key": "ctrl+shift+z"},
+          {"wait_iterations": 5}])",
+      "s.json");
+  ASSERT_EQ(ok.size(), 5u);
+  EXPECT_DOUBLE_EQ(std::get<double>(ok[0].value), kPi);
+  EXPECT_EQ(ok[3].key, 'Z');
+  EXPECT_TRUE(ok[3].ctrl && ok[3].shift);
+}
+
+bool images_differ(const std::filesystem::path& a, const std::filesystem::path& b) {
+  std::ifstream fa(a, std::ios::binary), fb(b, std::ios::binary);
+  const std::string ca((std::istreambuf_iterator<char>(fa)), {});
+  const std::string cb((std::istreambuf_iterator<char>(fb)), {});
+  return !ca.empty() && !cb.empty() && ca != cb;
+}
+
+// The issue's scripted test, in process, against the same widgets a person uses.
+TEST_F(WorkbenchFixture, ScriptedSessionChangesTauRunsDragsAndSaves) {
+  const auto out = testing::scratch_dir("scripted");
+  const auto paper = testing::source_dir() / "sessions" / "paper.json";
+  bench->open(load_session(paper), paper);
+  const auto actions = parse_script(R"([
+      {"snapshot": "before.png"},
+      {"set": "problem.penalty", "value": 100},
+      {"set": "optimizer.iterations", "value": 20},
+      {"set": "optimizer.pso.threads", "value": 2},
+      {"click": "Optimise"},
+      {"wait": "idle"},
+      {"drag_knot": {"input": 2, "knot": 3, "value": 1.5}},
+      {"snapshot": "after.png"},
+      {"save": "saved.json"}
+    ])",
+                                    "issue.json");
+  ScriptPlayer player(*bench, *renderer, {out, 600.0, "issue.json"});
+  player.run(actions);
+  ASSERT_EQ(player.written().size(), 3u);
+
+  const Session saved = load_session(out / "saved.json");
+  EXPECT_EQ(saved.problem.penalty, 100.0);
+  EXPECT_NEAR(saved.controls.coefficients[1][3], 1.5, 1e-9);
+  ASSERT_TRUE(saved.result.has_value());
+  ASSERT_TRUE(saved.result->swarm.has_value());
+  EXPECT_EQ(saved.result->iterations, 20);
+  EXPECT_EQ(saved.result->history.size(), 21u);
+  EXPECT_TRUE(images_differ(out / "before.png", out / "after.png"));
+
+  // The run is the one Pso gives for this seed and these settings.
+  const FlipProblem problem = make_problem(saved);
+  const Pso pso = make_pso(saved);
+  Swarm expected = pso.initialize(problem);
+  pso.run(problem, expected, 20);
+  EXPECT_TRUE(*saved.result->swarm == expected);
+  // The other knots are the swarm's best; the dragged one is what was dragged.
+  Session best = saved;
+  set_decision_vector(best, expected.global_best);
+  best.controls.coefficients[1][3] = 1.5;
+  EXPECT_EQ(best.controls.coefficients, saved.controls.coefficients);
+
+  // Saved → reopened shows exactly what was saved, view settings included.
+  bench->open(load_session(out / "saved.json"), out / "saved.json");
+  frames(2);
+  EXPECT_FALSE(bench->modified());
+  EXPECT_EQ(dump_session(bench->session_with_run()), dump_session(saved));
+
+  // Continue goes on exactly: 20 saved + 5 more equals 25 uninterrupted.
+  player.run(parse_script(R"([{"set": "optimizer.iterations", "value": 5},
+                              {"click": "Continue"}, {"wait": "idle"}])",
+                          "continue.json"));
+  Swarm uninterrupted = pso.initialize(problem);
+  pso.run(problem, uninterrupted, 25);
+  const auto run = bench->runner().snapshot();
+  ASSERT_TRUE(run->has_swarm());
+  EXPECT_TRUE(*run->swarm == uninterrupted);
+  EXPECT_TRUE(bench->modified());
+  std::filesystem::remove_all(out);
+}
+
+TEST_F(WorkbenchFixture, ScriptKeysUndoAndRedoAndUnknownButtonsFail) {
+  const auto out = testing::scratch_dir("keys");
+  frames(1);
+  ScriptPlayer player(*bench, *renderer, {out, 60.0, "keys.json"});
+  player.run(parse_script(R"([{"set": "problem.penalty", "value": 12.5},
+                              {"set": "controls.zero_ends", "value": false},
+                              {"set": "problem.integrator", "value": "dopri5"},
+                              {"key": "ctrl+z"}])",
+                          "keys.json"));
+  EXPECT_EQ(bench->session().problem.integrator, Integrator::kRk4);
+  EXPECT_FALSE(bench->session().controls.zero_ends);
+  player.run(parse_script(R"([{"key": "ctrl+z"}, {"key": "ctrl+z"}])", "keys.json"));
+  EXPECT_EQ(bench->session().problem.penalty, Session().problem.penalty);
+  EXPECT_TRUE(bench->session().controls.zero_ends);
+  player.run(parse_script(R"([{"key": "ctrl+shift+z"}, {"key": "ctrl+y"}])", "keys.json"));
+  EXPECT_EQ(bench->session().problem.penalty, 12.5);
+  EXPECT_FALSE(bench->session().controls.zero_ends);
+
+  try {
+    player.run(parse_script(R"([{"frames": 1}, {"click": "Optimize"}])", "keys.json"));
+    FAIL() << "an unknown button must fail";
+  } catch (const SessionError& e) {
+    EXPECT_EQ(e.path(), "/1/click");
+    EXPECT_NE(e.message().find("no widget \"Optimize\""), std::string::npos) << e.message();
+    EXPECT_NE(e.message().find("Optimise"), std::string::npos) << e.message();
+  }
+  try {
+    player.run(parse_script(R"([{"set": "controls.zero_ends", "value": true},
+                                {"drag_knot": {"input": 1, "knot": 5, "value": 1}}])",
+                            "keys.json"));
+    FAIL() << "a fixed knot must fail";
+  } catch (const SessionError& e) {
+    EXPECT_EQ(e.path(), "/1/drag_knot");
+    EXPECT_NE(e.message().find("fixed at 0"), std::string::npos) << e.message();
+  }
+  try {
+    // T = 2.5 with dt = 0.3 is not an integer number of steps: the field refuses it.
+    player.run(parse_script(R"([{"set": "problem.dt", "value": 0.3}])", "keys.json"));
+    FAIL() << "a refused value must fail";
+  } catch (const SessionError& e) {
+    EXPECT_EQ(e.path(), "/0/set");
+    EXPECT_NE(e.message().find("did not take problem.dt"), std::string::npos) << e.message();
+  }
+  std::filesystem::remove_all(out);
+}
+
+// No frame waits for an iteration: with one iteration taking long (many particles, dopri5), many
+// frames are drawn while the iteration count stays the same.
+TEST_F(WorkbenchFixture, FramesKeepComingWhileAnIterationRuns) {
+  Session slow;
+  slow.optimizer.pso.particles = 400;
+  slow.optimizer.pso.threads = 1;
+  slow.problem.integrator = Integrator::kDopri5;
+  slow.problem.dopri5.rtol = 1e-12;
+  slow.problem.dopri5.atol = 1e-14;
+  bench->open(slow, {});
+  frames(1);
+  RunCommand optimise;
+  optimise.kind = RunCommandKind::kOptimise;
+  optimise.iterations = 3;
+  bench->runner().send(optimise);
+  int frames_during_one_iteration = 0;
+  int best_streak = 0;
+  int last_iteration = -1;
+  for (int i = 0; i < 20000 && best_streak < 5; ++i) {
+    bench->frame();
+    bench->end_frame();
+    const auto run = bench->runner().snapshot();
+    if (!run->running) {
+      frames_during_one_iteration = 0;
+      continue;
+    }
+    if (run->iteration() == last_iteration) {
+      best_streak = std::max(best_streak, ++frames_during_one_iteration);
+    } else {
+      last_iteration = run->iteration();
+      frames_during_one_iteration = 0;
+    }
+  }
+  EXPECT_GE(best_streak, 5) << "frames were drawn only between iterations";
+  RunCommand stop;
+  stop.kind = RunCommandKind::kStop;
+  bench->runner().send(stop);
+  EXPECT_TRUE(bench->runner().wait_idle(300.0));
+}
+
+}  // namespace
+}  // namespace felis::workbench

@@ -1,0 +1,474 @@
+// Script parsing (every problem named by the action's index) and the player that turns actions
+// into mouse and keyboard input for the workbench's widgets, one frame at a time.
+//
+// [SECTION] Parsing
+// [SECTION] Player
+#include "felis/workbench/script.hpp"
+
+#include <algorithm>
+#include <cfloat>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "felis/ui/renderer.hpp"
+#include "felis/ui/snapshot.hpp"
+
+namespace felis::workbench {
+
+// [SECTION] Parsing
+namespace {
+
+const char* const kActionNames[] = {"set",      "click", "drag_knot", "wait", "wait_iterations",
+                                    "snapshot", "save",  "frames",    "key"};
+
+[[noreturn]] void script_error(const std::string& source, const std::string& where,
+                               const std::string& message) {
+  throw SessionError(source, where, message);
+}
+
+// The text a person would type for a JSON value.
+std::string typed_text(const Json& value) {
+  if (value.is_string()) return value.get<std::string>();
+  if (value.is_boolean()) return value.get<bool>() ? "true" : "false";
+  if (value.is_null()) return "off";
+  if (value.is_number_float()) return format_value(value.get<double>());
+  return value.dump();
+}
+
+// A relative path inside the output directory with the given extension.
+std::string output_name(const Json& node, const std::string& extension, const std::string& source,
+                        const std::string& where) {
+  if (!node.is_string() || node.get<std::string>().empty()) {
+    script_error(source, where, "expected a file name ending in " + extension);
+  }
+  const std::string name = node.get<std::string>();
+  const std::filesystem::path path(name);
+  if (path.is_absolute() ||
+      std::any_of(path.begin(), path.end(), [](const auto& part) { return part == ".."; })) {
+    script_error(source, where, "\"" + name + "\" must be a file name inside the --out directory");
+  }
+  if (path.extension() != extension) {
+    script_error(source, where, "\"" + name + "\" must end in " + extension);
+  }
+  return name;
+}
+
+int key_index(const std::string& name) {
+  if (name.size() == 1 && std::isalpha(static_cast<unsigned char>(name[0]))) {
+    return std::toupper(static_cast<unsigned char>(name[0]));
+  }
+  const std::pair<const char*, int> named[] = {
+      {"space", keys::kSpace},   {"escape", keys::kEscape}, {"esc", keys::kEscape},
+      {"enter", keys::kEnter},   {"tab", keys::kTab},       {"backspace", keys::kBackspace},
+      {"delete", keys::kDelete}, {"left", keys::kLeft},     {"right", keys::kRight},
+      {"up", keys::kUp},         {"down", keys::kDown},     {"home", keys::kHome},
+      {"end", keys::kEnd},       {"f1", keys::kF1},         {"f5", keys::kF5}};
+  for (const auto& [text, index] : named) {
+    if (name == text) return index;
+  }
+  return -1;
+}
+
+ScriptAction parse_action(const Json& node, std::size_t index, const std::string& source) {
+  const std::string at = "/" + std::to_string(index);
+  if (!node.is_object() || node.empty()) {
+    script_error(source, at, "expected an action object such as {\"click\": \"Optimise\"}");
+  }
+  std::string verb;
+  for (const char* name : kActionNames) {
+    if (node.contains(name)) {
+      if (!verb.empty()) {
+        script_error(source, at,
+                     "one action per object, got both \"" + verb + "\" and \"" + name + "\"");
+      }
+      verb = name;
+    }
+  }
+  if (verb.empty()) {
+    std::string known;
+    for (const char* name : kActionNames) known += std::string(known.empty() ? "" : ", ") + name;
+    script_error(source, at,
+                 "unknown action \"" + node.begin().key() + "\" (actions: " + known + ")");
+  }
+  for (const auto& [key, value] : node.items()) {
+    if (key != verb && !(verb == "set" && key == "value")) {
+      script_error(source, at + "/" + key, "unexpected field in a \"" + verb + "\" action");
+    }
+  }
+  ScriptAction a;
+  a.where = at + "/" + verb;
+  const Json& arg = node[verb];
+  if (verb == "set") {
+    a.kind = ActionKind::kSet;
+    if (!arg.is_string()) script_error(source, a.where, "expected a parameter key");
+    a.name = arg.get<std::string>();
+    const Parameter* p = find_parameter(a.name);
+    if (p == nullptr) {
+      std::vector<std::string> keys;
+      for (const Parameter& q : parameters()) keys.push_back(q.key);
+      const std::string near = nearest_key(a.name, keys);
+      script_error(source, a.where,
+                   "unknown parameter '" + a.name + "'" +
+                       (near.empty() ? std::string(" (felis parameters lists them)")
+                                     : " (did you mean '" + near + "'?)"));
+    }
+    if (!node.contains("value")) script_error(source, at, "\"set\" needs a \"value\"");
+    a.text = typed_text(node["value"]);
+    try {
+      a.value = parse_parameter_text(*p, a.text);
+    } catch (const SessionError& e) {
+      script_error(source, at + "/value", e.message());
+    }
+  } else if (verb == "click") {
+    a.kind = ActionKind::kClick;
+    if (!arg.is_string() || arg.get<std::string>().empty()) {
+      script_error(source, a.where, "expected a button label, e.g. \"Optimise\"");
+    }
+    a.name = arg.get<std::string>();
+  } else if (verb == "drag_knot") {
+    a.kind = ActionKind::kDragKnot;
+    if (!arg.is_object()) {
+      script_error(source, a.where, "expected {\"input\": 1..3, \"knot\": k, \"value\": v}");
+    }
+    for (const auto& [key, value] : arg.items()) {
+      if (key != "input" && key != "knot" && key != "value") {
+        script_error(source, a.where + "/" + key, "unexpected field (input, knot, value)");
+      }
+    }
+    if (!arg.contains("input") || !arg["input"].is_number_integer() || arg["input"] < 1 ||
+        arg["input"] > 3) {
+      script_error(source, a.where + "/input", "expected the input 1, 2 or 3 (u1, u2, u3)");
+    }
+    if (!arg.contains("knot") || !arg["knot"].is_number_integer() || arg["knot"] < 0) {
+      script_error(source, a.where + "/knot", "expected a knot index ≥ 0");
+    }
+    if (!arg.contains("value") || !arg["value"].is_number() ||
+        !std::isfinite(arg["value"].get<double>())) {
+      script_error(source, a.where + "/value", "expected a finite number [N·m]");
+    }
+    a.input = arg["input"].get<int>();
+    a.knot = arg["knot"].get<int>();
+    a.number = arg["value"].get<double>();
+  } else if (verb == "wait") {
+    a.kind = ActionKind::kWaitIdle;
+    if (arg != "idle") script_error(source, a.where, "expected \"idle\"");
+  } else if (verb == "wait_iterations" || verb == "frames") {
+    a.kind = verb == "frames" ? ActionKind::kFrames : ActionKind::kWaitIterations;
+    if (!arg.is_number_integer() || arg < 1 || arg > 10'000'000) {
+      script_error(source, a.where, "expected an integer in [1, 10000000]");
+    }
+    a.count = arg.get<int>();
+  } else if (verb == "snapshot") {
+    a.kind = ActionKind::kSnapshot;
+    a.name = output_name(arg, ".png", source, a.where);
+  } else if (verb == "save") {
+    a.kind = ActionKind::kSave;
+    a.name = output_name(arg, ".json", source, a.where);
+  } else if (verb == "key") {
+    a.kind = ActionKind::kKey;
+    if (!arg.is_string()) script_error(source, a.where, "expected a key such as \"ctrl+z\"");
+    std::string chord = arg.get<std::string>();
+    std::transform(chord.begin(), chord.end(), chord.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    a.name = chord;
+    std::stringstream parts(chord);
+    std::string part;
+    std::vector<std::string> tokens;
+    while (std::getline(parts, part, '+')) tokens.push_back(part);
+    if (tokens.empty()) script_error(source, a.where, "expected a key such as \"ctrl+z\"");
+    for (std::size_t i = 0; i + 1 < tokens.size(); ++i) {
+      if (tokens[i] == "ctrl") {
+        a.ctrl = true;
+      } else if (tokens[i] == "shift") {
+        a.shift = true;
+      } else if (tokens[i] == "alt") {
+        a.alt = true;
+      } else {
+        script_error(source, a.where, "unknown modifier \"" + tokens[i] + "\" (ctrl, shift, alt)");
+      }
+    }
+    a.key = key_index(tokens.back());
+    if (a.key < 0) {
+      script_error(source, a.where,
+                   "unknown key \"" + tokens.back() +
+                       "\" (a letter, space, enter, escape, tab, backspace, delete, arrows, home, "
+                       "end, f1, f5)");
+    }
+  }
+  return a;
+}
+
+}  // namespace
+
+std::vector<ScriptAction> parse_script(std::string_view text, const std::string& source) {
+  Json doc;
+  try {
+    doc = Json::parse(text);
+  } catch (const Json::parse_error& e) {
+    script_error(source, "", std::string("not valid JSON: ") + e.what());
+  }
+  if (!doc.is_array()) {
+    script_error(source, "", "expected a JSON list of actions, e.g. [{\"click\": \"Optimise\"}]");
+  }
+  std::vector<ScriptAction> actions;
+  for (std::size_t i = 0; i < doc.size(); ++i) actions.push_back(parse_action(doc[i], i, source));
+  return actions;
+}
+
+std::vector<ScriptAction> load_script(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) script_error(path.string(), "", "cannot read the script file");
+  std::stringstream content;
+  content << in.rdbuf();
+  return parse_script(content.str(), path.string());
+}
+
+// [SECTION] Player
+
+ScriptPlayer::ScriptPlayer(Workbench& workbench, ui::Renderer& renderer, ScriptOptions options)
+    : workbench_(workbench),
+      renderer_(renderer),
+      options_(std::move(options)),
+      mouse_(-FLT_MAX, -FLT_MAX) {}
+
+void ScriptPlayer::fail(const ScriptAction& action, const std::string& message) const {
+  throw SessionError(options_.source, action.where, message);
+}
+
+void ScriptPlayer::step(bool capture) {
+  workbench_.frame([this](ImGuiIO& io) {
+    io.MousePos = mouse_;
+    io.MouseDown[0] = mouse_down_;
+    std::fill(std::begin(io.KeysDown), std::end(io.KeysDown), false);
+    for (int key : keys_down_) io.KeysDown[key] = true;
+    io.KeyCtrl = ctrl_;
+    io.KeyShift = shift_;
+    io.KeyAlt = alt_;
+    io.KeySuper = false;
+    if (!characters_.empty()) io.AddInputCharactersUTF8(characters_.c_str());
+    characters_.clear();
+  });
+  if (capture) captured_ = renderer_.read_pixels();
+  workbench_.end_frame();
+}
+
+const WidgetRegistry::Rect& ScriptPlayer::reveal(const ScriptAction& action,
+                                                 const std::string& widget) {
+  if (const auto* rect = workbench_.widgets().find(widget)) return *rect;
+  if (const auto tab = Workbench::tab_of(widget)) {
+    click(action, std::string("tab:") + tab_label(*tab));
+    step();
+    if (const auto* rect = workbench_.widgets().find(widget)) return *rect;
+  }
+  std::vector<std::string> buttons;
+  for (const std::string& name : workbench_.widgets().names("")) {
+    if (name.find(':') == std::string::npos) buttons.push_back(name);
+  }
+  for (const char* name : Workbench::run_buttons()) buttons.emplace_back(name);
+  std::sort(buttons.begin(), buttons.end());
+  buttons.erase(std::unique(buttons.begin(), buttons.end()), buttons.end());
+  std::string known;
+  for (const std::string& name : buttons) known += (known.empty() ? "" : ", ") + name;
+  fail(action, "no widget \"" + widget + "\" is shown (buttons: " + known + ")");
+}
+
+void ScriptPlayer::click(const ScriptAction& action, const std::string& widget) {
+  const ImVec2 centre = reveal(action, widget).centre();
+  mouse_ = centre;
+  step();  // hover
+  mouse_down_ = true;
+  step();  // press
+  mouse_down_ = false;
+  step();  // release: the click
+  mouse_ = ImVec2(-FLT_MAX, -FLT_MAX);
+}
+
+void ScriptPlayer::wait_until(const ScriptAction& action, const std::function<bool()>& done) {
+  const auto start = std::chrono::steady_clock::now();
+  while (!done()) {
+    step();
+    const double waited =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (waited > options_.timeout_seconds) {
+      fail(action, "still waiting after " + format_value(options_.timeout_seconds) + " s");
+    }
+  }
+  // The UI takes in the last snapshot, and the plots fitted to it settle.
+  step();
+  step();
+}
+
+void ScriptPlayer::play_set(const ScriptAction& action) {
+  const Parameter& p = *find_parameter(action.name);
+  const std::string widget = "param:" + p.key;
+  const std::string expected = format_value(action.value);
+  if (format_value(p.get(workbench_.session())) == expected) return;
+  switch (p.type) {
+    case ParameterType::kBoolean:
+      click(action, widget);
+      break;
+    case ParameterType::kChoice:
+      click(action, widget + "=" + std::get<std::string>(action.value));
+      break;
+    default:
+      click(action, widget);  // the field selects all its text when clicked
+      characters_ = action.text;
+      step();
+      keys_down_ = {keys::kEnter};
+      step();
+      keys_down_.clear();
+      step();
+      break;
+  }
+  step();
+  const std::string now = format_value(p.get(workbench_.session()));
+  if (now != expected) {
+    const std::string why = workbench_.edit_error();
+    fail(action, "the workbench did not take " + p.key + " = " + action.text +
+                     (why.empty() ? " (it shows " + now + ")" : ": " + why));
+  }
+}
+
+void ScriptPlayer::play_drag(const ScriptAction& action) {
+  const ControlsConfig& c = workbench_.session().controls;
+  if (c.basis != BasisKind::kSpline) {
+    fail(action,
+         "the controls are a Fourier series (controls.basis): knots exist only for splines");
+  }
+  if (action.knot > c.intervals) {
+    fail(action, "knot " + std::to_string(action.knot) +
+                     " does not exist: the splines have knots 0.." + std::to_string(c.intervals) +
+                     " (controls.intervals = " + std::to_string(c.intervals) + ")");
+  }
+  if (c.zero_ends && (action.knot == 0 || action.knot == c.intervals)) {
+    fail(action, "knot " + std::to_string(action.knot) +
+                     " is fixed at 0 (controls.zero_ends); the free knots are 1.." +
+                     std::to_string(c.intervals - 1));
+  }
+  step();  // the plot is fitted to the current knots before one is picked up
+  const std::string widget =
+      "knot:" + std::to_string(action.input) + ":" + std::to_string(action.knot);
+  const auto* rect = workbench_.widgets().find(widget);
+  if (rect == nullptr) {
+    std::string shown;
+    for (const std::string& name : workbench_.widgets().names("knot:")) {
+      shown += (shown.empty() ? "" : ", ") + name.substr(5);
+    }
+    fail(action, "knot " + std::to_string(action.knot) + " of u" + std::to_string(action.input) +
+                     " is not visible on the torque plot (knots shown: " +
+                     (shown.empty() ? "none" : shown) + "; double-click the plot to fit it)");
+  }
+  const ImVec2 start = rect->centre();
+  const auto exact_y = workbench_.torque_plot_y(action.number);
+  if (!exact_y) fail(action, "the torque plot has not been drawn yet");
+  // ImGui puts the mouse on whole pixels: the nearest one is within half a drag step of the value.
+  const float target_y = std::round(*exact_y);
+  mouse_ = start;
+  step();
+  mouse_down_ = true;
+  step();
+  constexpr int kMoves = 4;
+  for (int i = 1; i <= kMoves; ++i) {
+    mouse_ = ImVec2(start.x, start.y + (target_y - start.y) * static_cast<float>(i) / kMoves);
+    step();
+  }
+  mouse_down_ = false;
+  step();
+  mouse_ = ImVec2(-FLT_MAX, -FLT_MAX);
+  step();
+  const double now =
+      workbench_.session().controls.coefficients[static_cast<std::size_t>(action.input - 1)]
+                                                [static_cast<std::size_t>(action.knot)];
+  if (now != action.number) {
+    fail(action, "the drag ended at " + format_value(now) + " N·m instead of " +
+                     format_value(action.number) + ": on this plot a drag moves in steps of " +
+                     format_value(workbench_.torque_drag_step()) + " N·m");
+  }
+}
+
+void ScriptPlayer::play(const ScriptAction& action) {
+  OptimiserRunner& runner = workbench_.runner();
+  switch (action.kind) {
+    case ActionKind::kSet:
+      play_set(action);
+      return;
+    case ActionKind::kClick: {
+      const std::string& label = action.name;
+      const auto* rect = workbench_.widgets().find(label);
+      if (rect == nullptr && !Workbench::tab_of(label)) {
+        reveal(action, label);  // fails with the list of buttons shown
+      }
+      click(action, label);
+      return;
+    }
+    case ActionKind::kDragKnot:
+      play_drag(action);
+      return;
+    case ActionKind::kWaitIdle:
+      wait_until(action, [&] { return runner.idle(); });
+      return;
+    case ActionKind::kWaitIterations:
+      wait_until(action, [&] {
+        const auto run = runner.snapshot();
+        return run->commands_done == runner.commands_sent() &&
+               (run->done >= action.count || !run->running);
+      });
+      return;
+    case ActionKind::kFrames:
+      for (int i = 0; i < action.count; ++i) step();
+      return;
+    case ActionKind::kKey:
+      keys_down_ = {action.key};
+      ctrl_ = action.ctrl;
+      shift_ = action.shift;
+      alt_ = action.alt;
+      step();
+      keys_down_.clear();
+      ctrl_ = shift_ = alt_ = false;
+      step();
+      return;
+    case ActionKind::kSnapshot: {
+      step();
+      step(true);
+      const std::filesystem::path path = options_.out_dir / action.name;
+      try {
+        if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+        ui::write_png(path, captured_);
+      } catch (const std::exception& e) {
+        fail(action, e.what());
+      }
+      written_.push_back(path);
+      return;
+    }
+    case ActionKind::kSave: {
+      const std::filesystem::path path = options_.out_dir / action.name;
+      try {
+        if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+        workbench_.save_as(path);
+      } catch (const std::exception& e) {
+        fail(action, e.what());
+      }
+      written_.push_back(path);
+      step();
+      return;
+    }
+  }
+}
+
+void ScriptPlayer::run(const std::vector<ScriptAction>& actions) {
+  std::error_code ec;
+  std::filesystem::create_directories(options_.out_dir, ec);
+  if (!std::filesystem::is_directory(options_.out_dir)) {
+    throw SessionError("", "--out",
+                       "cannot create the directory " + options_.out_dir.string() +
+                           (ec ? ": " + ec.message() : std::string()));
+  }
+  // Two frames first: the widgets have their places once the layout has settled.
+  step();
+  step();
+  for (const ScriptAction& action : actions) play(action);
+}
+
+}  // namespace felis::workbench
