@@ -27,11 +27,13 @@ struct PolishSettings {
   PolishAlgorithm algorithm = PolishAlgorithm::kLbfgs;
   int max_evaluations = 300;  // per round: objective (and gradient) evaluations of one NLopt run
   int max_rounds = 6;         // run_to_convergence() stops after this many rounds
-  double ftol_rel = 1e-13;    // NLopt's relative tolerance on the objective, within a round
-  double xtol_rel = 1e-11;    // NLopt's relative tolerance on the decision vector, within a round
+  double ftol_rel = 1e-12;    // NLopt's relative tolerance on the objective, within a round
+  double xtol_rel = 1e-10;    // NLopt's relative tolerance on the decision vector, within a round
   // A round that lowers the objective by less than this (relative) marks the state converged.
   double converged_rel = 1e-10;
-  int memory = 12;                // L-BFGS: number of stored corrections
+  // L-BFGS: stored corrections. At least D makes it a full quasi-Newton method: on the paper
+  // preset (D = 12) 30 needs ~120 evaluations where 12 needs ~330.
+  int memory = 30;
   double constraint_tol = 1e-10;  // SLSQP: tolerance on each |x_i(T) − x_f,i|
   bool operator==(const PolishSettings&) const = default;
 };
