@@ -4,6 +4,7 @@ file(GLOB FELIS_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/co
 add_executable(felis main.cpp cli_support.cpp ${FELIS_COMMAND_SOURCES})
 target_include_directories(felis PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(felis PRIVATE felis_session CLI11::CLI11)
+target_link_libraries(felis PRIVATE felis_ui)  # `felis render` (commands/render.cpp)
 target_link_libraries(felis PRIVATE felis_workbench)  # `felis gui` (commands/gui.cpp)
 set_source_files_properties(commands/gui.cpp PROPERTIES
   COMPILE_DEFINITIONS "FELIS_PRESETS_DIR=\"${PROJECT_SOURCE_DIR}/sessions\"")

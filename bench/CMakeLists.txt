@@ -10,5 +10,10 @@ endfunction()
 felis_benchmark(engine_bench engine_bench.cpp)
 target_link_libraries(engine_bench PRIVATE felis_engine)
 
+if(TARGET felis_ui)
+  felis_benchmark(render_bench render_bench.cpp)
+  target_link_libraries(render_bench PRIVATE felis_ui)
+endif()
+
 felis_benchmark(polish_bench polish_bench.cpp)
 target_link_libraries(polish_bench PRIVATE felis_polish)

@@ -280,6 +280,7 @@ void draw_robot(Renderer& renderer, const ViewModel& view, DashboardState& state
   }
   SceneSpec spec = scene_for(view, state, static_cast<double>(w) / h);
   spec.axes = !compact;
+  spec.coarse = compact;
   const SceneView scene = renderer.scene().render(slot, spec, w, h);
   ImGui::Image(texture_id(scene.texture), ImVec2(static_cast<float>(w), static_cast<float>(h)),
                ImVec2(0, 1), ImVec2(1, 0));
@@ -372,6 +373,20 @@ void draw_robot(Renderer& renderer, const ViewModel& view, DashboardState& state
 
 // [SECTION] Summary and terminal state
 
+// text cut at a UTF-8 character boundary and ended with "…" so that it fits in width pixels.
+std::string fit_text(const std::string& text, float width) {
+  if (ImGui::CalcTextSize(text.c_str()).x <= width) return text;
+  std::string cut = text;
+  while (!cut.empty()) {
+    // Drop one character: its continuation bytes (10xxxxxx), then its lead byte.
+    while (!cut.empty() && (static_cast<unsigned char>(cut.back()) & 0xC0) == 0x80) cut.pop_back();
+    if (!cut.empty()) cut.pop_back();
+    const std::string candidate = cut + "…";
+    if (ImGui::CalcTextSize(candidate.c_str()).x <= width) return candidate;
+  }
+  return "…";
+}
+
 ImU32 error_colour(double error) {
   const double e = std::abs(error);
   if (e < 0.05) return IM_COL32(30, 140, 60, 255);
@@ -385,8 +400,9 @@ void draw_summary(Renderer& renderer, const ViewModel& view, const DashboardStat
   ImGui::TextUnformatted(view.title.empty() ? "Felis: falling-cat robot flip" : view.title.c_str());
   ImGui::PopFont();
   if (!view.subtitle.empty()) {
-    ImGui::SameLine();
-    ImGui::TextColored(ImVec4(0.35f, 0.37f, 0.42f, 1.0f), "  %s", view.subtitle.c_str());
+    ImGui::SameLine(0, 16);
+    const std::string subtitle = fit_text(view.subtitle, ImGui::GetContentRegionAvail().x);
+    ImGui::TextColored(ImVec4(0.35f, 0.37f, 0.42f, 1.0f), "%s", subtitle.c_str());
   }
   const double penalty_term = view.settings.penalty * e.terminal_error.squaredNorm();
   ImGui::Text("J = %.4g", e.cost);

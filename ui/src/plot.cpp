@@ -236,7 +236,7 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
   const float left =
       origin.x + (spec.y_label.empty() ? 8.0f : line_h + 8.0f) + ImGui::CalcTextSize("−0.000").x;
   const float top = origin.y + line_h * 1.5f;
-  const float right = frame_max.x - 10.0f;
+  const float right = frame_max.x - 16.0f;  // room for half of the last x tick label
   const float bottom = frame_max.y - line_h * (spec.x_label.empty() ? 1.4f : 2.5f);
   const ImVec2 area_min(left, top);
   const ImVec2 area_max(right, std::max(bottom, top + 10.0f));

@@ -15,7 +15,8 @@
 
 namespace felis::ui {
 
-Renderer::Renderer(const RendererOptions& options) : interactive_(options.interactive) {
+Renderer::Renderer(const RendererOptions& options)
+    : interactive_(options.interactive), background_(options.background) {
   BackendChoice choice = create_backend(options.backend);
   backend_ = std::move(choice.backend);
   backend_reason_ = std::move(choice.reason);
@@ -64,7 +65,7 @@ Renderer::Renderer(const RendererOptions& options) : interactive_(options.intera
   if (!ImGui_ImplOpenGL3_Init("#version 330 core")) {
     throw std::runtime_error("the ImGui OpenGL3 backend could not start");
   }
-  scene_ = std::make_unique<SceneRenderer>(*gl_);
+  scene_ = std::make_unique<SceneRenderer>(*gl_, options.msaa_samples);
 }
 
 Renderer::~Renderer() {
@@ -103,7 +104,7 @@ void Renderer::render() {
   gl_->BindFramebuffer(GL_FRAMEBUFFER, 0);
   gl_->Viewport(0, 0, backend_->width(), backend_->height());
   gl_->Disable(GL_SCISSOR_TEST);
-  gl_->ClearColor(1.0f, 1.0f, 1.0f, 1.0f);
+  gl_->ClearColor(background_[0], background_[1], background_[2], 1.0f);
   gl_->Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
 }

@@ -344,13 +344,15 @@ struct RobotPart {
   Eigen::Matrix4f local;  // in the body's frame: x = legs, y = axis × legs, z = axis, origin O
   float shade;            // multiplies the body colour
   float stripe;           // > 1.5: none
+  bool small = false;     // drawn with the coarse meshes (legs, tail, eyes, ears)
+  bool casts_shadow = true;
 };
 
 }  // namespace
 
 // [SECTION] SceneRenderer
 
-SceneRenderer::SceneRenderer(const GlApi& gl) : gl_(gl) {
+SceneRenderer::SceneRenderer(const GlApi& gl, int samples) : gl_(gl) {
   const unsigned vs = compile(gl_, GL_VERTEX_SHADER, kVertexShader);
   const unsigned fs = compile(gl_, GL_FRAGMENT_SHADER, kFragmentShader);
   program_ = gl_.CreateProgram();
@@ -385,8 +387,16 @@ SceneRenderer::SceneRenderer(const GlApi& gl) : gl_(gl) {
   cylinder_ = upload(v, idx);
   v.clear();
   idx.clear();
-  sphere_mesh(32, 20, v, idx);
+  sphere_mesh(24, 14, v, idx);
   sphere_ = upload(v, idx);
+  v.clear();
+  idx.clear();
+  cylinder_mesh(16, v, idx);
+  cylinder_coarse_ = upload(v, idx);
+  v.clear();
+  idx.clear();
+  sphere_mesh(12, 8, v, idx);
+  sphere_coarse_ = upload(v, idx);
   v.clear();
   idx.clear();
   const Eigen::Vector3f up(0.0f, 0.0f, 1.0f);
@@ -401,12 +411,12 @@ SceneRenderer::SceneRenderer(const GlApi& gl) : gl_(gl) {
 
   int max_samples = 0;
   gl_.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
-  samples_ = std::clamp(max_samples, 0, 4);
+  samples_ = std::clamp(samples, 0, max_samples);
 }
 
 SceneRenderer::~SceneRenderer() {
   for (auto& [slot, t] : targets_) release(t);
-  for (Mesh* m : {&cylinder_, &sphere_, &quad_}) {
+  for (Mesh* m : {&cylinder_, &sphere_, &cylinder_coarse_, &sphere_coarse_, &quad_}) {
     gl_.DeleteVertexArrays(1, &m->vao);
     gl_.DeleteBuffers(1, &m->vbo);
     gl_.DeleteBuffers(1, &m->ebo);
@@ -518,7 +528,7 @@ std::vector<RobotPart> body_parts(int body, double half_length, double radius) {
     parts.push_back({Part::kCylinder,
                      transform(Eigen::Vector3f(0.55f * r, side * 0.5f * r, 0.8f * l2), along_x,
                                Eigen::Vector3f(0.22f * r, 0.22f * r, 1.35f * r)),
-                     0.7f, 2.0f});
+                     0.7f, 2.0f, true});
   }
   if (body == 0) {  // head with eyes looking forward, along the front body's axis
     const Eigen::Vector3f head(-0.15f * r, 0.0f, l2 + 0.45f * r);
@@ -532,19 +542,19 @@ std::vector<RobotPart> body_parts(int body, double half_length, double radius) {
       parts.push_back(
           {Part::kSphere,
            transform(eye, Eigen::Matrix3f::Identity(), Eigen::Vector3f::Constant(0.17f * r)), 0.12f,
-           2.0f});
+           2.0f, true, false});
       const Eigen::Vector3f ear =
           head + 0.75f * r * Eigen::Vector3f(-0.8f, side * 0.45f, 0.2f).normalized();
       parts.push_back(
           {Part::kSphere,
            transform(ear, Eigen::Matrix3f::Identity(), Eigen::Vector3f(0.38f, 0.22f, 0.22f) * r),
-           0.8f, 2.0f});
+           0.8f, 2.0f, true});
     }
   } else {  // tail, raised away from the legs
     parts.push_back({Part::kCylinder,
                      transform(Eigen::Vector3f(-0.55f * r, 0.0f, l2 - 0.3f * r), rotation_y(-0.55f),
                                Eigen::Vector3f(0.14f * r, 0.14f * r, 2.6f * r)),
-                     0.75f, 2.0f});
+                     0.75f, 2.0f, true});
   }
   return parts;
 }
@@ -560,7 +570,9 @@ void SceneRenderer::draw_robot(const ScenePose& pose, const SceneSpec& spec,
   const Eigen::Vector3f offset = pose.offset.cast<float>();
   const Eigen::Vector3f joint = robot.joint.cast<float>() + offset;
   const float r = static_cast<float>(spec.radius);
-  draw_mesh(sphere_,
+  // Shadows and the small poses of a strip use the coarse meshes: they are flat or tiny.
+  const bool coarse = mode == 2 || spec.coarse;
+  draw_mesh(coarse ? sphere_coarse_ : sphere_,
             transform(joint, Eigen::Matrix3f::Identity(), Eigen::Vector3f::Constant(0.97f * r)),
             Eigen::Vector4f(0.55f, 0.55f, 0.58f, 1.0f), 2.0f);
   for (int i = 0; i < 2; ++i) {
@@ -569,9 +581,12 @@ void SceneRenderer::draw_robot(const ScenePose& pose, const SceneSpec& spec,
     frame.block<3, 3>(0, 0) = body.rotation.cast<float>();
     frame.block<3, 1>(0, 3) = joint;
     for (const RobotPart& part : body_parts(i, spec.half_length, spec.radius)) {
+      if (mode == 2 && !part.casts_shadow) continue;
       const Eigen::Vector3f c = kBodyColour[i] * part.shade;
-      draw_mesh(part.shape == RobotPart::kCylinder ? cylinder_ : sphere_, frame * part.local,
-                Eigen::Vector4f(c.x(), c.y(), c.z(), 1.0f), part.stripe);
+      const bool low = coarse || part.small;
+      const Mesh& mesh = part.shape == RobotPart::kCylinder ? (low ? cylinder_coarse_ : cylinder_)
+                                                            : (low ? sphere_coarse_ : sphere_);
+      draw_mesh(mesh, frame * part.local, Eigen::Vector4f(c.x(), c.y(), c.z(), 1.0f), part.stripe);
     }
   }
 }
@@ -612,25 +627,10 @@ SceneView SceneRenderer::render(int slot, const SceneSpec& spec, int width, int 
   gl_.UniformMatrix4fv(uniforms_.pre, 1, GL_FALSE, identity.data());
   gl_.Uniform1f(uniforms_.fade, 0.0f);
 
-  gl_.Disable(GL_DEPTH_TEST);
-  gl_.Uniform1i(uniforms_.mode, 3);
-  gl_.BindVertexArray(empty_vao_);
-  gl_.DrawArrays(GL_TRIANGLES, 0, 3);
-
+  // Near to far, so that the depth test rejects hidden ground and sky before they are shaded
+  // (llvmpipe shades fragment by fragment): robots and axes, ground, shadows on it, then sky.
   gl_.Enable(GL_DEPTH_TEST);
   gl_.DepthFunc(GL_LEQUAL);
-  const bool above_ground = eye.z() > ground;
-  if (spec.ground && above_ground) {
-    gl_.Uniform1i(uniforms_.mode, 1);
-    draw_mesh(quad_,
-              transform(Eigen::Vector3f(0.0f, 0.0f, ground), Eigen::Matrix3f::Identity(),
-                        Eigen::Vector3f::Ones()),
-              Eigen::Vector4f::Ones(), 2.0f);
-    if (spec.shadows) {
-      const Eigen::Matrix4f flatten = shadow_matrix(kLight, ground);
-      for (const ScenePose& pose : spec.poses) draw_robot(pose, spec, flatten, 2);
-    }
-  }
   gl_.UniformMatrix4fv(uniforms_.pre, 1, GL_FALSE, identity.data());
   gl_.Uniform1i(uniforms_.mode, 0);
   gl_.Uniform1f(uniforms_.fade, 0.0f);
@@ -656,6 +656,23 @@ SceneView SceneRenderer::render(int slot, const SceneSpec& spec, int width, int 
     }
   }
   for (const ScenePose& pose : spec.poses) draw_robot(pose, spec, identity, 0);
+
+  const bool above_ground = eye.z() > ground;
+  if (spec.ground && above_ground) {
+    gl_.Uniform1i(uniforms_.mode, 1);
+    draw_mesh(quad_,
+              transform(Eigen::Vector3f(0.0f, 0.0f, ground), Eigen::Matrix3f::Identity(),
+                        Eigen::Vector3f::Ones()),
+              Eigen::Vector4f::Ones(), 2.0f);
+    if (spec.shadows) {
+      const Eigen::Matrix4f flatten = shadow_matrix(kLight, ground);
+      for (const ScenePose& pose : spec.poses) draw_robot(pose, spec, flatten, 2);
+    }
+  }
+  gl_.UniformMatrix4fv(uniforms_.pre, 1, GL_FALSE, identity.data());
+  gl_.Uniform1i(uniforms_.mode, 3);
+  gl_.BindVertexArray(empty_vao_);
+  gl_.DrawArrays(GL_TRIANGLES, 0, 3);
 
   gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, t.msaa_fbo);
   gl_.BindFramebuffer(GL_DRAW_FRAMEBUFFER, t.resolve_fbo);

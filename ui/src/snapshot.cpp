@@ -20,14 +20,13 @@ void draw_frame(Renderer& renderer, const ViewModel& view, View which, Dashboard
   ImGui::SetNextWindowPos(viewport->Pos);
   ImGui::SetNextWindowSize(viewport->Size);
   ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(8, 8));
-  ImGui::PushStyleColor(ImGuiCol_WindowBg, IM_COL32(238, 240, 244, 255));
+  // No background: the renderer clears the frame to its background colour.
   const ImGuiWindowFlags flags = ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove |
-                                 ImGuiWindowFlags_NoSavedSettings |
+                                 ImGuiWindowFlags_NoBackground | ImGuiWindowFlags_NoSavedSettings |
                                  ImGuiWindowFlags_NoBringToFrontOnFocus;
   ImGui::Begin("felis_view", nullptr, flags);
   draw_view(renderer, view, state, which, ImGui::GetContentRegionAvail());
   ImGui::End();
-  ImGui::PopStyleColor();
   ImGui::PopStyleVar();
 }
 

@@ -28,6 +28,11 @@ struct RendererOptions {
   bool interactive = false;
   std::string font_path = kDefaultFontPath;  // falls back to ImGui's built-in font when missing
   float font_size = 15.0f;                   // [px]
+  // Multisampling of the 3D view: 4 for pictures; 0 halves the cost of a frame on llvmpipe.
+  int msaa_samples = 4;
+  // The frame is cleared to this colour and full-screen views draw no window background over it
+  // (a full-screen blend is a large share of a frame on llvmpipe).
+  std::array<float, 3> background = {238.0f / 255.0f, 240.0f / 255.0f, 244.0f / 255.0f};
 };
 
 struct Fonts {
@@ -66,6 +71,7 @@ class Renderer {
   std::unique_ptr<GlApi> gl_;
   ImGuiContext* imgui_ = nullptr;
   bool interactive_ = false;
+  std::array<float, 3> background_{};
   Fonts fonts_;
   std::array<unsigned short, 17> glyph_ranges_{};
   std::unique_ptr<SceneRenderer> scene_;

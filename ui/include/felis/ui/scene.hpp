@@ -51,6 +51,7 @@ struct SceneSpec {
   bool ground = true;
   bool axes = true;
   bool shadows = true;
+  bool coarse = false;  // coarse meshes for every part (small poses, e.g. the dashboard's strip)
   Eigen::Vector2d axes_position = Eigen::Vector2d(-8.0, 4.0);  // world (x, y) of the axes' origin
 };
 
@@ -74,7 +75,9 @@ Camera frame_poses(const Camera& base, const std::vector<ScenePose>& poses, doub
 
 class SceneRenderer {
  public:
-  explicit SceneRenderer(const GlApi& gl);  // compiles shaders, builds meshes; throws on GL errors
+  // Compiles shaders and builds meshes; throws on GL errors. samples: multisampling of the 3D view
+  // (0 off; clamped to what the context supports).
+  SceneRenderer(const GlApi& gl, int samples);
   ~SceneRenderer();
   SceneRenderer(const SceneRenderer&) = delete;
   SceneRenderer& operator=(const SceneRenderer&) = delete;
@@ -109,7 +112,7 @@ class SceneRenderer {
     int model = -1, normal = -1, pre = -1, view_projection = -1, inverse_view_projection = -1,
         colour = -1, stripe = -1, light = -1, eye = -1, mode = -1, ground = -1, fade = -1;
   } uniforms_;
-  Mesh cylinder_, sphere_, quad_;
+  Mesh cylinder_, sphere_, cylinder_coarse_, sphere_coarse_, quad_;
   unsigned empty_vao_ = 0;
   int samples_ = 0;
   std::map<int, Target> targets_;

@@ -47,7 +47,7 @@ struct ViewModel {
 // Simulates and evaluates decision on problem and samples the figures (`samples` points in time).
 ViewModel make_view_model(const FlipProblem& problem, const Eigen::VectorXd& decision,
                           std::vector<double> cost_history = {}, std::string title = {},
-                          std::string subtitle = {}, int samples = 501);
+                          std::string subtitle = {}, int samples = 241);
 
 // x(t) by cubic Hermite interpolation between the trajectory's samples (t clamped to the motion).
 State state_at(const ViewModel& view, double t);

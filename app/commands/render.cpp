@@ -1,0 +1,228 @@
+// `felis render`: a session's result drawn headless (or in a window) to a PNG — the dashboard, the
+// 3D robot or one of the paper's figures — or animated to PNG frames, a GIF or an MP4.
+#include <charconv>
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+#include "cli_support.hpp"
+#include "commands/commands.hpp"
+#include "felis/ui/dashboard.hpp"
+#include "felis/ui/renderer.hpp"
+#include "felis/ui/snapshot.hpp"
+
+namespace felis::app {
+
+namespace {
+
+struct RenderOptions {
+  std::string session_path;
+  std::string output;
+  std::string size = "1280x800";
+  std::optional<double> time;
+  std::string view = "dashboard";
+  int ghosts = 0;
+  std::string backend = "auto";
+  std::string angles;
+  std::string camera;
+  bool animate = false;
+  double fps = 25.0;
+  std::vector<std::string> settings;
+};
+
+std::pair<int, int> parse_size(const std::string& text) {
+  const std::size_t x = text.find('x');
+  int w = 0;
+  int h = 0;
+  const char* end = text.data() + text.size();
+  const bool ok = x != std::string::npos &&
+                  std::from_chars(text.data(), text.data() + x, w).ptr == text.data() + x &&
+                  std::from_chars(text.data() + x + 1, end, h).ptr == end;
+  if (!ok || w < 16 || h < 16 || w > 8192 || h > 8192) {
+    throw SessionError("--size", "",
+                       "expected WIDTHxHEIGHT with each side 16…8192 pixels, got '" + text + "'");
+  }
+  return {w, h};
+}
+
+// View settings stored in the session's free-form "ui" object (the workbench writes them).
+void apply_session_ui(const Session& session, const std::string& source,
+                      ui::DashboardState& state) {
+  if (!session.ui.is_object()) return;
+  try {
+    if (session.ui.contains("angles")) {
+      const std::string unit = session.ui.at("angles").get<std::string>();
+      if (unit != "radians" && unit != "degrees") throw std::invalid_argument(unit);
+      state.angle_unit = unit == "degrees" ? ui::AngleUnit::kDegrees : ui::AngleUnit::kRadians;
+    }
+  } catch (const std::exception&) {
+    throw SessionError(source, "/ui/angles", "must be \"radians\" or \"degrees\"");
+  }
+  try {
+    if (session.ui.contains("camera")) {
+      state.camera =
+          ui::camera_preset(ui::parse_camera_preset(session.ui.at("camera").get<std::string>()));
+    }
+  } catch (const std::exception&) {
+    throw SessionError(source, "/ui/camera", "must be three-quarter, side, front, top or strip");
+  }
+}
+
+void run_render(const RenderOptions& options, const Context& context) {
+  Session session = load_session(options.session_path);
+  apply_settings(session, options.settings, true);  // rendering writes no session
+  const auto [width, height] = parse_size(options.size);
+
+  ui::SnapshotOptions snapshot;
+  snapshot.width = width;
+  snapshot.height = height;
+  try {
+    snapshot.view = ui::parse_view(options.view);
+  } catch (const std::invalid_argument& e) {
+    throw SessionError("--view", "", e.what());
+  }
+  apply_session_ui(session, options.session_path, snapshot.state);
+  if (!options.angles.empty()) {
+    snapshot.state.angle_unit =
+        options.angles == "degrees" ? ui::AngleUnit::kDegrees : ui::AngleUnit::kRadians;
+  }
+  if (!options.camera.empty()) {
+    snapshot.state.camera = ui::camera_preset(ui::parse_camera_preset(options.camera));
+  }
+  const double duration = session.problem.duration;
+  if (options.time) {
+    if (!(*options.time >= 0.0 && *options.time <= duration)) {
+      throw SessionError(
+          "--time", "",
+          format("must be within [0, T] = [0, %g] s, got %g", duration, *options.time));
+    }
+    snapshot.state.time = *options.time;
+  }
+  if (options.ghosts == 1 || options.ghosts < 0 || options.ghosts > 24) {
+    throw SessionError("--ghosts", "",
+                       format("must be 0 (off) or 2…24 poses, got %d", options.ghosts));
+  }
+  snapshot.state.ghosts = options.ghosts;
+
+  const std::filesystem::path out = options.output;
+  const ui::AnimationFormat format_kind = ui::animation_format(out);
+  if (options.animate) {
+    if (!(options.fps > 0.0 && options.fps <= 240.0)) {
+      throw SessionError("--fps", "", format("must be in (0, 240], got %g", options.fps));
+    }
+    if (format_kind != ui::AnimationFormat::kFrames) check_writable(out);
+    if (format_kind != ui::AnimationFormat::kFrames && ui::find_ffmpeg().empty()) {
+      throw SessionError(out.string(), "",
+                         "a GIF or MP4 needs ffmpeg, which is not on PATH: install it (Debian "
+                         "package ffmpeg), or give a directory to -o for PNG frames");
+    }
+  } else {
+    if (out.extension() != ".png" && out.extension() != ".PNG") {
+      throw SessionError(out.string(), "",
+                         "the output of a snapshot is a .png file (use --animate for a GIF, an "
+                         "MP4 or a folder of frames)");
+    }
+    check_writable(out);
+  }
+
+  const FlipProblem problem = make_problem(session);
+  std::vector<double> history;
+  if (session.result) history = session.result->history;
+  ui::ViewModel view = ui::make_view_model(
+      problem, decision_vector(session), std::move(history),
+      std::filesystem::path(options.session_path).filename().string(), session.description);
+  if (is_table_one(session)) view.reference_cost = kPaperCost;
+
+  ui::RendererOptions renderer_options;
+  try {
+    renderer_options.backend.kind = ui::parse_backend(options.backend);
+  } catch (const std::invalid_argument& e) {
+    throw SessionError("--backend", "", e.what());
+  }
+  renderer_options.backend.width = width;
+  renderer_options.backend.height = height;
+  renderer_options.backend.title = "felis render " + options.session_path;
+  std::unique_ptr<ui::Renderer> renderer;
+  try {
+    renderer = std::make_unique<ui::Renderer>(renderer_options);
+  } catch (const std::runtime_error& e) {
+    throw SessionError("--backend " + options.backend, "", e.what());
+  }
+  *context.err << "felis render: backend " << renderer->backend_reason() << '\n';
+  if (renderer->fonts().fallback) {
+    *context.err << "felis render: " << ui::kDefaultFontPath
+                 << " is missing (package fonts-dejavu-core): using ImGui's built-in font, "
+                    "without Greek letters\n";
+  }
+  if (renderer->backend().width() != width || renderer->backend().height() != height) {
+    throw SessionError(
+        "--size", "",
+        format("the window's framebuffer is %dx%d, not %dx%d: use --backend headless",
+               renderer->backend().width(), renderer->backend().height(), width, height));
+  }
+
+  if (!options.animate) {
+    ui::write_png(out, ui::render_snapshot(*renderer, view, snapshot));
+    *context.out << format("wrote %s (%dx%d, %s view)\n", out.c_str(), width, height,
+                           ui::to_string(snapshot.view));
+    return;
+  }
+  ui::AnimationOptions animation;
+  animation.fps = options.fps;
+  animation.snapshot = snapshot;
+  const int total = ui::animation_frame_count(view.end_time(), options.fps);
+  int last_decile = -1;
+  const int frames = [&] {
+    try {
+      return ui::write_animation(*renderer, view, animation, out, [&](int done, int n) {
+        const int decile = done * 10 / n;
+        if (decile != last_decile) {
+          *context.err << format("\rfelis render: frame %d/%d", done, n)
+                       << (context.err_is_terminal ? "" : "\n") << std::flush;
+          last_decile = decile;
+        }
+      });
+    } catch (const std::runtime_error& e) {
+      throw SessionError(out.string(), "", e.what());
+    }
+  }();
+  if (context.err_is_terminal) *context.err << '\n';
+  *context.out << format("wrote %s (%d frames of %d at %g fps, %dx%d, %s view)\n", out.c_str(),
+                         frames, total, options.fps, width, height, ui::to_string(snapshot.view));
+}
+
+}  // namespace
+
+void add_render_command(CLI::App& app, Context& context) {
+  auto options = std::make_shared<RenderOptions>();
+  CLI::App* command = app.add_subcommand(
+      "render", "Render a session's result to a PNG (dashboard, robot, figures) or an animation");
+  command->add_option("SESSION", options->session_path, "Session file (JSON)")->required();
+  command
+      ->add_option("-o,--output", options->output,
+                   "OUT.png; with --animate a folder of PNG frames, OUT.gif or OUT.mp4")
+      ->required();
+  command->add_option("--size", options->size, "Image size WIDTHxHEIGHT")->capture_default_str();
+  command->add_option("--time", options->time, "Instant shown [s] (default: the end, T)");
+  command
+      ->add_option("--view", options->view,
+                   "dashboard, robot, torques, angles, euler, rates or convergence")
+      ->capture_default_str();
+  command->add_option("--ghosts", options->ghosts,
+                      "Show the flip as K poses spread over [0, T] in the 3D view (K ≥ 2)");
+  command
+      ->add_option("--backend", options->backend,
+                   "auto (a window when a display works, else headless), window or headless")
+      ->capture_default_str();
+  command->add_option("--angles", options->angles, "Angle labels: radians (π fractions) or degrees")
+      ->check(CLI::IsMember({"radians", "degrees"}));
+  command->add_option("--camera", options->camera, "three-quarter, side, front, top or strip")
+      ->check(CLI::IsMember({"three-quarter", "side", "front", "top", "strip"}));
+  command->add_flag("--animate", options->animate, "Render the motion from 0 to T");
+  command->add_option("--fps", options->fps, "Frames per second of motion time (--animate)")
+      ->capture_default_str();
+  add_set_option(*command, options->settings);
+  command->callback([options, &context] { run_render(*options, context); });
+}
+
+}  // namespace felis::app

@@ -1,0 +1,127 @@
+// Rendering speed: one 1280×800 dashboard frame headless (target ≤ 10 ms on a 2-core llvmpipe
+// machine), the 3D view alone, a PNG snapshot end to end, and building the view model.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <memory>
+
+#include "felis/problem.hpp"
+#include "felis/ui/dashboard.hpp"
+#include "felis/ui/renderer.hpp"
+#include "felis/ui/snapshot.hpp"
+
+namespace {
+
+Eigen::VectorXd paper_optimum() {
+  Eigen::VectorXd z(12);
+  z << 1.8478, 2.0056, 6.3784, 2.2741,   //
+      -2.0944, 0.2825, -1.0456, 1.1589,  //
+      -2.3531, -0.4120, 2.3566, 1.1113;
+  return z;
+}
+
+felis::FlipProblem paper_problem() {
+  return felis::FlipProblem(felis::ModelParams{}, felis::ProblemSettings{},
+                            std::make_shared<felis::CubicSplineBasis>(2.5, 5, true));
+}
+
+felis::ui::ViewModel paper_view() {
+  std::vector<double> history;
+  for (int i = 0; i <= 500; ++i) history.push_back(60.0 + 3000.0 / (1.0 + i));
+  felis::ui::ViewModel view =
+      felis::ui::make_view_model(paper_problem(), paper_optimum(), history, "paper replay");
+  view.reference_cost = 64.81;
+  return view;
+}
+
+felis::ui::RendererOptions headless(int width, int height) {
+  felis::ui::RendererOptions options;
+  options.backend.kind = felis::ui::BackendKind::kHeadless;
+  options.backend.width = width;
+  options.backend.height = height;
+  return options;
+}
+
+// One frame: ImGui layout of every panel, the 3D view and the strip drawn into their textures,
+// ImGui's draw lists rendered, glFinish. What a workbench frame costs.
+// Argument: the 3D view's multisampling (4 for pictures, 0 for speed).
+void BM_DashboardFrameHeadless(benchmark::State& state) {
+  const felis::ui::ViewModel view = paper_view();
+  felis::ui::RendererOptions options = headless(1280, 800);
+  options.msaa_samples = static_cast<int>(state.range(0));
+  felis::ui::Renderer renderer(options);
+  felis::ui::DashboardState dashboard;
+  for (auto _ : state) {
+    renderer.new_frame();
+    felis::ui::draw_frame(renderer, view, felis::ui::View::kDashboard, dashboard);
+    renderer.render();
+    renderer.end_frame();
+  }
+  state.SetLabel("1280x800, " + std::to_string(renderer.scene().samples()) + "x MSAA");
+}
+BENCHMARK(BM_DashboardFrameHeadless)->Arg(4)->Arg(0)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_RobotViewFrameHeadless(benchmark::State& state) {
+  const felis::ui::ViewModel view = paper_view();
+  felis::ui::Renderer renderer(headless(1280, 800));
+  felis::ui::DashboardState dashboard;
+  for (auto _ : state) {
+    renderer.new_frame();
+    felis::ui::draw_frame(renderer, view, felis::ui::View::kRobot, dashboard);
+    renderer.render();
+    renderer.end_frame();
+  }
+}
+BENCHMARK(BM_RobotViewFrameHeadless)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// The figures without 3D: ImGui's layout and draw lists (Fig. 2 full-screen).
+void BM_PlotViewFrameHeadless(benchmark::State& state) {
+  const felis::ui::ViewModel view = paper_view();
+  felis::ui::Renderer renderer(headless(1280, 800));
+  felis::ui::DashboardState dashboard;
+  for (auto _ : state) {
+    renderer.new_frame();
+    felis::ui::draw_frame(renderer, view, felis::ui::View::kTorques, dashboard);
+    renderer.render();
+    renderer.end_frame();
+  }
+}
+BENCHMARK(BM_PlotViewFrameHeadless)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// `felis render` minus start-up: two frames, read back, PNG encoding and the atomic write.
+void BM_PngSnapshotEndToEnd(benchmark::State& state) {
+  const felis::ui::ViewModel view = paper_view();
+  felis::ui::Renderer renderer(headless(1280, 800));
+  const std::filesystem::path out =
+      std::filesystem::temp_directory_path() / "felis_render_bench.png";
+  felis::ui::SnapshotOptions options;
+  for (auto _ : state) {
+    felis::ui::write_png(out, felis::ui::render_snapshot(renderer, view, options));
+  }
+  std::filesystem::remove(out);
+}
+BENCHMARK(BM_PngSnapshotEndToEnd)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// Everything a one-shot `felis render` pays once: context, fonts, shaders, two frames, PNG.
+void BM_PngSnapshotWithNewRenderer(benchmark::State& state) {
+  const felis::ui::ViewModel view = paper_view();
+  const std::filesystem::path out =
+      std::filesystem::temp_directory_path() / "felis_render_bench_cold.png";
+  felis::ui::SnapshotOptions options;
+  for (auto _ : state) felis::ui::write_png(out, felis::ui::render_snapshot(view, options));
+  std::filesystem::remove(out);
+}
+BENCHMARK(BM_PngSnapshotWithNewRenderer)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_ViewModel(benchmark::State& state) {
+  const felis::FlipProblem problem = paper_problem();
+  const Eigen::VectorXd z = paper_optimum();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(felis::ui::make_view_model(problem, z));
+  }
+}
+BENCHMARK(BM_ViewModel)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
