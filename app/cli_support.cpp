@@ -1,10 +1,43 @@
 // Shared helpers of the felis commands.
 #include "cli_support.hpp"
 
+#include <csignal>
 #include <cstdarg>
 #include <cstdio>
 
 namespace felis::app {
+
+namespace {
+
+// A signal handler can only talk to the program through a flag like this one: it is the one piece
+// of global state of the executable, set by the handler and read by InterruptGuard.
+volatile std::sig_atomic_t interrupt_requested = 0;
+
+extern "C" void on_interrupt(int signal_number) {
+  if (interrupt_requested) {
+    std::signal(signal_number, SIG_DFL);
+    std::raise(signal_number);
+    return;
+  }
+  interrupt_requested = 1;
+}
+
+}  // namespace
+
+InterruptGuard::InterruptGuard() {
+  interrupt_requested = 0;
+  previous_sigint_ = std::signal(SIGINT, on_interrupt);
+  previous_sigterm_ = std::signal(SIGTERM, on_interrupt);
+}
+
+InterruptGuard::~InterruptGuard() {
+  std::signal(SIGINT, previous_sigint_ == SIG_ERR ? SIG_DFL : previous_sigint_);
+  std::signal(SIGTERM, previous_sigterm_ == SIG_ERR ? SIG_DFL : previous_sigterm_);
+}
+
+bool InterruptGuard::requested() const {
+  return interrupt_requested != 0;
+}
 
 void add_set_option(CLI::App& command, std::vector<std::string>& assignments) {
   command

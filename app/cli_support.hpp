@@ -33,6 +33,25 @@ std::string format(const char* pattern, ...) __attribute__((format(printf, 1, 2)
 // "[2.4410, -7.4970, …]" with the given printf precision.
 std::string vector_text(const State& v, int precision);
 
+// Exit code of a run stopped by Ctrl-C after saving its session (128 + SIGINT, as shells do).
+inline constexpr int kInterruptedExitCode = 130;
+
+// While alive, the first SIGINT or SIGTERM only asks the run to stop after the current iteration,
+// so that its session is saved and can be continued exactly; a second one ends the program at
+// once. The previous handlers are restored on destruction.
+class InterruptGuard {
+ public:
+  InterruptGuard();
+  ~InterruptGuard();
+  InterruptGuard(const InterruptGuard&) = delete;
+  InterruptGuard& operator=(const InterruptGuard&) = delete;
+  [[nodiscard]] bool requested() const;
+
+ private:
+  void (*previous_sigint_)(int) = nullptr;
+  void (*previous_sigterm_)(int) = nullptr;
+};
+
 // The progress of an optimisation on stderr: a bar redrawn in place on a terminal, otherwise one
 // plain line every 10 %.
 class Progress {

@@ -11,6 +11,7 @@ struct Context {
   std::ostream* out = &std::cout;  // results (summaries, --json)
   std::ostream* err = &std::cerr;  // progress and errors
   bool err_is_terminal = false;    // stderr is a TTY: progress as a bar updated in place
+  int exit_code = 0;               // what main returns when no error was thrown
 };
 
 }  // namespace felis::app

@@ -36,5 +36,5 @@ int main(int argc, char** argv) {
     std::cerr << "felis: internal error: " << e.what() << '\n';
     return 1;
   }
-  return 0;
+  return context.exit_code;
 }

@@ -28,8 +28,9 @@ struct OptimizeOptions {
 };
 
 // The PSO of paper Sec. IV, continued from the stored swarm when there is one.
-void run_pso(Session& session, const OptimizeOptions& options, int iterations,
-             const Context& context) {
+// Returns the iterations done: fewer than asked when Ctrl-C stopped the run (the session then holds
+// the swarm as it was after the last whole iteration, and context.exit_code says so).
+int run_pso(Session& session, const OptimizeOptions& options, int iterations, Context& context) {
   const FlipProblem problem = make_problem(session);
   PsoSettings settings = session.optimizer.pso;
   if (options.threads_option->count() > 0) settings.threads = options.threads;
@@ -52,12 +53,29 @@ void run_pso(Session& session, const OptimizeOptions& options, int iterations,
     swarm = pso->initialize(problem, warm_start);
   }
   const std::int64_t evaluations_before = swarm.evaluations;
+  const InterruptGuard interrupt;
+  if (iterations > 0) {
+    *context.err << format(
+                        "optimize: %d iteration%s from iteration %d (Ctrl-C stops after the "
+                        "current one and saves)\n",
+                        iterations, iterations == 1 ? "" : "s", swarm.iteration)
+                 << std::flush;
+  }
   Progress progress(context, iterations);
-  for (int k = 1; k <= iterations; ++k) {
+  int done = 0;
+  while (done < iterations && !interrupt.requested()) {
     pso->step(problem, swarm);
-    progress.update(k, swarm.global_best_cost, swarm.evaluations - evaluations_before);
+    ++done;
+    progress.update(done, swarm.global_best_cost, swarm.evaluations - evaluations_before);
   }
   progress.finish();
+  if (done < iterations) {
+    *context.err << format(
+        "optimize: interrupted after %d of %d iterations; the session is saved "
+        "and optimize continues it exactly\n",
+        done, iterations);
+    context.exit_code = kInterruptedExitCode;
+  }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
@@ -75,6 +93,7 @@ void run_pso(Session& session, const OptimizeOptions& options, int iterations,
   result.seconds = previous_seconds + seconds;
   result.swarm = std::move(swarm);
   session.result = std::move(result);
+  return done;
 }
 
 void print_summary(const Session& session, const OptimizeOptions& options, int iterations,
@@ -114,7 +133,7 @@ void print_summary(const Session& session, const OptimizeOptions& options, int i
   out << "wrote " << output << '\n';
 }
 
-void run_optimize(const OptimizeOptions& options, const Context& context) {
+void run_optimize(const OptimizeOptions& options, Context& context) {
   Session session = load_session(options.session_path);
   const bool has_swarm = session.result && session.result->swarm;
   if (options.seed_option->count() > 0 && has_swarm && !options.restart) {
@@ -142,8 +161,9 @@ void run_optimize(const OptimizeOptions& options, const Context& context) {
 
   // Each method of optimizer_methods() has its branch here.
   std::string details;
+  int iterations_done = iterations;
   if (session.optimizer.method == "pso") {
-    run_pso(session, options, iterations, context);
+    iterations_done = run_pso(session, options, iterations, context);
   } else if (session.optimizer.method == "polish" || session.optimizer.method == "pso+polish") {
     const std::optional<int> threads =
         options.threads_option->count() > 0 ? std::optional<int>(options.threads) : std::nullopt;
@@ -154,8 +174,8 @@ void run_optimize(const OptimizeOptions& options, const Context& context) {
   }
   save_session_atomic(session, output);
   // A polish runs rounds, not PSO iterations.
-  print_summary(session, options, session.optimizer.method == "polish" ? 0 : iterations, output,
-                context);
+  print_summary(session, options, session.optimizer.method == "polish" ? 0 : iterations_done,
+                output, context);
   if (!options.json) *context.out << details;
 }
 

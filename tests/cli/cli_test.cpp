@@ -1,15 +1,19 @@
 // The felis command line, run as a user would: exit codes (0 ok, 2 bad input), messages that name
 // what and where, nothing written on error, resuming equals an uninterrupted run, JSON summaries.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <thread>
 
 namespace {
 
@@ -257,6 +261,51 @@ TEST_F(Cli, SimulateAppliesSettingsWithoutWriting) {
   EXPECT_EQ(summary["J"], summary["energy"]);  // τ = 0: J is the energy alone
   EXPECT_NEAR(summary["xf"][4].get<double>(), 1.5707963267948966, 1e-15);
   EXPECT_EQ(read_text(preset("paper-replay.json")), before);
+}
+
+// Ctrl-C stops a run after the current iteration and saves a session that continues exactly.
+TEST_F(Cli, InterruptSavesAResumableSession) {
+  const std::string session = path("s.json");
+  const std::string err = path("err.txt");
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const int fd = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(fd, STDERR_FILENO);
+    ::dup2(null, STDOUT_FILENO);
+    ::execl(FELIS_BINARY, FELIS_BINARY, "optimize", preset("paper.json").c_str(), "-o",
+            session.c_str(), "--iterations", "10000000", "--threads", "1", nullptr);
+    ::_exit(127);
+  }
+  // Signal once the run has started (its handler is installed before that line is written).
+  for (int i = 0; i < 6000 && read_text(err).find("Ctrl-C stops") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_NE(read_text(err).find("Ctrl-C stops"), std::string::npos) << read_text(err);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_EQ(::kill(child, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status)) << read_text(err);
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_NE(read_text(err).find("interrupted after"), std::string::npos) << read_text(err);
+
+  const json saved = json::parse(read_text(session));
+  const int done = saved["result"]["swarm"]["iteration"].get<int>();
+  EXPECT_GT(done, 0);
+  EXPECT_LT(done, 10000000);
+  // Continuing to `done + 3` equals running `done + 3` iterations in one go.
+  ASSERT_EQ(felis("optimize '" + session + "' --iterations 3").exit_code, 0);
+  ASSERT_EQ(felis("optimize '" + preset("paper.json") + "' -o '" + path("whole.json") +
+                  "' --iterations " + std::to_string(done + 3))
+                .exit_code,
+            0);
+  json a = json::parse(read_text(session));
+  json b = json::parse(read_text(path("whole.json")));
+  a["result"].erase("seconds");
+  b["result"].erase("seconds");
+  EXPECT_EQ(a, b);
 }
 
 TEST_F(Cli, JsonSummaryHasTheKeys) {
