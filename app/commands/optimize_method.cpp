@@ -55,11 +55,13 @@ std::string run_method_optimize(Session& session, const std::string& session_pat
     std::string from = settings.method == Method::kPolish ? "the controls"
                        : k == 0                           ? "the global best"
                                                           : "a personal best";
+    // The objective is J for lbfgs and the energy for slsqp (x(T) = x_f as a constraint).
+    const char* objective = settings.polish.algorithm == PolishAlgorithm::kLbfgs ? "J" : "energy";
     text += format(
-        "  polish %zu (%s, from %s): J %.4f -> %.4f, energy %.4f, max|x(T) - x_f| %.3g,"
-        " %d rounds, %lld evaluations, %s%s\n",
-        k, algorithm, from.c_str(), p.history.front(), p.cost, p.energy, p.constraint_violation,
-        p.rounds, static_cast<long long>(p.evaluations), p.status.c_str(),
+        "  polish %zu (%s, from %s): %s %.4f -> %.4f, J %.4f, energy %.4f,"
+        " max|x(T) - x_f| %.3g, %d rounds, %lld evaluations, %s%s\n",
+        k, algorithm, from.c_str(), objective, p.history.front(), p.objective, p.cost, p.energy,
+        p.constraint_violation, p.rounds, static_cast<long long>(p.evaluations), p.status.c_str(),
         static_cast<int>(k) == best.source ? "  <- best" : "");
   }
   return text;
@@ -77,7 +79,8 @@ Json method_summary_json(const Session& session) {
   Json runs = Json::array();
   for (const PolishState& p : state.polishes) {
     Json run = Json::object();
-    run["start_J"] = p.history.front();
+    run["start_objective"] = p.history.front();  // J (lbfgs) or the energy (slsqp)
+    run["objective"] = p.objective;
     run["J"] = p.cost;
     run["energy"] = p.energy;
     run["constraint_violation"] = p.constraint_violation;

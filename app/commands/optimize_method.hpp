@@ -16,8 +16,8 @@ namespace felis::app {
 std::string run_method_optimize(Session& session, const std::string& session_path, int iterations,
                                 std::optional<int> threads, const Context& context);
 
-// The polish part of `felis optimize --json`: method, PSO J, and each start's J, energy,
-// constraint violation, rounds, evaluations and status.
+// The polish part of `felis optimize --json`: method, PSO J, and each start's objective (J or the
+// energy), J, energy, constraint violation, rounds, evaluations and status.
 Json method_summary_json(const Session& session);
 
 }  // namespace felis::app

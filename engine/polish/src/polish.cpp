@@ -260,6 +260,10 @@ void Polish::step(const FlipProblem& problem, PolishState& state) const {
                   settings_.constraint_tol;
   state.converged =
       state.feasible && change <= settings_.converged_rel * scale && violation_settled;
+  if (result == NLOPT_FAILURE && state.converged) {
+    // L-BFGS's line search finds no lower point: what NLopt reports at a minimum in round-off.
+    state.status = "converged (NLopt: line search found no lower point)";
+  }
   state.history.push_back(state.objective);
 }
 
