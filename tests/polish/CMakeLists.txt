@@ -3,3 +3,9 @@ felis_test(polish_tests
   polish_test.cpp
 )
 target_link_libraries(polish_tests PRIVATE felis_polish)
+
+# The CLI end to end (felis optimize --method …), when the executable is built.
+if(TARGET felis)
+  add_test(NAME polish_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_polish_test.sh
+                                   $<TARGET_FILE:felis> ${PROJECT_SOURCE_DIR}/sessions)
+endif()

@@ -1,0 +1,45 @@
+#!/bin/sh
+# `felis optimize --method …` end to end: pso+polish reaches the paper preset's optimum, a saved
+# run continues, the hard-constraint preset meets x(T) = x_f, bad input exits 2 naming the path.
+set -eu
+felis="$1"
+sessions="$2"
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+cp "$sessions/paper.json" "$dir/s.json"
+"$felis" optimize "$dir/s.json" --method pso+polish --iterations 100 --seed 2 --threads 2 --json \
+  >"$dir/out.json" 2>/dev/null || fail "pso+polish run"
+j=$(sed -n 's/^  "J": \([^,]*\),$/\1/p' "$dir/out.json")
+awk -v j="$j" 'BEGIN { exit !(j > 34.47 && j <= 34.50) }' || fail "J = $j, expected 34.47 < J <= 34.50"
+grep -q '"method": "pso+polish"' "$dir/s.json" || fail "optimizer.method not stored"
+grep -q '"polish": {' "$dir/s.json" || fail "result.polish not stored"
+
+# Continue the stored run (no new PSO iterations): it loads, polishes on, and stays at the optimum.
+"$felis" optimize "$dir/s.json" --iterations 0 --json >"$dir/again.json" 2>/dev/null ||
+  fail "continuing the saved run"
+j2=$(sed -n 's/^  "J": \([^,]*\),$/\1/p' "$dir/again.json")
+awk -v a="$j" -v b="$j2" 'BEGIN { exit !(b <= a) }' || fail "continuing raised J from $j to $j2"
+
+# Plain polish from the stored controls.
+"$felis" optimize "$dir/s.json" --method polish >/dev/null 2>&1 || fail "polish from the controls"
+
+# The hard-constraint preset: the violation reached is reported and tiny.
+cp "$sessions/paper-hard-constraint.json" "$dir/h.json"
+"$felis" optimize "$dir/h.json" --iterations 60 --json >"$dir/hard.json" 2>/dev/null ||
+  fail "hard-constraint run"
+v=$(sed -n 's/^ *"constraint_violation": \([^,]*\),$/\1/p' "$dir/hard.json" | head -n 1)
+awk -v v="$v" 'BEGIN { exit !(v < 1e-8) }' || fail "constraint violation $v, expected < 1e-8"
+
+# Bad input: exit code 2 and a message with the JSON path.
+set +e
+"$felis" optimize "$dir/s.json" --method newton >/dev/null 2>&1
+[ $? -eq 2 ] || fail "--method newton should exit 2"
+sed 's/"method": "pso",/"method": "pso", "polish": {"max_rounds": 0},/' \
+  "$sessions/paper.json" >"$dir/bad.json"
+"$felis" optimize "$dir/bad.json" --method polish >/dev/null 2>"$dir/err.txt"
+[ $? -eq 2 ] || fail "max_rounds 0 should exit 2"
+set -e
+grep -q '/optimizer/polish/max_rounds' "$dir/err.txt" || fail "the error does not name the path"
+echo ok
