@@ -1,6 +1,7 @@
 // `felis optimize --method polish | pso+polish`: the method driver of felis_polish on a session.
 #include "commands/optimize_method.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 #include "cli_support.hpp"
@@ -9,7 +10,7 @@
 namespace felis::app {
 
 std::string run_method_optimize(Session& session, const std::string& session_path, int iterations,
-                                std::optional<int> threads, const Context& context) {
+                                std::optional<int> threads, Context& context) {
   MethodSettings settings = method_settings(session, session_path);
   if (threads) settings.pso.threads = *threads;
   const FlipProblem problem = make_problem(session);
@@ -31,14 +32,26 @@ std::string run_method_optimize(Session& session, const std::string& session_pat
   }
   const int first_iteration = state.swarm.iteration;
   const std::int64_t first_evaluations = state.swarm.evaluations;
-  Progress progress(context, pso_iterations);
+  Progress progress(context, std::max(0, state.pso_target - first_iteration));
+  const InterruptGuard interrupt;
+  bool interrupted = false;
   while (advance(problem, settings, state)) {
     if (uses_pso(settings.method) && state.polished_at < 0) {
       progress.update(state.swarm.iteration - first_iteration, state.swarm.global_best_cost,
                       state.swarm.evaluations - first_evaluations);
     }
+    if (interrupt.requested()) {
+      interrupted = true;
+      break;
+    }
   }
   progress.finish();
+  if (interrupted) {
+    *context.err << "optimize: interrupted; the session is saved and `felis optimize SESSION "
+                    "--iterations 0` finishes this run exactly\n"
+                 << std::flush;
+    context.exit_code = kInterruptedExitCode;
+  }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   store_method_state(session, problem, state, seconds);

@@ -215,6 +215,27 @@ TEST(Method, ASavedRunContinuesExactly) {
   }
 }
 
+// What `felis optimize --iterations 0` does with an interrupted session: begin_run keeps the plan.
+TEST(Method, AnInterruptedRunFinishesExactlyWithZeroIterations) {
+  const FlipProblem problem = paper_problem();
+  const MethodSettings settings = hybrid(8, 2);
+  MethodState whole;
+  run_method(problem, settings, whole, 30, std::nullopt);
+  for (int stop_after : {12, 31, 32}) {
+    MethodState part;
+    begin_run(problem, settings, part, 30, std::nullopt);
+    for (int k = 0; k < stop_after && advance(problem, settings, part); ++k) {
+    }
+    run_method(problem, settings, part, 0, std::nullopt);
+    EXPECT_TRUE(part == whole) << "stopped after " << stop_after << " units";
+  }
+  // On a finished run zero iterations polish its converged points again: J stays where it is.
+  MethodState again = whole;
+  run_method(problem, settings, again, 0, std::nullopt);
+  EXPECT_EQ(best_of(again).cost, best_of(whole).cost);
+  EXPECT_EQ(again.swarm, whole.swarm);
+}
+
 TEST(Method, PolishContinuesFromItsStoredPointAndPsoIgnoresPolish) {
   const FlipProblem problem = paper_problem();
   MethodSettings settings;

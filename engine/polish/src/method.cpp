@@ -20,6 +20,19 @@ bool unfinished(const PolishState& p, int round_target) {
   return !p.converged && p.rounds < round_target;
 }
 
+// Work left in a run's plan: PSO iterations, the choice of the polish starts, or polish rounds.
+bool pending(const MethodState& state) {
+  if (uses_pso(state.method) && !state.swarm.empty() && state.swarm.iteration < state.pso_target) {
+    return true;
+  }
+  if (state.method == Method::kPsoPolish && !state.swarm.empty() && state.polished_at < 0) {
+    return true;
+  }
+  return std::any_of(state.polishes.begin(), state.polishes.end(), [&](const PolishState& p) {
+    return unfinished(p, state.polish_round_target);
+  });
+}
+
 }  // namespace
 
 const char* to_string(Method method) {
@@ -85,6 +98,10 @@ void begin_run(const FlipProblem& problem, const MethodSettings& settings, Metho
                int iterations, const std::optional<Eigen::VectorXd>& start) {
   validate(settings);
   require(iterations >= 0, "iterations must be >= 0, got " + std::to_string(iterations));
+  if (iterations == 0 && !start && !state.empty() && state.method == settings.method &&
+      pending(state)) {
+    return;  // an interrupted run: finish its plan exactly, as if it had never stopped
+  }
   if (!state.empty() && state.method != settings.method) {
     if (uses_pso(state.method) && uses_pso(settings.method)) {
       // pso <-> pso+polish: the swarm carries over, the polish starts are chosen anew.

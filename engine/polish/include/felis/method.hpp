@@ -72,6 +72,8 @@ MethodBest best_of(const MethodState& state);
 // (polish starts from `start`, which it then requires, or continues its stored point; pso+polish
 // re-selects its starts after the PSO phase, or continues them when iterations is 0).
 // A state made by another method is discarded, except that pso and pso+polish share the swarm.
+// With iterations = 0 and no start, a run that was stopped before its plan was done (e.g. by
+// Ctrl-C) keeps that plan, so it finishes exactly as the uninterrupted run would have.
 // Throws std::invalid_argument on a misfit.
 void begin_run(const FlipProblem& problem, const MethodSettings& settings, MethodState& state,
                int iterations, const std::optional<Eigen::VectorXd>& start);
