@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "felis/parameters.hpp"
+#include "felis/polish_session.hpp"
 #include "felis/workbench/runner.hpp"
 
 namespace felis::workbench {
@@ -36,8 +37,8 @@ TEST(Runner, OptimiseEqualsPsoRun) {
   Swarm expected = pso.initialize(problem);
   pso.run(problem, expected, 15);
   EXPECT_EQ(run->iteration(), 15);
-  EXPECT_TRUE(*run->swarm == expected);
-  EXPECT_EQ(run->swarm->history.size(), 16u);
+  EXPECT_TRUE(*run->swarm() == expected);
+  EXPECT_EQ(run->swarm()->history.size(), 16u);
   EXPECT_DOUBLE_EQ(run->best.cost, problem.evaluate(expected.global_best).cost);
   EXPECT_EQ(run->done, 15);
   EXPECT_FALSE(run->running);
@@ -49,19 +50,21 @@ TEST(Runner, StepsAndLoadContinueExactly) {
   runner.send(command(RunCommandKind::kStep, 4));  // no swarm yet: a new one, then 4
   runner.send(command(RunCommandKind::kStep, 1));
   ASSERT_TRUE(runner.wait_idle(60.0));
-  const Swarm after_five = *runner.snapshot()->swarm;
+  const Swarm after_five = *runner.snapshot()->swarm();
   runner.send(command(RunCommandKind::kStep, 3));
   ASSERT_TRUE(runner.wait_idle(60.0));
-  const Swarm after_eight = *runner.snapshot()->swarm;
+  const Swarm after_eight = *runner.snapshot()->swarm();
 
   // A second runner that loads the five-iteration swarm and continues by three.
   OptimiserRunner other(session);
   RunCommand load = command(RunCommandKind::kLoad);
-  load.swarm = after_five;
+  load.state.method = Method::kPso;
+  load.state.swarm = after_five;
+  load.state.pso_target = after_five.iteration;
   other.send(load);
   other.send(command(RunCommandKind::kStep, 3));
   ASSERT_TRUE(other.wait_idle(60.0));
-  EXPECT_TRUE(*other.snapshot()->swarm == after_eight);
+  EXPECT_TRUE(*other.snapshot()->swarm() == after_eight);
   EXPECT_EQ(after_eight.iteration, 8);
 }
 
@@ -76,7 +79,7 @@ TEST(Runner, WarmStartAndSeedFromKnots) {
   const auto run = runner.snapshot();
   ASSERT_TRUE(run->has_swarm());
   EXPECT_EQ(run->iteration(), 0);
-  const Eigen::VectorXd particle0 = run->swarm->positions.col(0);
+  const Eigen::VectorXd particle0 = run->swarm()->positions.col(0);
   EXPECT_TRUE(particle0.isApprox(decision_vector(session)));
 
   RunCommand wrong = command(RunCommandKind::kSeedFromKnots);
@@ -91,7 +94,7 @@ TEST(Runner, EditsApplyFromTheNextIterationAndSizeChangesAskForARestart) {
   OptimiserRunner runner(session);
   runner.send(command(RunCommandKind::kOptimise, 3));
   ASSERT_TRUE(runner.wait_idle(60.0));
-  const Swarm swarm = *runner.snapshot()->swarm;
+  const Swarm swarm = *runner.snapshot()->swarm();
 
   // τ changes the cost but not the size: the best is re-evaluated and the run continues.
   apply_setting(session, "problem.penalty=50");
@@ -102,11 +105,11 @@ TEST(Runner, EditsApplyFromTheNextIterationAndSizeChangesAskForARestart) {
   EXPECT_EQ(run->iteration(), 5);
   EXPECT_TRUE(run->restart_reason.empty());
   const FlipProblem problem = make_problem(session);
-  EXPECT_DOUBLE_EQ(run->best.cost, problem.evaluate(run->swarm->global_best).cost);
+  EXPECT_DOUBLE_EQ(run->best.cost, problem.evaluate(run->swarm()->global_best).cost);
   // The same as stepping the 3-iteration swarm twice with the new τ.
   Swarm expected = swarm;
   make_pso(session).run(problem, expected, 2);
-  EXPECT_TRUE(*run->swarm == expected);
+  EXPECT_TRUE(*run->swarm() == expected);
 
   // N = 6 changes the decision vector's size: no more iterations until a new run.
   apply_setting(session, "controls.intervals=6");
@@ -120,7 +123,7 @@ TEST(Runner, EditsApplyFromTheNextIterationAndSizeChangesAskForARestart) {
   ASSERT_TRUE(runner.wait_idle(60.0));
   run = runner.snapshot();
   EXPECT_TRUE(run->restart_reason.empty());
-  EXPECT_EQ(run->swarm->dimension(), 15);
+  EXPECT_EQ(run->swarm()->dimension(), 15);
   EXPECT_EQ(run->iteration(), 1);
 
   // A new seed: the stored swarm's random stream no longer matches.
@@ -157,6 +160,40 @@ TEST(Runner, BadSettingsAreReportedNotThrown) {
   const auto run = runner.snapshot();
   EXPECT_FALSE(run->has_swarm());
   EXPECT_NE(run->error.find("dt"), std::string::npos) << run->error;
+}
+
+// The polish library's methods go through the same runner: the result is the method driver's.
+TEST(Runner, PsoPlusPolishAndPolishEqualTheMethodDriver) {
+  Session session = small_session();
+  session.optimizer.method = "pso+polish";
+  session.optimizer.polish = Json::object();
+  session.optimizer.polish["max_rounds"] = 2;
+  session.optimizer.polish["max_evaluations"] = 40;
+  OptimiserRunner runner(session);
+  runner.send(command(RunCommandKind::kOptimise, 6));
+  ASSERT_TRUE(runner.wait_idle(120.0));
+  const FlipProblem problem = make_problem(session);
+  const MethodSettings settings = method_settings(session);
+  MethodState expected;
+  run_method(problem, settings, expected, 6, std::nullopt);
+  auto run = runner.snapshot();
+  ASSERT_TRUE(run->has_run());
+  EXPECT_TRUE(*run->state == expected);
+  EXPECT_FALSE(expected.polishes.empty());
+  EXPECT_EQ(run->best_decision, best_of(expected).decision);
+  EXPECT_LE(run->best.cost, expected.swarm.global_best_cost);
+
+  // "polish" starts from the current controls (zero torques: feasible, J ≈ 17428).
+  session.optimizer.method = "polish";
+  runner.update_session(session);
+  runner.send(command(RunCommandKind::kOptimise, 0));
+  ASSERT_TRUE(runner.wait_idle(120.0));
+  MethodState polished;
+  run_method(problem, method_settings(session), polished, 0, decision_vector(session));
+  run = runner.snapshot();
+  EXPECT_TRUE(*run->state == polished);
+  EXPECT_FALSE(run->has_swarm());
+  EXPECT_LT(run->best.cost, problem.evaluate(decision_vector(session)).cost);
 }
 
 }  // namespace

@@ -124,7 +124,7 @@ TEST_F(WorkbenchFixture, ScriptedSessionChangesTauRunsDragsAndSaves) {
   pso.run(problem, uninterrupted, 25);
   const auto run = bench->runner().snapshot();
   ASSERT_TRUE(run->has_swarm());
-  EXPECT_TRUE(*run->swarm == uninterrupted);
+  EXPECT_TRUE(*run->swarm() == uninterrupted);
   EXPECT_TRUE(bench->modified());
   std::filesystem::remove_all(out);
 }

@@ -2,6 +2,9 @@
 // by one iteration, publish a snapshot; repeat while iterations are left, sleep otherwise.
 #include "felis/workbench/runner.hpp"
 
+#include "felis/polish_session.hpp"
+
+#include <algorithm>
 #include <chrono>
 #include <exception>
 #include <utility>
@@ -92,7 +95,7 @@ void OptimiserRunner::loop() {
     std::shared_ptr<const Session> session;
     {
       std::unique_lock lock(mutex_);
-      wake_.wait(lock, [&] { return quit_ || !queue_.empty() || remaining_ > 0; });
+      wake_.wait(lock, [&] { return quit_ || !queue_.empty() || active_; });
       if (quit_) return;
       commands.assign(std::make_move_iterator(queue_.begin()),
                       std::make_move_iterator(queue_.end()));
@@ -105,7 +108,7 @@ void OptimiserRunner::loop() {
       take(command);
       ++taken_;
     }
-    if (remaining_ > 0) iterate();
+    if (active_) iterate();
     publish();
   }
 }
@@ -116,140 +119,190 @@ void OptimiserRunner::prepare(const std::shared_ptr<const Session>& session) {
   try {
     problem_.reset();
     problem_.emplace(make_problem(*session));
-    if (!pso_ || !(pso_->settings() == session->optimizer.pso))
-      pso_.emplace(session->optimizer.pso);
+    method_ = method_settings(*session);
+    if (!pso_ || !(pso_->settings() == method_.pso)) pso_.emplace(method_.pso);
     error_.clear();
   } catch (const std::exception& e) {
     problem_.reset();
     error_ = e.what();
-    remaining_ = 0;
+    active_ = false;
     return;
   }
   restart_reason_.clear();
-  if (swarm_) {
-    restart_reason_ = incompatibility(*problem_, *pso_, *swarm_);
-    if (restart_reason_.empty()) {
-      // The cost may have changed (τ, x_f, the model…): the best is shown as the new J says. Its
-      // decision vector is the same, so best_revision_ stays (the UI keeps its knots).
-      best_ = problem_->evaluate(swarm_->global_best);
-    } else {
-      remaining_ = 0;
+  if (!state_.swarm.empty()) restart_reason_ = incompatibility(*problem_, *pso_, state_.swarm);
+  if (restart_reason_.empty() && !state_.polishes.empty()) {
+    try {
+      const Polish polish(method_.polish);
+      for (const PolishState& p : state_.polishes) polish.check_compatible(*problem_, p);
+    } catch (const std::invalid_argument& e) {
+      restart_reason_ = e.what();
     }
+  }
+  if (!restart_reason_.empty()) {
+    active_ = false;
+  } else if (!state_.empty()) {
+    // The cost may have changed (τ, x_f, the model…): the best is shown as the new J says. Its
+    // decision vector is the same, so best_revision_ stays (the UI keeps its knots).
+    refresh_best(false);
   }
 }
 
+void OptimiserRunner::begin(int iterations, bool fresh) {
+  if (fresh) state_ = MethodState{};
+  // The current controls start the polish, and particle 0 of a new swarm when warm starting.
+  std::optional<Eigen::VectorXd> start;
+  const bool new_swarm = uses_pso(method_.method) && state_.swarm.empty();
+  const bool new_polish = method_.method == Method::kPolish &&
+                          (state_.polishes.empty() || state_.method != Method::kPolish);
+  if ((new_swarm && used_session_->optimizer.warm_start) || new_polish) {
+    start = decision_vector(*used_session_);
+  }
+  // A step sent while iterations are still due adds to them (begin_run counts from now).
+  const int pending = active_ && uses_pso(state_.method) && !state_.swarm.empty()
+                          ? std::max(0, state_.pso_target - state_.swarm.iteration)
+                          : 0;
+  try {
+    const auto clock = Clock::now();
+    begin_run(*problem_, method_, state_, iterations + pending, start);
+    seconds_ += seconds_since(clock);
+  } catch (const std::exception& e) {
+    error_ = e.what();
+    active_ = false;
+    return;
+  }
+  restart_reason_.clear();
+  error_.clear();
+  if (!active_) {
+    goal_ = 0;
+    done_ = 0;
+  }
+  goal_ += uses_pso(method_.method) ? iterations : 0;
+  active_ = true;
+  refresh_best(true);
+}
+
 void OptimiserRunner::take(RunCommand& command) {
-  auto fresh_swarm = [&](const std::optional<Eigen::VectorXd>& warm_start) {
-    const auto start = Clock::now();
-    swarm_ = pso_->initialize(*problem_, warm_start);
-    seconds_ = seconds_since(start);
-    restart_reason_.clear();
-    best_ = problem_->evaluate(swarm_->global_best);
-    ++best_revision_;
-  };
   const bool usable = problem_.has_value() && error_.empty();
   switch (command.kind) {
-    case RunCommandKind::kOptimise: {
+    case RunCommandKind::kOptimise:
       if (!usable) return;
-      std::optional<Eigen::VectorXd> warm_start;
-      if (used_session_->optimizer.warm_start) warm_start = decision_vector(*used_session_);
-      fresh_swarm(warm_start);
-      remaining_ = command.iterations;
-      goal_ = command.iterations;
-      done_ = 0;
+      seconds_ = 0.0;
+      active_ = false;
+      begin(command.iterations, true);
       return;
-    }
     case RunCommandKind::kStep:
       if (!usable || !restart_reason_.empty()) return;
-      if (!swarm_) {
-        std::optional<Eigen::VectorXd> warm_start;
-        if (used_session_->optimizer.warm_start) warm_start = decision_vector(*used_session_);
-        fresh_swarm(warm_start);
-      }
-      if (remaining_ == 0) {
-        goal_ = 0;
-        done_ = 0;
-      }
-      remaining_ += command.iterations;
-      goal_ += command.iterations;
+      if (state_.empty()) seconds_ = 0.0;
+      begin(command.iterations, false);
       return;
     case RunCommandKind::kStop:
-      remaining_ = 0;
+      active_ = false;
       goal_ = done_;
       return;
     case RunCommandKind::kResetSwarm:
-      swarm_.reset();
-      remaining_ = 0;
+      state_ = MethodState{};
+      active_ = false;
       goal_ = done_ = 0;
       seconds_ = 0.0;
       rate_ = 0.0;
       restart_reason_.clear();
-      ++best_revision_;
+      refresh_best(true);
       return;
-    case RunCommandKind::kSeedFromKnots:
+    case RunCommandKind::kSeedFromKnots: {
       if (!usable) return;
+      if (!uses_pso(method_.method)) {
+        error_ = "the method \"polish\" has no swarm: choose pso or pso+polish to seed one";
+        return;
+      }
       if (command.decision.size() != problem_->dimension()) {
         error_ = "the knots have " + std::to_string(command.decision.size()) +
                  " free values, the problem " + std::to_string(problem_->dimension());
         return;
       }
-      fresh_swarm(command.decision);
-      remaining_ = 0;
+      const auto clock = Clock::now();
+      state_ = MethodState{};
+      state_.method = method_.method;
+      state_.swarm = pso_->initialize(*problem_, command.decision);
+      seconds_ = seconds_since(clock);
+      active_ = false;
       goal_ = done_ = 0;
+      restart_reason_.clear();
+      refresh_best(true);
       return;
+    }
     case RunCommandKind::kLoad:
-      swarm_ = std::move(command.swarm);
+      state_ = std::move(command.state);
       seconds_ = command.seconds;
-      remaining_ = 0;
+      active_ = false;
       goal_ = done_ = 0;
       rate_ = 0.0;
       restart_reason_.clear();
-      ++best_revision_;
-      if (swarm_ && usable) {
-        restart_reason_ = incompatibility(*problem_, *pso_, *swarm_);
-        if (restart_reason_.empty()) best_ = problem_->evaluate(swarm_->global_best);
+      if (!state_.swarm.empty() && usable) {
+        restart_reason_ = incompatibility(*problem_, *pso_, state_.swarm);
       }
+      if (restart_reason_.empty() && usable) refresh_best(true);
+      ++best_revision_;
       return;
   }
 }
 
-void OptimiserRunner::iterate() {
-  if (!swarm_ || !problem_ || !restart_reason_.empty()) {
-    remaining_ = 0;
+void OptimiserRunner::refresh_best(bool moved) {
+  if (state_.empty() || !problem_) {
+    best_decision_ = Eigen::VectorXd();
+    best_ = Evaluation{};
+    if (moved) ++best_revision_;
     return;
   }
-  const double best_before = swarm_->global_best_cost;
-  const std::int64_t evaluations_before = swarm_->evaluations;
+  const MethodBest best = best_of(state_);
+  const bool changed =
+      best.decision.size() != best_decision_.size() || best.decision != best_decision_;
+  best_decision_ = best.decision;
+  best_ = problem_->evaluate(best_decision_);
+  if (moved && changed) ++best_revision_;
+}
+
+void OptimiserRunner::iterate() {
+  if (!problem_ || !restart_reason_.empty() || state_.empty()) {
+    active_ = false;
+    return;
+  }
+  const std::int64_t evaluations_before = state_.swarm.evaluations;
   const auto start = Clock::now();
+  bool more = true;
+  const bool pso_phase = uses_pso(state_.method) && state_.swarm.iteration < state_.pso_target;
   try {
-    pso_->step(*problem_, *swarm_);
+    if (pso_phase) {
+      // What advance() does for this unit, with the PSO kept between iterations.
+      pso_->step(*problem_, state_.swarm);
+    } else {
+      more = advance(*problem_, method_, state_);
+    }
   } catch (const std::exception& e) {
     error_ = e.what();
-    remaining_ = 0;
+    active_ = false;
     return;
   }
   const double elapsed = seconds_since(start);
   seconds_ += elapsed;
-  if (elapsed > 0.0) {
-    rate_ = static_cast<double>(swarm_->evaluations - evaluations_before) / elapsed;
+  if (pso_phase) {
+    ++done_;
+    if (elapsed > 0.0) {
+      rate_ = static_cast<double>(state_.swarm.evaluations - evaluations_before) / elapsed;
+    }
   }
-  --remaining_;
-  ++done_;
-  if (swarm_->global_best_cost != best_before) {
-    best_ = problem_->evaluate(swarm_->global_best);
-    ++best_revision_;
-  }
+  if (!more) active_ = false;
+  refresh_best(true);
 }
 
 void OptimiserRunner::publish() {
   auto next = std::make_shared<RunSnapshot>();
   next->commands_done = taken_;
-  next->running = remaining_ > 0;
-  next->remaining = remaining_;
+  next->running = active_;
   next->goal = goal_;
   next->done = done_;
-  if (swarm_) next->swarm = std::make_shared<const Swarm>(*swarm_);
+  if (!state_.empty()) next->state = std::make_shared<const MethodState>(state_);
   next->best_revision = best_revision_;
+  next->best_decision = best_decision_;
   next->best = best_;
   next->evaluations_per_second = rate_;
   next->seconds = seconds_;

@@ -19,6 +19,7 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "felis/polish_session.hpp"
 #include "felis/ui/plot.hpp"
 #include "felis/ui/renderer.hpp"
 
@@ -191,6 +192,12 @@ Workbench::Workbench(ui::Renderer& renderer, WorkbenchOptions options)
 Workbench::~Workbench() = default;
 
 void Workbench::open(Session session, std::filesystem::path path) {
+  RunCommand load;
+  load.kind = RunCommandKind::kLoad;
+  if (session.result) {
+    load.state = method_state(session);  // the swarm and the polish, to continue exactly
+    load.seconds = session.result->seconds;
+  }
   std::optional<RunResult> result = std::move(session.result);
   session.result.reset();
   view_settings_ = view_settings_from_json(session.ui);
@@ -200,12 +207,6 @@ void Workbench::open(Session session, std::filesystem::path path) {
   history_.reset(session_);
   loaded_history_ = result ? result->history : std::vector<double>{};
   runner_->update_session(session_);
-  RunCommand load;
-  load.kind = RunCommandKind::kLoad;
-  if (result && result->swarm) {
-    load.swarm = result->swarm;
-    load.seconds = result->seconds;
-  }
   runner_->send(std::move(load));
   // The loaded knots are what the file says, even where they differ from the swarm's best.
   ignore_best_until_ = runner_->commands_sent();
@@ -223,25 +224,18 @@ void Workbench::open(Session session, std::filesystem::path path) {
 Session Workbench::session_with_run() const {
   Session out = session_;
   const RunSnapshot& run = *snapshot_;
-  if (run.swarm && run.restart_reason.empty()) {
-    RunResult r;
-    r.cost = run.best.cost;
-    r.energy = run.best.energy;
-    r.terminal_error = run.best.terminal_error;
-    r.final_state = run.best.final_state;
-    r.feasible = run.best.feasible();
-    r.history = run.swarm->history;
-    r.iterations = run.swarm->iteration;
-    r.evaluations = run.swarm->evaluations;
-    r.seconds = run.seconds;
-    r.swarm = *run.swarm;
-    out.result = std::move(r);
+  if (run.has_run() && run.restart_reason.empty()) {
     try {
+      store_method_state(out, make_problem(out), *run.state, run.seconds);
+      // The knots are the user's (they may have been dragged after the run); the result is the
+      // run's.
+      out.controls = session_.controls;
       validate_session(out);
-    } catch (const SessionError&) {
-      // The settings were edited after this snapshot so that the swarm no longer fits: the run is
-      // not part of the session any more (the UI asks for a restart).
+    } catch (const std::exception&) {
+      // The settings were edited after this snapshot so that the run no longer fits: it is not
+      // part of the session any more (the UI asks for a restart).
       out.result.reset();
+      out.controls = session_.controls;
     }
   }
   if (!out.ui.is_object()) out.ui = Json::object();
@@ -488,17 +482,16 @@ void Workbench::sync_with_runner() {
   const RunSnapshot& run = *snapshot_;
   if (run.best_revision != applied_best_revision_) {
     applied_best_revision_ = run.best_revision;
-    if (run.commands_done > ignore_best_until_ && run.swarm && run.restart_reason.empty() &&
-        run.swarm->dimension() == static_cast<int>(decision_vector(session_).size()) &&
-        !dragging_knot_) {
-      set_decision_vector(session_, run.swarm->global_best);
+    if (run.commands_done > ignore_best_until_ && run.has_run() && run.restart_reason.empty() &&
+        run.best_decision.size() == decision_vector(session_).size() && !dragging_knot_) {
+      set_decision_vector(session_, run.best_decision);
     }
   }
   if (was_running_ && !run.running &&
       session_.controls.coefficients != history_.current().controls.coefficients) {
     history_.commit(session_, "optimisation to iteration " + std::to_string(run.iteration()));
   }
-  if (run.swarm) loaded_history_.clear();
+  if (run.has_run()) loaded_history_.clear();
   was_running_ = run.running;
   view_dirty_ = true;
 }
@@ -507,7 +500,7 @@ void Workbench::rebuild_view() {
   view_dirty_ = false;
   const FlipProblem problem = make_problem(session_);
   std::vector<double> history =
-      snapshot_ && snapshot_->swarm ? snapshot_->swarm->history : loaded_history_;
+      snapshot_ && snapshot_->swarm() ? snapshot_->swarm()->history : loaded_history_;
   std::string title = path_.empty() ? "unsaved session" : path_.filename().string();
   view_ = std::make_unique<ui::ViewModel>(ui::make_view_model(problem, decision_vector(session_),
                                                               std::move(history), std::move(title),
@@ -806,7 +799,7 @@ void Workbench::draw_left_panel(ImVec2 size) {
 void Workbench::draw_run_tab() {
   const RunSnapshot& run = *snapshot_;
   const int iterations = session_.optimizer.iterations;
-  if (!run.has_swarm()) {
+  if (!run.has_run()) {
     ImGui::PushTextWrapPos(0.0f);
     ImGui::TextColored(kMuted,
                        "Start here: Optimise runs the particle swarm (paper Sec. IV) for %d "
@@ -842,7 +835,7 @@ void Workbench::draw_run_tab() {
     ImGui::SetTooltip("Stop after the iteration in progress (Esc)");
   }
   const float half = (ImGui::GetContentRegionAvail().x - ImGui::GetStyle().ItemSpacing.x) / 2;
-  if (button("Reset swarm", ImVec2(half, 0), run.has_swarm())) send(RunCommandKind::kResetSwarm);
+  if (button("Reset swarm", ImVec2(half, 0), run.has_run())) send(RunCommandKind::kResetSwarm);
   if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) {
     ImGui::SetTooltip("Discard the swarm and its history; the knots stay");
   }
@@ -859,13 +852,20 @@ void Workbench::draw_run_tab() {
   std::snprintf(overlay, sizeof(overlay), run.running ? "%d / %d" : "idle (%d / %d)", run.done,
                 run.goal);
   ImGui::ProgressBar(fraction, ImVec2(-FLT_MIN, 0), overlay);
-  if (run.has_swarm()) {
+  if (run.has_run()) {
     ImGui::Text("iteration %d   best J = %.5g", run.iteration(), run.best_cost());
+    std::int64_t evaluations = run.swarm() ? run.swarm()->evaluations : 0;
+    for (const PolishState& p : run.state->polishes) evaluations += p.evaluations;
     ImGui::TextColored(kMuted, "%.0f evaluations/s   %lld evaluations   %.2f s",
-                       run.evaluations_per_second, static_cast<long long>(run.swarm->evaluations),
+                       run.evaluations_per_second, static_cast<long long>(evaluations),
                        run.seconds);
+    for (std::size_t k = 0; k < run.state->polishes.size(); ++k) {
+      const PolishState& p = run.state->polishes[k];
+      ImGui::TextColored(kMuted, "polish %zu: J = %.5g after %d rounds%s%s", k + 1, p.cost,
+                         p.rounds, p.status.empty() ? "" : ", ", p.status.c_str());
+    }
   } else {
-    ImGui::TextColored(kMuted, "no swarm yet");
+    ImGui::TextColored(kMuted, "no run yet");
   }
   if (!run.restart_reason.empty()) {
     ImGui::PushTextWrapPos(0.0f);

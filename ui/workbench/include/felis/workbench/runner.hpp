@@ -1,7 +1,7 @@
 // The optimiser runner (STYLE.md #5, MuJoCo MPC's agent): a background thread owns the run. The UI
 // hands it the edited session, which it copies at the start of every iteration; commands go
 // through a queue; progress comes back as an immutable snapshot the UI reads without waiting for
-// an iteration.
+// an iteration. The methods are those of felis/method.hpp: pso, polish, pso+polish.
 #pragma once
 
 #include <Eigen/Core>
@@ -14,6 +14,7 @@
 #include <string>
 #include <thread>
 
+#include "felis/method.hpp"
 #include "felis/problem.hpp"
 #include "felis/pso.hpp"
 #include "felis/session.hpp"
@@ -21,42 +22,47 @@
 namespace felis::workbench {
 
 enum class RunCommandKind {
-  kOptimise,       // a new swarm (warm-started when optimizer.warm_start), then `iterations`
-  kStep,           // `iterations` more on the current swarm (a new one when there is none)
-  kStop,           // stop after the iteration in progress
-  kResetSwarm,     // discard the swarm; the next run starts a new one
+  kOptimise,       // a new run of optimizer.method: `iterations` PSO iterations (warm-started
+                   // when optimizer.warm_start), the polish from the current controls, or both
+  kStep,           // `iterations` more on the current run (a new one when there is none)
+  kStop,           // stop after the unit of work in progress
+  kResetSwarm,     // discard the run; the next one starts anew
   kSeedFromKnots,  // a new swarm at iteration 0 with particle 0 at `decision`
-  kLoad,           // take `swarm` (e.g. from a loaded session) as the current run
+  kLoad,           // take `state` (e.g. from a loaded session) as the current run
 };
 
 struct RunCommand {
   RunCommandKind kind = RunCommandKind::kStop;
   int iterations = 0;
-  Eigen::VectorXd decision;    // kSeedFromKnots
-  std::optional<Swarm> swarm;  // kLoad; nullopt clears
-  double seconds = 0.0;        // kLoad: wall time the loaded swarm already took [s]
+  Eigen::VectorXd decision;  // kSeedFromKnots
+  MethodState state;         // kLoad; empty clears
+  double seconds = 0.0;      // kLoad: wall time the loaded run already took [s]
 };
 
 // What the UI sees of the run. Immutable once published.
 struct RunSnapshot {
-  std::uint64_t commands_done = 0;     // commands taken from the queue so far
-  bool running = false;                // iterations are left to do
-  int remaining = 0;                   // iterations still to do for the current command
-  int goal = 0;                        // iterations the current command asked for (progress bar)
-  int done = 0;                        // of which done
-  std::shared_ptr<const Swarm> swarm;  // nullptr: no run yet
-  std::uint64_t best_revision = 0;     // changes whenever the best decision vector may have changed
-  Evaluation best;                     // the best decision vector's evaluation (when swarm)
+  std::uint64_t commands_done = 0;  // commands taken from the queue so far
+  bool running = false;             // work is left to do
+  int goal = 0;                     // PSO iterations the current command asked for (progress bar)
+  int done = 0;                     // of which done
+  std::shared_ptr<const MethodState> state;  // nullptr: no run yet
+  std::uint64_t best_revision = 0;  // changes whenever the best decision vector may have changed
+  Eigen::VectorXd best_decision;    // the run's best point (empty without a run)
+  Evaluation best;                  // its evaluation with the current settings
   double evaluations_per_second = 0.0;
-  double seconds = 0.0;  // wall time spent on this swarm, loaded time included [s]
-  // The swarm does not fit the edited problem (size, particles or seed changed): a new run is
+  double seconds = 0.0;  // wall time spent on this run, loaded time included [s]
+  // The run does not fit the edited problem (size, particles or seed changed): a new run is
   // needed. The message says what changed.
   std::string restart_reason;
-  std::string error;  // the settings could not make a problem (shown, run stopped)
+  std::string error;  // the settings could not make a problem, or the method refused (run stopped)
 
-  [[nodiscard]] bool has_swarm() const { return swarm != nullptr; }
-  [[nodiscard]] int iteration() const { return swarm ? swarm->iteration : 0; }
-  [[nodiscard]] double best_cost() const { return swarm ? swarm->global_best_cost : 0.0; }
+  [[nodiscard]] bool has_run() const { return state != nullptr && !state->empty(); }
+  [[nodiscard]] const Swarm* swarm() const {
+    return state != nullptr && !state->swarm.empty() ? &state->swarm : nullptr;
+  }
+  [[nodiscard]] bool has_swarm() const { return swarm() != nullptr; }
+  [[nodiscard]] int iteration() const { return swarm() ? swarm()->iteration : 0; }
+  [[nodiscard]] double best_cost() const { return has_run() ? best.cost : 0.0; }
 };
 
 class OptimiserRunner {
@@ -83,7 +89,9 @@ class OptimiserRunner {
   void loop();
   void take(RunCommand& command);
   void prepare(const std::shared_ptr<const Session>& session);
+  void begin(int iterations, bool fresh);
   void iterate();
+  void refresh_best(bool moved);
   void publish();
 
   mutable std::mutex mutex_;
@@ -98,13 +106,15 @@ class OptimiserRunner {
   // The worker's own state.
   std::shared_ptr<const Session> used_session_;
   std::optional<FlipProblem> problem_;
-  std::optional<Pso> pso_;
-  std::optional<Swarm> swarm_;
+  std::optional<Pso> pso_;  // the PSO phase, kept between iterations (its thread pool too)
+  MethodSettings method_;
+  MethodState state_;
   std::uint64_t taken_ = 0;
-  int remaining_ = 0;
+  bool active_ = false;
   int goal_ = 0;
   int done_ = 0;
   std::uint64_t best_revision_ = 0;
+  Eigen::VectorXd best_decision_;
   Evaluation best_;
   double seconds_ = 0.0;
   double rate_ = 0.0;
