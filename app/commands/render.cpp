@@ -1,6 +1,8 @@
 // `felis render`: a session's result drawn headless (or in a window) to a PNG — the dashboard, the
 // 3D robot or one of the paper's figures — or animated to PNG frames, a GIF or an MP4.
+#include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -142,6 +144,11 @@ void run_render(const RenderOptions& options, const Context& context) {
   renderer_options.backend.width = width;
   renderer_options.backend.height = height;
   renderer_options.backend.title = "felis render " + options.session_path;
+  // The layout is drawn for 1280×800 at 15 px; other sizes scale the text with the picture's area.
+  renderer_options.font_size = std::clamp(
+      15.0f *
+          std::sqrt(static_cast<float>(width) * static_cast<float>(height) / (1280.0f * 800.0f)),
+      9.0f, 36.0f);
   std::unique_ptr<ui::Renderer> renderer;
   try {
     renderer = std::make_unique<ui::Renderer>(renderer_options);

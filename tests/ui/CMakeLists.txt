@@ -13,3 +13,10 @@ target_compile_options(ui_window_test PRIVATE ${FELIS_WARNINGS})
 add_test(NAME ui_window_under_xvfb
   COMMAND sh -c "command -v xvfb-run >/dev/null 2>&1 || { echo 'SKIPPED: xvfb-run is missing (install the xvfb package) so the window path is not tested'; exit 77; }; exec xvfb-run -a -s '-screen 0 1280x800x24' \"$0\"" $<TARGET_FILE:ui_window_test>)
 set_tests_properties(ui_window_under_xvfb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+
+# The command end to end (bad input exits 2, identical bytes from two processes).
+if(TARGET felis)
+  add_test(NAME ui_render_cli
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/render_cli_test.sh $<TARGET_FILE:felis> ${PROJECT_SOURCE_DIR}/sessions)
+  set_tests_properties(ui_render_cli PROPERTIES TIMEOUT 120)
+endif()

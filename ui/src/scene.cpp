@@ -331,7 +331,10 @@ Camera frame_poses(const Camera& base, const std::vector<ScenePose>& poses, doub
   // Far enough that the strip fits across and one robot (about ±6.5 m with legs) fits up and down.
   const double tan_v = std::tan(base.field_of_view / 2);
   const double tan_h = tan_v * std::max(aspect, 0.1);
-  camera.distance = std::max((spread + 5.0) / tan_h, 6.5 / tan_v);
+  // The strip runs along x; seen at yaw, its near end is spread·|cos yaw| closer than the centre.
+  const double across = spread * std::abs(std::sin(base.yaw)) + 5.0;
+  const double nearer = spread * std::abs(std::cos(base.yaw)) * std::cos(base.pitch);
+  camera.distance = std::max(across / tan_h + nearer, 6.5 / tan_v + nearer);
   return camera;
 }
 
