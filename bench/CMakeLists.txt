@@ -17,3 +17,9 @@ endif()
 
 felis_benchmark(polish_bench polish_bench.cpp)
 target_link_libraries(polish_bench PRIVATE felis_polish)
+
+if(TARGET felis_workbench)
+  felis_benchmark(workbench_bench workbench_bench.cpp)
+  target_link_libraries(workbench_bench PRIVATE felis_workbench)
+  target_compile_definitions(workbench_bench PRIVATE FELIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
