@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   felis::app::add_simulate_command(app, context);
   felis::app::add_validate_command(app, context);
   felis::app::add_parameters_command(app, context);
+  felis::app::add_study_command(app, context);
 #if FELIS_WITH_UI
   felis::app::add_render_command(app, context);
   felis::app::add_gui_command(app, context);

@@ -12,6 +12,7 @@ void add_optimize_command(CLI::App& app, Context& context);
 void add_simulate_command(CLI::App& app, Context& context);
 void add_validate_command(CLI::App& app, Context& context);
 void add_parameters_command(CLI::App& app, Context& context);
+void add_study_command(CLI::App& app, Context& context);
 void add_render_command(CLI::App& app, Context& context);
 void add_gui_command(CLI::App& app, Context& context);
 

@@ -1,0 +1,241 @@
+// `felis study seeds`: the same session optimised from many seeds (in parallel on all cores), J,
+// energy, terminal error and time per seed, with min / median / max, as CSV and as a PNG plot drawn
+// by the project's plot widget on the headless renderer.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <thread>
+
+#include "cli_support.hpp"
+#include "commands/commands.hpp"
+#include "felis/polish_session.hpp"
+
+#if FELIS_WITH_UI
+#include <imgui.h>
+
+#include "felis/ui/plot.hpp"
+#include "felis/ui/renderer.hpp"
+#include "felis/ui/snapshot.hpp"
+#endif
+
+namespace felis::app {
+
+namespace {
+
+struct StudyOptions {
+  std::string session_path;
+  std::string seeds = "1..10";
+  std::string method;
+  std::string out_dir = "study";
+  int iterations = 0;
+  int threads = 0;
+  CLI::Option* iterations_option = nullptr;
+};
+
+struct SeedResult {
+  std::uint64_t seed = 0;
+  double cost = 0.0;      // J of the method
+  double pso_cost = 0.0;  // J of the PSO phase alone (pso, pso+polish)
+  double energy = 0.0;
+  double terminal = 0.0;   // τ‖x(T) − x_f‖²
+  double max_error = 0.0;  // max_i |x_i(T) − x_f,i|
+  std::int64_t evaluations = 0;
+  double seconds = 0.0;
+};
+
+// "a..b" or "a" → the seeds a … b; SessionError naming --seeds otherwise.
+std::vector<std::uint64_t> parse_seed_range(const std::string& text) {
+  const std::size_t dots = text.find("..");
+  const auto number = [&](const std::string& part) -> std::uint64_t {
+    if (part.empty() || part.find_first_not_of("0123456789") != std::string::npos ||
+        part.size() > 19) {
+      throw SessionError("", "--seeds",
+                         "expected a..b with seeds in [0, 10^19), got '" + text + "'");
+    }
+    return std::stoull(part);
+  };
+  const std::uint64_t first = number(text.substr(0, dots));
+  const std::uint64_t last = dots == std::string::npos ? first : number(text.substr(dots + 2));
+  if (last < first || last - first >= 100000) {
+    throw SessionError("", "--seeds",
+                       "expected a..b with a <= b and at most 100000 seeds, got '" + text + "'");
+  }
+  std::vector<std::uint64_t> seeds;
+  for (std::uint64_t s = first; s <= last; ++s) seeds.push_back(s);
+  return seeds;
+}
+
+double median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+#if FELIS_WITH_UI
+void write_seeds_plot(const std::vector<SeedResult>& results, const std::string& method,
+                      bool with_pso, bool table_one, const std::filesystem::path& path) {
+  ui::PlotSpec spec;
+  spec.title = "J per seed: " + method;
+  spec.x_label = "seed";
+  spec.y_label = "J";
+  spec.y_scale = ui::AxisScale::kLog;
+  ui::PlotSeries best{method, {}, {}, IM_COL32(200, 60, 40, 255), 2.0f, false, true, true};
+  ui::PlotSeries pso{"PSO alone", {}, {}, IM_COL32(60, 90, 200, 255), 2.0f, false, true, true};
+  for (const SeedResult& r : results) {
+    best.x.push_back(static_cast<double>(r.seed));
+    best.y.push_back(r.cost);
+    pso.x.push_back(static_cast<double>(r.seed));
+    pso.y.push_back(r.pso_cost);
+  }
+  if (with_pso && method != "pso") spec.series.push_back(pso);
+  spec.series.push_back(best);
+  if (table_one) spec.targets.push_back({kPaperCost, "paper 64.81", IM_COL32(90, 90, 90, 255)});
+  ui::RendererOptions options;
+  options.backend.kind = ui::BackendKind::kHeadless;
+  options.backend.width = 900;
+  options.backend.height = 520;
+  options.msaa_samples = 0;
+  ui::Renderer renderer(options);
+  ui::PlotState state;
+  ui::Image image;
+  for (int frame = 0; frame < 2; ++frame) {  // auto-sized items settle on the second frame
+    renderer.new_frame();
+    ImGui::SetNextWindowPos(ImVec2(0, 0));
+    ImGui::SetNextWindowSize(ImGui::GetIO().DisplaySize);
+    ImGui::Begin(
+        "study", nullptr,
+        ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings);
+    ui::draw_plot("seeds", spec, state, ImGui::GetContentRegionAvail());
+    ImGui::End();
+    renderer.render();
+    image = renderer.read_pixels();
+    renderer.end_frame();
+  }
+  ui::write_png(path, image);
+}
+#endif
+
+void run_seeds_study(const StudyOptions& options, Context& context) {
+  Session session = load_session(options.session_path);
+  if (!options.method.empty()) apply_setting(session, "optimizer.method=" + options.method);
+  session.result.reset();
+  const std::vector<std::uint64_t> seeds = parse_seed_range(options.seeds);
+  const int iterations =
+      options.iterations_option->count() > 0 ? options.iterations : session.optimizer.iterations;
+  MethodSettings base = method_settings(session, options.session_path);
+  base.pso.threads = 1;  // the seeds run side by side, one per core
+  const FlipProblem problem = make_problem(session);
+  std::optional<Eigen::VectorXd> start;
+  if (base.method == Method::kPolish || session.optimizer.warm_start) {
+    start = decision_vector(session);
+  }
+  const std::filesystem::path dir = options.out_dir;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw SessionError("", "--out", "cannot create " + dir.string() + ": " + ec.message());
+  check_writable(dir / "seeds.csv");
+
+  std::vector<SeedResult> results(seeds.size());
+  std::atomic<std::size_t> next{0};
+  const auto work = [&] {
+    for (std::size_t i = next++; i < seeds.size(); i = next++) {
+      MethodSettings settings = base;
+      settings.pso.seed = seeds[i];
+      MethodState state;
+      const auto begin = std::chrono::steady_clock::now();
+      run_method(problem, settings, state, iterations, start);
+      SeedResult& r = results[i];
+      r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+      const MethodBest best = best_of(state);
+      const Evaluation e = problem.evaluate(best.decision);
+      r.seed = seeds[i];
+      r.cost = e.cost;
+      r.pso_cost = state.swarm.empty() ? e.cost : state.swarm.global_best_cost;
+      r.energy = e.energy;
+      r.terminal = session.problem.penalty * e.terminal_error.squaredNorm();
+      r.max_error = e.terminal_error.cwiseAbs().maxCoeff();
+      r.evaluations = state.swarm.evaluations;
+      for (const PolishState& p : state.polishes) r.evaluations += p.evaluations;
+    }
+  };
+  const int threads =
+      std::min<int>(resolve_threads(options.threads), static_cast<int>(seeds.size()));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+
+  std::ostringstream csv;
+  csv << "seed,J,J_pso,energy,terminal_penalty,max_terminal_error,evaluations,seconds\n";
+  csv.precision(17);
+  for (const SeedResult& r : results) {
+    csv << r.seed << ',' << r.cost << ',' << r.pso_cost << ',' << r.energy << ',' << r.terminal
+        << ',' << r.max_error << ',' << r.evaluations << ',' << r.seconds << '\n';
+  }
+  write_file_atomic(dir / "seeds.csv", csv.str());
+
+  std::ostream& out = *context.out;
+  const bool with_pso = base.method != Method::kPolish;
+  out << format("study seeds %s: %s, %zu seeds, %d PSO iterations each, %d threads\n",
+                options.session_path.c_str(), to_string(base.method), seeds.size(),
+                uses_pso(base.method) ? iterations : 0, threads);
+  out << "  seed          J    J (PSO alone)     energy   max|x(T)-x_f|   time [s]\n";
+  for (const SeedResult& r : results) {
+    out << format("  %4llu %10.4f %16.4f %10.4f %15.3g %10.3f\n",
+                  static_cast<unsigned long long>(r.seed), r.cost, r.pso_cost, r.energy,
+                  r.max_error, r.seconds);
+  }
+  const auto stats = [&](const char* name, double SeedResult::*field) {
+    std::vector<double> v;
+    for (const SeedResult& r : results) v.push_back(r.*field);
+    out << format("  %-14s min %.4f  median %.4f  max %.4f\n", name,
+                  *std::min_element(v.begin(), v.end()), median(v),
+                  *std::max_element(v.begin(), v.end()));
+  };
+  stats("J", &SeedResult::cost);
+  if (with_pso && base.method != Method::kPso) stats("J, PSO alone", &SeedResult::pso_cost);
+  stats("energy", &SeedResult::energy);
+  stats("time [s]", &SeedResult::seconds);
+  if (is_table_one(session)) out << format("  (paper: J = %.2f from one run)\n", kPaperCost);
+  out << "wrote " << (dir / "seeds.csv").string() << '\n';
+#if FELIS_WITH_UI
+  write_seeds_plot(results, to_string(base.method), with_pso, is_table_one(session),
+                   dir / "seeds.png");
+  out << "wrote " << (dir / "seeds.png").string() << '\n';
+#else
+  out << "(no plot: this felis was built without the UI)\n";
+#endif
+}
+
+}  // namespace
+
+void add_study_command(CLI::App& app, Context& context) {
+  CLI::App* study = app.add_subcommand("study", "Studies over many optimisations: CSV and plot");
+  study->require_subcommand(1, 1);
+  auto options = std::make_shared<StudyOptions>();
+  CLI::App* seeds = study->add_subcommand(
+      "seeds",
+      "Optimise the session from each seed (in parallel): J, energy, terminal error, time");
+  seeds->add_option("SESSION", options->session_path, "Session file (JSON)")->required();
+  seeds->add_option("--seeds", options->seeds, "Seeds a..b (default 1..10)");
+  seeds
+      ->add_option("--method", options->method,
+                   "pso, polish or pso+polish (default: the session's)")
+      ->check(CLI::IsMember(optimizer_methods()));
+  options->iterations_option =
+      seeds
+          ->add_option("--iterations", options->iterations,
+                       "PSO iterations per seed (default: optimizer.iterations)")
+          ->check(CLI::Range(0, 10'000'000));
+  seeds->add_option("--threads", options->threads, "Seeds run at once (0: all cores)")
+      ->check(CLI::Range(0, 1024));
+  seeds->add_option("--out", options->out_dir,
+                    "Folder for seeds.csv and seeds.png (default: study)");
+  seeds->callback([options, &context] { run_seeds_study(*options, context); });
+}
+
+}  // namespace felis::app
