@@ -32,8 +32,20 @@ cp "$sessions/paper-hard-constraint.json" "$dir/h.json"
 v=$(sed -n 's/^ *"constraint_violation": \([^,]*\),$/\1/p' "$dir/hard.json" | head -n 1)
 awk -v v="$v" 'BEGIN { exit !(v < 1e-8) }' || fail "constraint violation $v, expected < 1e-8"
 
+# felis study seeds: one CSV row per seed, every seed at the optimum, and the plot when built.
+"$felis" study seeds "$sessions/paper.json" --seeds 3..4 --iterations 100 --method pso+polish \
+  --out "$dir/study" >"$dir/study.txt" || fail "study seeds"
+[ "$(wc -l <"$dir/study/seeds.csv")" -eq 3 ] || fail "seeds.csv should have a header and 2 rows"
+awk -F, 'NR > 1 && !($2 > 34.47 && $2 <= 34.50) { bad = 1 } END { exit bad }' \
+  "$dir/study/seeds.csv" || fail "a seed missed the optimum: $(cat "$dir/study/seeds.csv")"
+if grep -q seeds.png "$dir/study.txt"; then
+  [ -s "$dir/study/seeds.png" ] || fail "seeds.png announced but not written"
+fi
+
 # Bad input: exit code 2 and a message with the JSON path.
 set +e
+"$felis" study seeds "$sessions/paper.json" --seeds 9..3 >/dev/null 2>&1
+[ $? -eq 2 ] || fail "--seeds 9..3 should exit 2"
 "$felis" optimize "$dir/s.json" --method newton >/dev/null 2>&1
 [ $? -eq 2 ] || fail "--method newton should exit 2"
 sed 's/"method": "pso",/"method": "pso", "polish": {"max_rounds": 0},/' \
