@@ -34,14 +34,16 @@ void coupled_jacobians(const ModelParams& p, const double* x, const double* u, A
   const double nu = p.inertia_ratio;
   const double lambda = p.mass_ratio;
   const double i1 = p.inertia;
-  const double s = std::sin(0.5 * x[kBend]);
-  const double c = std::cos(0.5 * x[kBend]);
+  // The engine's deterministic sin/cos, so a polish reproduces bit for bit on any x86-64 too.
+  double s = 0.0, c = 0.0, sin1 = 0.0, cos1 = 0.0, sin3 = 0.0, cos3 = 0.0;
+  deterministic_sincos(0.5 * x[kBend], &s, &c);
+  deterministic_sincos(x[kEuler1], &sin1, &cos1);
+  deterministic_sincos(x[kEuler3], &sin3, &cos3);
   const double s2 = s * s, c2 = c * c, sc = s * c;
   const double a = c2 + nu * s2, b = (1.0 + lambda) * s2 + nu * c2;  // A, B
   const double a_prime = (nu - 1.0) * sc, b_prime = (1.0 + lambda - nu) * sc;
-  const double sin1 = std::sin(x[kEuler1]), cos1 = std::cos(x[kEuler1]);
-  const double sec3 = 1.0 / std::cos(x[kEuler3]);
-  const double tan3 = std::sin(x[kEuler3]) * sec3;
+  const double sec3 = 1.0 / cos3;
+  const double tan3 = sin3 * sec3;
   const double bend_rate = x[kBendRate], phi1 = x[kMeanTwistRate], phi2 = x[kDiffTwistRate];
 
   // front = s φ̇1 / A, rear = c φ̇2 / B and mix = front cos χ1 − rear sin χ1 (MODEL.md's "a").
