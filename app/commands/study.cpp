@@ -1,9 +1,12 @@
 // `felis study seeds`: the same session optimised from many seeds (in parallel on all cores), J,
-// energy, terminal error and time per seed, with min / median / max, as CSV and as a PNG plot drawn
-// by the project's plot widget on the headless renderer.
+// energy, terminal error and time per seed, with min / median / max. `felis study penalty`: energy
+// against terminal error as τ varies, next to the hard-constraint optimum. Each writes a CSV and a
+// PNG plot drawn by the project's plot widget on the headless renderer.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -76,6 +79,8 @@ double median(std::vector<double> values) {
 }
 
 #if FELIS_WITH_UI
+void write_plot_png(const ui::PlotSpec& spec, const std::filesystem::path& path);
+
 void write_seeds_plot(const std::vector<SeedResult>& results, const std::string& method,
                       bool with_pso, bool table_one, const std::filesystem::path& path) {
   ui::PlotSpec spec;
@@ -94,6 +99,11 @@ void write_seeds_plot(const std::vector<SeedResult>& results, const std::string&
   if (with_pso && method != "pso") spec.series.push_back(pso);
   spec.series.push_back(best);
   if (table_one) spec.targets.push_back({kPaperCost, "paper 64.81", IM_COL32(90, 90, 90, 255)});
+  write_plot_png(spec, path);
+}
+
+// One plot, full frame, on the headless renderer, written as PNG.
+void write_plot_png(const ui::PlotSpec& spec, const std::filesystem::path& path) {
   ui::RendererOptions options;
   options.backend.kind = ui::BackendKind::kHeadless;
   options.backend.width = 900;
@@ -109,7 +119,7 @@ void write_seeds_plot(const std::vector<SeedResult>& results, const std::string&
     ImGui::Begin(
         "study", nullptr,
         ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings);
-    ui::draw_plot("seeds", spec, state, ImGui::GetContentRegionAvail());
+    ui::draw_plot("study", spec, state, ImGui::GetContentRegionAvail());
     ImGui::End();
     renderer.render();
     image = renderer.read_pixels();
@@ -211,6 +221,161 @@ void run_seeds_study(const StudyOptions& options, Context& context) {
 #endif
 }
 
+struct PenaltyOptions {
+  std::string session_path;
+  std::string tau = "10..10000";
+  int steps = 7;
+  std::string method;
+  std::string out_dir = "study";
+  int iterations = 0;
+  int threads = 0;
+  CLI::Option* iterations_option = nullptr;
+};
+
+struct PenaltyPoint {
+  double tau = 0.0;
+  double cost = 0.0;
+  double energy = 0.0;
+  double error_norm = 0.0;  // ‖x(T) − x_f‖
+  double max_error = 0.0;   // max_i |x_i(T) − x_f,i|
+  Eigen::VectorXd decision;
+};
+
+// "a..b" with 0 < a <= b → the `steps` values a·(b/a)^(k/(steps−1)), log-spaced.
+std::vector<double> parse_tau_range(const std::string& text, int steps) {
+  const std::size_t dots = text.find("..");
+  const auto number = [&](const std::string& part) {
+    char* end = nullptr;
+    const double v = std::strtod(part.c_str(), &end);
+    if (part.empty() || end != part.c_str() + part.size() || !std::isfinite(v) || v <= 0.0) {
+      throw SessionError("", "--tau", "expected a..b with numbers 0 < a <= b, got '" + text + "'");
+    }
+    return v;
+  };
+  const double a = number(text.substr(0, dots));
+  const double b = dots == std::string::npos ? a : number(text.substr(dots + 2));
+  if (b < a) throw SessionError("", "--tau", "expected a <= b, got '" + text + "'");
+  std::vector<double> out;
+  for (int k = 0; k < steps; ++k) {
+    out.push_back(steps == 1 ? a : a * std::pow(b / a, static_cast<double>(k) / (steps - 1)));
+  }
+  return out;
+}
+
+// Energy against terminal error as τ varies (the trade-off behind eq. 9), next to the optimum of
+// the hard-constraint problem x(T) = x_f (SLSQP from the point of the largest τ).
+void run_penalty_study(const PenaltyOptions& options, Context& context) {
+  Session session = load_session(options.session_path);
+  if (!options.method.empty()) apply_setting(session, "optimizer.method=" + options.method);
+  session.result.reset();
+  const std::vector<double> taus = parse_tau_range(options.tau, options.steps);
+  const int iterations =
+      options.iterations_option->count() > 0 ? options.iterations : session.optimizer.iterations;
+  MethodSettings base = method_settings(session, options.session_path);
+  base.pso.threads = 1;  // the τ points run side by side, one per core
+  base.polish.algorithm = PolishAlgorithm::kLbfgs;
+  std::optional<Eigen::VectorXd> start;
+  if (base.method == Method::kPolish || session.optimizer.warm_start) {
+    start = decision_vector(session);
+  }
+  const std::filesystem::path dir = options.out_dir;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw SessionError("", "--out", "cannot create " + dir.string() + ": " + ec.message());
+  check_writable(dir / "penalty.csv");
+
+  std::vector<PenaltyPoint> points(taus.size());
+  std::atomic<std::size_t> next{0};
+  const auto work = [&] {
+    for (std::size_t i = next++; i < taus.size(); i = next++) {
+      Session point_session = session;
+      point_session.problem.penalty = taus[i];
+      const FlipProblem problem = make_problem(point_session);
+      MethodState state;
+      run_method(problem, base, state, iterations, start);
+      const MethodBest best = best_of(state);
+      const Evaluation e = problem.evaluate(best.decision);
+      PenaltyPoint& p = points[i];
+      p.tau = taus[i];
+      p.cost = e.cost;
+      p.energy = e.energy;
+      p.error_norm = e.terminal_error.norm();
+      p.max_error = e.terminal_error.cwiseAbs().maxCoeff();
+      p.decision = best.decision;
+    }
+  };
+  const int threads =
+      std::min<int>(resolve_threads(options.threads), static_cast<int>(taus.size()));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+
+  // The hard constraint, from the soft optimum nearest to it (the largest τ).
+  const FlipProblem problem = make_problem(session);
+  PolishSettings hard_settings = base.polish;
+  hard_settings.algorithm = PolishAlgorithm::kConstrained;
+  const Polish hard(hard_settings);
+  PolishState constrained = hard.initialize(problem, points.back().decision);
+  hard.run_to_convergence(problem, constrained);
+
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "tau,J,energy,terminal_error_norm,max_terminal_error\n";
+  for (const PenaltyPoint& p : points) {
+    csv << p.tau << ',' << p.cost << ',' << p.energy << ',' << p.error_norm << ',' << p.max_error
+        << '\n';
+  }
+  const Evaluation c = problem.evaluate(constrained.point);
+  csv << "inf," << c.energy << ',' << c.energy << ',' << c.terminal_error.norm() << ','
+      << constrained.constraint_violation << '\n';
+  write_file_atomic(dir / "penalty.csv", csv.str());
+
+  std::ostream& out = *context.out;
+  out << format("study penalty %s: %s, %zu values of tau, %d PSO iterations each, %d threads\n",
+                options.session_path.c_str(), to_string(base.method), taus.size(),
+                uses_pso(base.method) ? iterations : 0, threads);
+  out << "         tau          J     energy   |x(T)-x_f|   max|x(T)-x_f|\n";
+  for (const PenaltyPoint& p : points) {
+    out << format("  %10.4g %10.4f %10.4f %12.4g %15.4g\n", p.tau, p.cost, p.energy, p.error_norm,
+                  p.max_error);
+  }
+  out << format("  x(T) = x_f (slsqp): energy %.4f, constraint violation %.3g (%s)\n",
+                constrained.energy, constrained.constraint_violation, constrained.status.c_str());
+  out << "wrote " << (dir / "penalty.csv").string() << '\n';
+#if FELIS_WITH_UI
+  ui::PlotSpec spec;
+  spec.title = "Energy against terminal error as tau varies (eq. 9)";
+  spec.x_label = "|x(T) - x_f|";
+  spec.y_label = "energy";
+  ui::PlotSeries soft{
+      "soft penalty, tau " + format("%.3g", taus.front()) + " .. " + format("%.3g", taus.back()),
+      {},
+      {},
+      IM_COL32(200, 60, 40, 255),
+      2.0f,
+      true,
+      true,
+      true};
+  std::vector<const PenaltyPoint*> by_error;
+  for (const PenaltyPoint& p : points) by_error.push_back(&p);
+  std::stable_sort(
+      by_error.begin(), by_error.end(),
+      [](const PenaltyPoint* a, const PenaltyPoint* b) { return a->error_norm < b->error_norm; });
+  for (const PenaltyPoint* p : by_error) {
+    soft.x.push_back(p->error_norm);
+    soft.y.push_back(p->energy);
+  }
+  spec.series.push_back(soft);
+  spec.targets.push_back({constrained.energy, format("x(T) = x_f: energy %.4f", constrained.energy),
+                          IM_COL32(60, 90, 200, 255)});
+  write_plot_png(spec, dir / "penalty.png");
+  out << "wrote " << (dir / "penalty.png").string() << '\n';
+#else
+  out << "(no plot: this felis was built without the UI)\n";
+#endif
+}
+
 }  // namespace
 
 void add_study_command(CLI::App& app, Context& context) {
@@ -236,6 +401,29 @@ void add_study_command(CLI::App& app, Context& context) {
   seeds->add_option("--out", options->out_dir,
                     "Folder for seeds.csv and seeds.png (default: study)");
   seeds->callback([options, &context] { run_seeds_study(*options, context); });
+
+  auto penalty_options = std::make_shared<PenaltyOptions>();
+  CLI::App* penalty = study->add_subcommand(
+      "penalty", "Energy against terminal error as tau varies, and the x(T) = x_f optimum");
+  penalty->add_option("SESSION", penalty_options->session_path, "Session file (JSON)")->required();
+  penalty->add_option("--tau", penalty_options->tau,
+                      "tau from a to b, log-spaced (default 10..10000)");
+  penalty->add_option("--steps", penalty_options->steps, "Number of tau values (default 7)")
+      ->check(CLI::Range(1, 10000));
+  penalty
+      ->add_option("--method", penalty_options->method,
+                   "pso, polish or pso+polish (default: the session's)")
+      ->check(CLI::IsMember(optimizer_methods()));
+  penalty_options->iterations_option =
+      penalty
+          ->add_option("--iterations", penalty_options->iterations,
+                       "PSO iterations per tau (default: optimizer.iterations)")
+          ->check(CLI::Range(0, 10'000'000));
+  penalty->add_option("--threads", penalty_options->threads, "Points run at once (0: all cores)")
+      ->check(CLI::Range(0, 1024));
+  penalty->add_option("--out", penalty_options->out_dir,
+                      "Folder for penalty.csv and penalty.png (default: study)");
+  penalty->callback([penalty_options, &context] { run_penalty_study(*penalty_options, context); });
 }
 
 }  // namespace felis::app

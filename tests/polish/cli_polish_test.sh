@@ -42,10 +42,21 @@ if grep -q seeds.png "$dir/study.txt"; then
   [ -s "$dir/study/seeds.png" ] || fail "seeds.png announced but not written"
 fi
 
+# felis study penalty: the energy rises with tau towards the hard-constraint optimum's, and the
+# terminal error falls; the last row is x(T) = x_f with a tiny violation.
+"$felis" study penalty "$sessions/paper.json" --tau 10..1000 --steps 3 --iterations 100 \
+  --method pso+polish --out "$dir/study" >/dev/null || fail "study penalty"
+[ "$(wc -l <"$dir/study/penalty.csv")" -eq 5 ] || fail "penalty.csv should have 3 rows and x(T) = x_f"
+awk -F, 'NR > 2 && ($3 < e || $4 > err) { bad = 1 } NR > 1 { e = $3; err = $4 }
+         END { exit bad || !(err < 1e-8) }' "$dir/study/penalty.csv" ||
+  fail "no monotone trade-off: $(cat "$dir/study/penalty.csv")"
+
 # Bad input: exit code 2 and a message with the JSON path.
 set +e
 "$felis" study seeds "$sessions/paper.json" --seeds 9..3 >/dev/null 2>&1
 [ $? -eq 2 ] || fail "--seeds 9..3 should exit 2"
+"$felis" study penalty "$sessions/paper.json" --tau 0..10 >/dev/null 2>&1
+[ $? -eq 2 ] || fail "--tau 0..10 should exit 2"
 "$felis" optimize "$dir/s.json" --method newton >/dev/null 2>&1
 [ $? -eq 2 ] || fail "--method newton should exit 2"
 sed 's/"method": "pso",/"method": "pso", "polish": {"max_rounds": 0},/' \
