@@ -361,9 +361,11 @@ void draw_robot(Renderer& renderer, const ViewModel& view, DashboardState& state
     const ImVec2 after = ImGui::GetCursorScreenPos();
     ImGui::SetCursorScreenPos(
         ImVec2(origin.x + static_cast<float>(w) - 250.0f, origin.y + 6.0f + line_h));
+    // Reset is the default three-quarter view; drag orbits, the wheel zooms.
     for (CameraPreset preset : {CameraPreset::kThreeQuarter, CameraPreset::kSide,
                                 CameraPreset::kFront, CameraPreset::kTop}) {
-      if (ImGui::SmallButton(to_string(preset))) state.camera = camera_preset(preset);
+      const char* label = preset == CameraPreset::kThreeQuarter ? "reset" : to_string(preset);
+      if (ImGui::SmallButton(label)) state.camera = camera_preset(preset);
       ImGui::SameLine();
     }
     ImGui::NewLine();
