@@ -16,6 +16,7 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
+#include <numeric>
 #include <stdexcept>
 #include <system_error>
 
@@ -76,6 +77,26 @@ constexpr std::array<const char*, kStateDim> kStateLabels = {"ψ",  "θ1",    "�
                                                              "χ3", "dψ/dt", "dφ1/dt", "dφ2/dt"};
 constexpr std::array<ImU32, kInputDim> kInputColours = {ui::kBendColour, ui::kFrontColour,
                                                         ui::kRearColour};
+
+// The text a field shows: angles that are multiples of π/12 as "7pi/12" (when that text reads
+// back to exactly the same number), everything else as its shortest exact decimal.
+std::string parameter_text(const Parameter& p, const ParameterValue& value) {
+  if (p.type == ParameterType::kAngle && std::holds_alternative<double>(value)) {
+    const double v = std::get<double>(value);
+    const double twelfths = v * 12.0 / kPi;
+    const long n = std::lround(twelfths);
+    if (v != 0.0 && std::abs(twelfths - static_cast<double>(n)) < 1e-9 && std::labs(n) <= 48) {
+      const long g = std::gcd(std::labs(n), 12L);
+      const long num = n / g;
+      const long den = 12 / g;
+      std::string text = num == 1 ? "" : (num == -1 ? "-" : std::to_string(num));
+      text += "pi";
+      if (den != 1) text += "/" + std::to_string(den);
+      if (const auto back = parse_angle(text); back && *back == v) return text;
+    }
+  }
+  return format_value(value);
+}
 
 }  // namespace
 
@@ -754,6 +775,7 @@ void Workbench::draw_toolbar(float height) {
       if (ImGui::Selectable(name.c_str())) start_pending(Pending::kNew, preset);
       widgets_.add_last_item("preset:" + name);
     }
+    if (ImGui::IsKeyPressed(keys::kEscape, false)) ImGui::CloseCurrentPopup();
     ImGui::EndPopup();
   }
 }
@@ -881,7 +903,9 @@ void Workbench::draw_run_tab() {
     ImGui::PopTextWrapPos();
   }
   ImGui::Separator();
-  ImGui::TextColored(kMuted, "Particle swarm settings (edits apply from the next iteration)");
+  ImGui::PushTextWrapPos(0.0f);
+  ImGui::TextColored(kMuted, "Optimiser settings (edits apply from the next iteration)");
+  ImGui::PopTextWrapPos();
   draw_parameter_rows("optimizer.");
 }
 
@@ -902,12 +926,15 @@ void Workbench::draw_controls_tab() {
 void Workbench::draw_help_tab() {
   ImGui::PushTextWrapPos(0.0f);
   ImGui::TextUnformatted("First steps");
-  ImGui::BulletText("Run ▸ Optimise: the swarm searches for torques that turn the robot over.");
-  ImGui::BulletText("Drag a ring on the torque plot to change a knot; everything re-simulates.");
-  ImGui::BulletText("Play the motion under the 3D view; click a plot to move the time cursor.");
-  ImGui::BulletText(
-      "Settings show their range and unit when hovered; type a value, then Enter. "
-      "Angles accept 7pi/12.");
+  for (const char* step :
+       {"Run ▸ Optimise: the swarm searches for torques that turn the robot over.",
+        "Drag a ring on the torque plot to change a knot; everything re-simulates.",
+        "Play the motion under the 3D view; click a plot to move the time cursor.",
+        "Settings show their range and unit when hovered; type a value, then Enter. Angles "
+        "accept 7pi/12."}) {
+    ImGui::Bullet();
+    ImGui::TextWrapped("%s", step);
+  }
   ImGui::Separator();
   ImGui::TextUnformatted("Shortcuts");
   const char* rows[][2] = {{"Ctrl+Z", "undo"},
@@ -959,7 +986,7 @@ void Workbench::draw_parameter(const Parameter& p, const char* label) {
     }
     default: {
       char buffer[96];
-      std::snprintf(buffer, sizeof(buffer), "%s", format_value(value).c_str());
+      std::snprintf(buffer, sizeof(buffer), "%s", parameter_text(p, value).c_str());
       ImGui::SetNextItemWidth(-FLT_MIN);
       if (ImGui::InputText(
               label, buffer, sizeof(buffer),
@@ -992,8 +1019,8 @@ void Workbench::draw_parameter_rows(const std::string& prefix,
   }
   const ImGuiTableFlags flags = ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_RowBg;
   if (!ImGui::BeginTable(("rows_" + prefix).c_str(), 2, flags)) return;
-  ImGui::TableSetupColumn("name", ImGuiTableColumnFlags_WidthStretch, 0.45f);
-  ImGui::TableSetupColumn("value", ImGuiTableColumnFlags_WidthStretch, 0.55f);
+  ImGui::TableSetupColumn("name", ImGuiTableColumnFlags_WidthStretch, 0.36f);
+  ImGui::TableSetupColumn("value", ImGuiTableColumnFlags_WidthStretch, 0.64f);
   for (const Parameter& p : parameters()) {
     if (!starts_with(p.key, prefix)) continue;
     if (std::any_of(skip.begin(), skip.end(),
@@ -1014,7 +1041,8 @@ void Workbench::draw_parameter_rows(const std::string& prefix,
     ImGui::TableNextRow();
     ImGui::TableNextColumn();
     ImGui::AlignTextToFramePadding();
-    const std::string short_name = p.key.substr(prefix.size());
+    std::string short_name = p.key.substr(prefix.size());
+    if (starts_with(short_name, "pso.")) short_name = short_name.substr(4);
     if (p.unit.empty()) {
       ImGui::TextUnformatted(short_name.c_str());
     } else {
@@ -1028,7 +1056,9 @@ void Workbench::draw_parameter_rows(const std::string& prefix,
 }
 
 void Workbench::draw_state_table() {
+  ImGui::PushTextWrapPos(0.0f);
   ImGui::TextColored(kMuted, "Initial state x0 and target x_f (angles accept 7pi/12, -2pi …)");
+  ImGui::PopTextWrapPos();
   const ImGuiTableFlags flags = ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_RowBg;
   if (!ImGui::BeginTable("states", 3, flags)) return;
   ImGui::TableSetupColumn("state", ImGuiTableColumnFlags_WidthStretch, 0.3f);
@@ -1350,6 +1380,7 @@ void Workbench::draw_popups() {
         start_pending(Pending::kOpen, path_buffer_);
       }
     }
+    if (ImGui::IsKeyPressed(keys::kEscape, false)) ImGui::CloseCurrentPopup();
     ImGui::EndPopup();
   }
 
@@ -1382,6 +1413,7 @@ void Workbench::draw_popups() {
       pending_ = Pending::kNone;
       ImGui::CloseCurrentPopup();
     }
+    if (ImGui::IsKeyPressed(keys::kEscape, false)) ImGui::CloseCurrentPopup();
     ImGui::EndPopup();
   }
 }
