@@ -666,6 +666,9 @@ std::string find_string(const Json& node, const std::string& wanted, const std::
 
 Session parse_session(std::string_view text, std::string source_name) {
   const Reader reader(std::move(source_name));
+  if (text.find_first_not_of(" \t\r\n") == std::string_view::npos) {
+    reader.fail("", "empty: a session is a JSON object {\"format\": \"felis-session\", ...}");
+  }
   Json doc;
   DuplicateKeyFinder duplicates;
   try {
@@ -711,12 +714,29 @@ Session load_session(const std::filesystem::path& path) {
   if (std::filesystem::is_directory(path, ec)) {
     throw SessionError(name, "", "cannot read: is a directory");
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SessionError(name, "", std::string("cannot read: ") + std::strerror(errno));
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw SessionError(name, "", std::string("cannot read: ") + std::strerror(errno));
-  return parse_session(buffer.str(), name);
+  auto fail = [&] {
+    throw SessionError(name, "", std::string("cannot read: ") + std::strerror(errno));
+  };
+  // Opened without blocking so that a FIFO with no writer reads as empty instead of waiting for
+  // one; reads block again below, so a pipe with a writer (e.g. `<(…)`) is read to its end.
+  const int fd = ::open(name.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) fail();
+  std::string text;
+  char buffer[1 << 16];
+  for (::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);;) {
+    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    if (n == 0) break;
+    if (n > 0) {
+      text.append(buffer, static_cast<std::size_t>(n));
+    } else if (errno != EINTR) {
+      const int saved = errno;
+      ::close(fd);
+      errno = saved;
+      fail();
+    }
+  }
+  ::close(fd);
+  return parse_session(text, name);
 }
 
 // [SECTION] writing
@@ -990,6 +1010,13 @@ void validate_session(const Session& session, const std::string& source_name) {
     }
   }
   validate_polish(session, source_name);
+  // What only the engine knows (e.g. the input table's size limit), so that a session that loads
+  // is one every command can use.
+  try {
+    make_problem(session);
+  } catch (const SessionError& e) {
+    reader.fail(e.path(), e.message());
+  }
 }
 
 // [SECTION] engine objects
