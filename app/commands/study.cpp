@@ -1,7 +1,8 @@
 // `felis study seeds`: the same session optimised from many seeds (in parallel on all cores), J,
 // energy, terminal error and time per seed, with min / median / max. `felis study penalty`: energy
-// against terminal error as τ varies, next to the hard-constraint optimum. Each writes a CSV and a
-// PNG plot drawn by the project's plot widget on the headless renderer.
+// against terminal error as τ varies, next to the hard-constraint optimum. `felis study duration`:
+// the lowest energy of x(T) = x_f as T varies, spline against Fourier. Each writes a CSV and a PNG
+// plot drawn by the project's plot widget on the headless renderer.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -376,6 +377,163 @@ void run_penalty_study(const PenaltyOptions& options, Context& context) {
 #endif
 }
 
+struct DurationOptions {
+  std::string session_path;
+  std::string duration = "1.5..5";
+  int steps = 6;
+  std::optional<double> torque_limit;
+  std::string out_dir = "study";
+  int iterations = 0;
+  int threads = 0;
+  CLI::Option* iterations_option = nullptr;
+};
+
+struct DurationPoint {
+  double duration = 0.0;
+  BasisKind basis = BasisKind::kSpline;
+  double soft_cost = 0.0;    // J of pso+polish (eq. 9)
+  double hard_energy = 0.0;  // energy of the x(T) = x_f optimum (SLSQP from the soft optimum)
+  double violation = 0.0;    // its max |x_i(T) − x_f,i|
+  double max_torque = 0.0;   // its max |u_j| over the RK4 stage times
+  bool reachable = false;    // violation ≤ 1e-6 inside the domain (and within the torque limit)
+};
+
+// The lowest energy of the flip, and whether x(T) = x_f is reachable, as the flip time T varies:
+// spline (the session's N and ends) against Fourier (the session's K), paper Sec. V.B.
+void run_duration_study(const DurationOptions& options, Context& context) {
+  Session session = load_session(options.session_path);
+  session.result.reset();
+  const double dt = session.problem.dt;
+  const auto parse = [&](const std::string& part) {
+    char* end = nullptr;
+    const double v = std::strtod(part.c_str(), &end);
+    if (part.empty() || end != part.c_str() + part.size() || !std::isfinite(v) || v <= 0.0) {
+      throw SessionError("", "--T",
+                         "expected a..b with times 0 < a <= b [s], got '" + options.duration + "'");
+    }
+    return v;
+  };
+  const std::size_t dots = options.duration.find("..");
+  const double a = parse(options.duration.substr(0, dots));
+  const double b = dots == std::string::npos ? a : parse(options.duration.substr(dots + 2));
+  if (b < a) throw SessionError("", "--T", "expected a <= b, got '" + options.duration + "'");
+  // Every T a whole number of RK4 steps: rounded to a multiple of dt, duplicates dropped.
+  std::vector<double> durations;
+  for (int k = 0; k < options.steps; ++k) {
+    const double t = options.steps == 1 ? a : a + (b - a) * k / (options.steps - 1);
+    const double rounded = std::max(1.0, std::round(t / dt)) * dt;
+    if (durations.empty() || rounded > durations.back() + 0.5 * dt) durations.push_back(rounded);
+  }
+  const int iterations =
+      options.iterations_option->count() > 0 ? options.iterations : session.optimizer.iterations;
+  session.optimizer.method = "pso+polish";
+  MethodSettings base = method_settings(session, options.session_path);
+  base.pso.threads = 1;
+  base.polish.algorithm = PolishAlgorithm::kLbfgs;
+  if (options.torque_limit) {  // the PSO searches knot values / coefficients within ±limit
+    base.pso.bound_low = -*options.torque_limit;
+    base.pso.bound_high = *options.torque_limit;
+    base.pso.init_low = std::max(base.pso.init_low, -*options.torque_limit);
+    base.pso.init_high = std::min(base.pso.init_high, *options.torque_limit);
+  }
+  const std::filesystem::path dir = options.out_dir;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw SessionError("", "--out", "cannot create " + dir.string() + ": " + ec.message());
+  check_writable(dir / "duration.csv");
+
+  const ControlsConfig controls = session.controls;
+  std::vector<DurationPoint> points;
+  for (double t : durations) {
+    for (BasisKind kind : {BasisKind::kSpline, BasisKind::kFourier}) {
+      DurationPoint p;
+      p.duration = t;
+      p.basis = kind;
+      points.push_back(p);
+    }
+  }
+  std::atomic<std::size_t> next{0};
+  const auto work = [&] {
+    for (std::size_t i = next++; i < points.size(); i = next++) {
+      DurationPoint& p = points[i];
+      Session point = session;
+      point.problem.duration = p.duration;
+      reshape_controls(point, p.basis, controls.intervals, controls.zero_ends, controls.harmonics);
+      const FlipProblem problem = make_problem(point);
+      MethodState state;
+      run_method(problem, base, state, iterations, std::nullopt);
+      const MethodBest best = best_of(state);
+      p.soft_cost = best.cost;
+      PolishSettings hard_settings = base.polish;
+      hard_settings.algorithm = PolishAlgorithm::kConstrained;
+      const Polish hard(hard_settings);
+      PolishState constrained = hard.initialize(problem, best.decision);
+      hard.run_to_convergence(problem, constrained);
+      p.hard_energy = constrained.energy;
+      p.violation = constrained.constraint_violation;
+      const Eigen::Map<const Eigen::MatrixXd> c(
+          constrained.point.data(), problem.basis().coefficients_per_input(), kInputDim);
+      p.max_torque = (c.transpose() * problem.stage_weights()).cwiseAbs().maxCoeff();
+      p.reachable = constrained.feasible && p.violation <= 1e-6 &&
+                    (!options.torque_limit || p.max_torque <= *options.torque_limit);
+    }
+  };
+  const int threads =
+      std::min<int>(resolve_threads(options.threads), static_cast<int>(points.size()));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "T,basis,J_soft,energy_hard,violation,max_torque,reachable\n";
+  for (const DurationPoint& p : points) {
+    csv << p.duration << ',' << (p.basis == BasisKind::kSpline ? "spline" : "fourier") << ','
+        << p.soft_cost << ',' << p.hard_energy << ',' << p.violation << ',' << p.max_torque << ','
+        << (p.reachable ? "true" : "false") << '\n';
+  }
+  write_file_atomic(dir / "duration.csv", csv.str());
+
+  std::ostream& out = *context.out;
+  const std::string limit =
+      options.torque_limit ? format(", |u| <= %g", *options.torque_limit) : std::string();
+  out << format(
+      "study duration %s: spline N = %d%s vs Fourier K = %d, %zu flip times, %d PSO "
+      "iterations + polish each%s, %d threads\n",
+      options.session_path.c_str(), controls.intervals, controls.zero_ends ? " (zero ends)" : "",
+      controls.harmonics, durations.size(), iterations, limit.c_str(), threads);
+  out << "      T  basis      J (soft)   energy, x(T)=x_f   violation   max|u|  reachable\n";
+  for (const DurationPoint& p : points) {
+    out << format("  %5.2f  %-8s %10.4f %18.4f %11.2g %8.3g  %s\n", p.duration,
+                  p.basis == BasisKind::kSpline ? "spline" : "fourier", p.soft_cost, p.hard_energy,
+                  p.violation, p.max_torque, p.reachable ? "yes" : "no");
+  }
+  out << "wrote " << (dir / "duration.csv").string() << '\n';
+#if FELIS_WITH_UI
+  ui::PlotSpec spec;
+  spec.title = "Lowest energy of the flip x(T) = x_f against T (reachable points)";
+  spec.x_label = "T [s]";
+  spec.y_label = "energy";
+  spec.y_scale = ui::AxisScale::kLog;
+  ui::PlotSeries spline{"spline", {}, {}, IM_COL32(200, 60, 40, 255), 2.0f, true, true, true};
+  ui::PlotSeries fourier{"Fourier", {}, {}, IM_COL32(60, 90, 200, 255), 2.0f, true, true, true};
+  for (const DurationPoint& p : points) {
+    if (!p.reachable) continue;
+    ui::PlotSeries& series = p.basis == BasisKind::kSpline ? spline : fourier;
+    series.x.push_back(p.duration);
+    series.y.push_back(p.hard_energy);
+  }
+  if (spline.x.empty() && fourier.x.empty()) spec.note = "no flip time reaches x(T) = x_f";
+  spec.series.push_back(spline);
+  spec.series.push_back(fourier);
+  write_plot_png(spec, dir / "duration.png");
+  out << "wrote " << (dir / "duration.png").string() << '\n';
+#else
+  out << "(no plot: this felis was built without the UI)\n";
+#endif
+}
+
 }  // namespace
 
 void add_study_command(CLI::App& app, Context& context) {
@@ -424,6 +582,31 @@ void add_study_command(CLI::App& app, Context& context) {
   penalty->add_option("--out", penalty_options->out_dir,
                       "Folder for penalty.csv and penalty.png (default: study)");
   penalty->callback([penalty_options, &context] { run_penalty_study(*penalty_options, context); });
+  auto duration_options = std::make_shared<DurationOptions>();
+  CLI::App* duration = study->add_subcommand(
+      "duration", "Lowest energy and reachability of x(T) = x_f as T varies: spline vs Fourier");
+  duration->add_option("SESSION", duration_options->session_path, "Session file (JSON)")
+      ->required();
+  duration->add_option("--T", duration_options->duration,
+                       "Flip times a..b [s], rounded to whole RK4 steps (default 1.5..5)");
+  duration->add_option("--steps", duration_options->steps, "Number of flip times (default 6)")
+      ->check(CLI::Range(1, 1000));
+  duration
+      ->add_option("--torque-limit", duration_options->torque_limit,
+                   "Bound the PSO's knot values / coefficients by ±u and count a flip as "
+                   "reachable only when max|u(t)| <= u")
+      ->check(CLI::PositiveNumber);
+  duration_options->iterations_option =
+      duration
+          ->add_option("--iterations", duration_options->iterations,
+                       "PSO iterations per point (default: optimizer.iterations)")
+          ->check(CLI::Range(0, 10'000'000));
+  duration->add_option("--threads", duration_options->threads, "Points run at once (0: all cores)")
+      ->check(CLI::Range(0, 1024));
+  duration->add_option("--out", duration_options->out_dir,
+                       "Folder for duration.csv and duration.png (default: study)");
+  duration->callback(
+      [duration_options, &context] { run_duration_study(*duration_options, context); });
 }
 
 }  // namespace felis::app

@@ -51,12 +51,22 @@ awk -F, 'NR > 2 && ($3 < e || $4 > err) { bad = 1 } NR > 1 { e = $3; err = $4 }
          END { exit bad || !(err < 1e-8) }' "$dir/study/penalty.csv" ||
   fail "no monotone trade-off: $(cat "$dir/study/penalty.csv")"
 
+# felis study duration: one row per flip time and basis; at the paper's T = 2.5 s the spline
+# reaches x(T) = x_f.
+"$felis" study duration "$sessions/paper.json" --T 2.5..2.5 --steps 1 --iterations 60 \
+  --out "$dir/study" >/dev/null || fail "study duration"
+[ "$(wc -l <"$dir/study/duration.csv")" -eq 3 ] || fail "duration.csv should have 2 rows"
+grep -q '^2.5,spline,.*,true$' "$dir/study/duration.csv" ||
+  fail "the spline should reach x_f at T = 2.5 s: $(cat "$dir/study/duration.csv")"
+
 # Bad input: exit code 2 and a message with the JSON path.
 set +e
 "$felis" study seeds "$sessions/paper.json" --seeds 9..3 >/dev/null 2>&1
 [ $? -eq 2 ] || fail "--seeds 9..3 should exit 2"
 "$felis" study penalty "$sessions/paper.json" --tau 0..10 >/dev/null 2>&1
 [ $? -eq 2 ] || fail "--tau 0..10 should exit 2"
+"$felis" study duration "$sessions/paper.json" --T 3..1 >/dev/null 2>&1
+[ $? -eq 2 ] || fail "--T 3..1 should exit 2"
 "$felis" optimize "$dir/s.json" --method newton >/dev/null 2>&1
 [ $? -eq 2 ] || fail "--method newton should exit 2"
 sed 's/"method": "pso",/"method": "pso", "polish": {"max_rounds": 0},/' \
