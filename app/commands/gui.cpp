@@ -102,6 +102,13 @@ void run_gui(const GuiOptions& options, const Context& context) {
     throw SessionError("", "--backend " + options.backend, e.what());
   }
   *context.err << "felis gui: " << renderer->backend_reason() << '\n';
+  if (!scripted && renderer->backend().is_headless()) {
+    throw SessionError("", "--backend " + options.backend,
+                       "there is no display to show the workbench on (" +
+                           renderer->backend_reason() +
+                           "): run it under a display (e.g. xvfb-run), or give --script "
+                           "SCRIPT.json --out DIR");
+  }
 
   workbench::WorkbenchOptions wb_options;
   wb_options.presets_dir = options.presets_dir;

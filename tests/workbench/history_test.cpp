@@ -6,6 +6,7 @@
 
 #include "felis/parameters.hpp"
 #include "felis/workbench/history.hpp"
+#include "felis/workbench/script.hpp"
 #include "fixture.hpp"
 
 namespace felis::workbench {
@@ -152,6 +153,57 @@ TEST_F(WorkbenchFixture, RefusedEditsChangeNothingAndSayWhy) {
   EXPECT_EQ(dump_session(bench->session()), before);
   EXPECT_FALSE(bench->history().can_undo());
   EXPECT_FALSE(bench->modified());
+}
+
+}  // namespace
+}  // namespace felis::workbench
+
+namespace felis::workbench {
+namespace {
+
+using testing::WorkbenchFixture;
+
+// New from a preset with unsaved changes asks first; Discard replaces the session, Cancel keeps it.
+TEST_F(WorkbenchFixture, UnsavedChangesArePromptedBeforeTheyAreLost) {
+  const auto out = testing::scratch_dir("prompt");
+  frames(1);
+  ScriptPlayer player(*bench, *renderer, {out, 60.0, "prompt.json"});
+  player.run(parse_script(R"([{"set": "problem.penalty", "value": 42}, {"click": "New"},
+                              {"click": "preset:fourier.json"}, {"frames": 2}, {"click": "Cancel"}])",
+                          "prompt.json"));
+  EXPECT_EQ(bench->session().problem.penalty, 42.0);
+  EXPECT_TRUE(bench->modified());
+  player.run(parse_script(R"([{"click": "New"}, {"click": "preset:fourier.json"}, {"frames": 2},
+                              {"click": "Discard"}, {"frames": 1}])",
+                          "prompt.json"));
+  EXPECT_EQ(bench->session().controls.basis, BasisKind::kFourier);
+  EXPECT_TRUE(bench->path().empty());  // a new session: Save as gives it a file
+  EXPECT_FALSE(bench->history().can_undo());
+  std::filesystem::remove_all(out);
+}
+
+// A size change after a run asks for a restart, and Restart starts a run that fits.
+TEST_F(WorkbenchFixture, SizeChangeAfterARunAsksForARestart) {
+  const auto out = testing::scratch_dir("restart");
+  frames(1);
+  ScriptPlayer player(*bench, *renderer, {out, 120.0, "restart.json"});
+  player.run(parse_script(R"([{"set": "optimizer.iterations", "value": 5}, {"click": "Optimise"},
+                              {"wait": "idle"}, {"set": "controls.intervals", "value": 6},
+                              {"click": "Step 1"}, {"wait": "idle"}])",
+                          "restart.json"));
+  auto run = bench->runner().snapshot();
+  EXPECT_EQ(run->iteration(), 5);
+  EXPECT_FALSE(run->restart_reason.empty());
+  // The saved session leaves the old run out rather than writing one that does not fit.
+  EXPECT_FALSE(bench->session_with_run().result.has_value());
+  player.run(parse_script(R"([{"click": "Restart"}, {"wait": "idle"}])", "restart.json"));
+  run = bench->runner().snapshot();
+  EXPECT_TRUE(run->restart_reason.empty());
+  ASSERT_TRUE(run->has_swarm());
+  EXPECT_EQ(run->swarm()->dimension(), 15);
+  EXPECT_EQ(run->iteration(), 5);
+  EXPECT_TRUE(bench->session_with_run().result.has_value());
+  std::filesystem::remove_all(out);
 }
 
 }  // namespace

@@ -257,6 +257,11 @@ void ScriptPlayer::step(bool capture) {
 const WidgetRegistry::Rect& ScriptPlayer::reveal(const ScriptAction& action,
                                                  const std::string& widget) {
   if (const auto* rect = workbench_.widgets().find(widget)) return *rect;
+  // A popup opened by the last click appears (auto-sized) a frame later.
+  for (int i = 0; i < 2; ++i) {
+    step();
+    if (const auto* rect = workbench_.widgets().find(widget)) return *rect;
+  }
   if (const auto tab = Workbench::tab_of(widget)) {
     click(action, std::string("tab:") + tab_label(*tab));
     step();
