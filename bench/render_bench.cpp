@@ -51,7 +51,11 @@ void BM_DashboardFrameHeadless(benchmark::State& state) {
   options.msaa_samples = static_cast<int>(state.range(0));
   felis::ui::Renderer renderer(options);
   felis::ui::DashboardState dashboard;
+  int frame = 0;
   for (auto _ : state) {
+    // The instant moves every frame (playback), so the 3D view is drawn anew each time; the strip
+    // of poses does not change and is reused from the first frame.
+    dashboard.time = 0.01 * (frame++ % 250);
     renderer.new_frame();
     felis::ui::draw_frame(renderer, view, felis::ui::View::kDashboard, dashboard);
     renderer.render();
@@ -61,11 +65,27 @@ void BM_DashboardFrameHeadless(benchmark::State& state) {
 }
 BENCHMARK(BM_DashboardFrameHeadless)->Arg(4)->Arg(0)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
-void BM_RobotViewFrameHeadless(benchmark::State& state) {
+// Nothing changes between frames (an idle workbench): both 3D views come from their textures.
+void BM_DashboardStaticFrameHeadless(benchmark::State& state) {
   const felis::ui::ViewModel view = paper_view();
   felis::ui::Renderer renderer(headless(1280, 800));
   felis::ui::DashboardState dashboard;
   for (auto _ : state) {
+    renderer.new_frame();
+    felis::ui::draw_frame(renderer, view, felis::ui::View::kDashboard, dashboard);
+    renderer.render();
+    renderer.end_frame();
+  }
+}
+BENCHMARK(BM_DashboardStaticFrameHeadless)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_RobotViewFrameHeadless(benchmark::State& state) {
+  const felis::ui::ViewModel view = paper_view();
+  felis::ui::Renderer renderer(headless(1280, 800));
+  felis::ui::DashboardState dashboard;
+  int frame = 0;
+  for (auto _ : state) {
+    dashboard.time = 0.01 * (frame++ % 250);
     renderer.new_frame();
     felis::ui::draw_frame(renderer, view, felis::ui::View::kRobot, dashboard);
     renderer.render();
@@ -73,6 +93,17 @@ void BM_RobotViewFrameHeadless(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_RobotViewFrameHeadless)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// The floor: an ImGui frame with nothing in it, cleared and completed.
+void BM_EmptyFrameHeadless(benchmark::State& state) {
+  felis::ui::Renderer renderer(headless(1280, 800));
+  for (auto _ : state) {
+    renderer.new_frame();
+    renderer.render();
+    renderer.end_frame();
+  }
+}
+BENCHMARK(BM_EmptyFrameHeadless)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 // The figures without 3D: ImGui's layout and draw lists (Fig. 2 full-screen).
 void BM_PlotViewFrameHeadless(benchmark::State& state) {

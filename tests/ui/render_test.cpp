@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <set>
 
 #include "felis/ui/dashboard.hpp"
 #include "felis/ui/renderer.hpp"
@@ -40,8 +41,15 @@ TEST(Snapshot, HasTheRequestedSizeAndIsOpaque) {
   EXPECT_EQ(image.height, 360);
   ASSERT_EQ(image.rgba.size(), 640u * 360u * 4u);
   for (std::size_t i = 3; i < image.rgba.size(); i += 4) ASSERT_EQ(image.rgba[i], 255);
-  // Not a blank frame: many distinct colours were drawn.
-  EXPECT_LT(count_colour(image, rgb_of(IM_COL32(238, 240, 244, 255)), 0), 640 * 360 / 2);
+  // Not a blank frame: the white background covers well under all of it, and the 3D view's
+  // shading gives many distinct colours.
+  EXPECT_LT(count_colour(image, 0xFFFFFF, 0), 640 * 360 * 85 / 100);
+  std::set<std::uint32_t> colours;
+  for (std::size_t i = 0; i < image.rgba.size(); i += 4) {
+    colours.insert(static_cast<std::uint32_t>(image.rgba[i]) << 16 |
+                   static_cast<std::uint32_t>(image.rgba[i + 1]) << 8 | image.rgba[i + 2]);
+  }
+  EXPECT_GT(colours.size(), 500u);
 }
 
 TEST(Snapshot, TheRobotTurnsOverBetweenStartAndEnd) {

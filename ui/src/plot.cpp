@@ -231,7 +231,8 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
 
   // Frame and plot area: room for the title above, tick labels left and below.
   const ImVec2 frame_max(origin.x + size.x, origin.y + size.y);
-  draw->AddRectFilled(origin, frame_max, IM_COL32(255, 255, 255, 255), 3.0f);
+  // No fill: the plot shows the window's background (a full-size fill is ~6 ms a megapixel of
+  // blending on llvmpipe, a quarter of a dashboard frame).
   draw->AddRect(origin, frame_max, IM_COL32(205, 208, 214, 255), 3.0f);
   const float left =
       origin.x + (spec.y_label.empty() ? 8.0f : line_h + 8.0f) + ImGui::CalcTextSize("−0.000").x;

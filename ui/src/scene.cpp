@@ -315,6 +315,19 @@ std::optional<Eigen::Vector2f> project(const SceneView& view, const Eigen::Vecto
                          (0.5f - y * 0.5f) * static_cast<float>(view.height));
 }
 
+bool same_scene(const SceneSpec& a, const SceneSpec& b) {
+  if (a.poses.size() != b.poses.size()) return false;
+  for (std::size_t i = 0; i < a.poses.size(); ++i) {
+    const ScenePose& p = a.poses[i];
+    const ScenePose& q = b.poses[i];
+    if (p.state != q.state || p.offset != q.offset || p.fade != q.fade) return false;
+  }
+  return a.half_length == b.half_length && a.radius == b.radius &&
+         a.ground_height == b.ground_height && a.camera == b.camera && a.ground == b.ground &&
+         a.axes == b.axes && a.shadows == b.shadows && a.coarse == b.coarse &&
+         a.axes_position == b.axes_position;
+}
+
 Eigen::Vector3d axes_origin(const SceneSpec& spec) {
   return Eigen::Vector3d(spec.axes_position.x(), spec.axes_position.y(), spec.ground_height + 0.05);
 }
@@ -609,6 +622,8 @@ SceneView SceneRenderer::render(int slot, const SceneSpec& spec, int width, int 
   view.view_projection =
       perspective(static_cast<float>(spec.camera.field_of_view), aspect, 0.5f, 600.0f) *
       look_at(eye, spec.camera.target.cast<float>(), Eigen::Vector3f::UnitZ());
+  if (t.drawn && same_scene(*t.drawn, spec)) return view;
+  t.drawn = spec;
 
   gl_.BindFramebuffer(GL_FRAMEBUFFER, t.msaa_fbo);
   gl_.Viewport(0, 0, width, height);

@@ -32,7 +32,7 @@ struct RendererOptions {
   int msaa_samples = 4;
   // The frame is cleared to this colour and full-screen views draw no window background over it
   // (a full-screen blend is a large share of a frame on llvmpipe).
-  std::array<float, 3> background = {238.0f / 255.0f, 240.0f / 255.0f, 244.0f / 255.0f};
+  std::array<float, 3> background = {1.0f, 1.0f, 1.0f};
 };
 
 struct Fonts {

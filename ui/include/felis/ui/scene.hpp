@@ -67,6 +67,9 @@ struct SceneView {
 inline constexpr double kAxesLength = 4.0;  // [m]
 Eigen::Vector3d axes_origin(const SceneSpec& spec);
 
+// Exact equality of two scenes (same poses, camera and options): the picture would be the same.
+bool same_scene(const SceneSpec& a, const SceneSpec& b);
+
 // Pixel position (top-left origin) of a world point in a view, or nullopt behind the camera.
 std::optional<Eigen::Vector2f> project(const SceneView& view, const Eigen::Vector3d& world);
 
@@ -84,6 +87,7 @@ class SceneRenderer {
 
   // Draws the scene into the render target of `slot` (one per on-screen view, resized as needed)
   // and restores the default framebuffer. The texture stays valid until the next render of slot.
+  // A scene equal to the one the slot already holds is not drawn again.
   SceneView render(int slot, const SceneSpec& spec, int width, int height);
 
   [[nodiscard]] int samples() const { return samples_; }
@@ -97,6 +101,7 @@ class SceneRenderer {
     unsigned msaa_fbo = 0, color_rb = 0, depth_rb = 0;
     unsigned resolve_fbo = 0, texture = 0;
     int width = 0, height = 0;
+    std::optional<SceneSpec> drawn;  // what the texture holds, to skip redrawing an unchanged scene
   };
   Mesh upload(const std::vector<float>& vertices, const std::vector<unsigned>& indices);
   Target& target(int slot, int width, int height);
