@@ -79,6 +79,24 @@ TEST(Snapshot, TheRobotTurnsOverBetweenStartAndEnd) {
   EXPECT_GT(count_colour(end, 0xE08C33, 60), 200);
 }
 
+TEST(Snapshot, OneRendererRedrawsWhenTheInstantChanges) {
+  // The 3D view reuses its texture only for an identical scene: a new instant must be drawn.
+  const ViewModel view = paper_view();
+  Renderer renderer = headless(320, 240);
+  SnapshotOptions options;
+  options.view = View::kRobot;
+  options.state.time = 0.0;
+  const Image start = render_snapshot(renderer, view, options);
+  options.state.time = view.duration();
+  const Image end = render_snapshot(renderer, view, options);
+  options.state.time = 0.0;
+  const Image again = render_snapshot(renderer, view, options);
+  EXPECT_NE(start, end);
+  EXPECT_EQ(start, again);
+  options.state.camera = camera_preset(CameraPreset::kTop);
+  EXPECT_NE(render_snapshot(renderer, view, options), start);
+}
+
 TEST(Snapshot, TorquePlotShowsItsThreeSeriesColours) {
   const ViewModel view = paper_view();
   SnapshotOptions options;
