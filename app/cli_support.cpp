@@ -1,9 +1,13 @@
 // Shared helpers of the felis commands.
 #include "cli_support.hpp"
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <csignal>
 #include <cstdarg>
 #include <cstdio>
+#include <cstring>
 
 namespace felis::app {
 
@@ -75,6 +79,11 @@ void check_writable(const std::filesystem::path& path) {
       path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
   if (!std::filesystem::is_directory(folder, ec)) {
     throw SessionError(name, "", "cannot write: the folder " + folder.string() + " does not exist");
+  }
+  // A save writes a temporary file in the folder and renames it: say so now, not after the run.
+  if (::access(folder.c_str(), W_OK | X_OK) != 0) {
+    throw SessionError(
+        name, "", "cannot write in the folder " + folder.string() + ": " + std::strerror(errno));
   }
 }
 
