@@ -48,7 +48,10 @@ TEST(Ticks, NumbersUseOneTwoFiveStepsAndDegreesCarryTheirUnit) {
   EXPECT_EQ(negative.front().label, "−10");
   const auto degrees =
       make_ticks(0.0, 360.0, 4, AxisScale::kLinear, ValueFormat::kAngle, AngleUnit::kDegrees);
-  EXPECT_EQ(degrees[1].label, "100°");
+  EXPECT_EQ(degrees[1].label, "90°");  // degree steps divide a turn
+  const auto twists =
+      make_ticks(-380.0, 10.0, 5, AxisScale::kLinear, ValueFormat::kAngle, AngleUnit::kDegrees);
+  EXPECT_EQ(twists.front().label, "−360°");
 }
 
 TEST(Ticks, LogAxisAtDecades) {

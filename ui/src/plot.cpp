@@ -128,6 +128,12 @@ std::vector<Tick> make_ticks(double low, double high, int target, AxisScale scal
       step = m * kPi;
       if (step >= raw) break;
     }
+  } else if (format == ValueFormat::kAngle && unit == AngleUnit::kDegrees && raw >= 4.0 &&
+             raw <= 1440.0) {
+    for (double m : {5.0, 10.0, 15.0, 30.0, 45.0, 90.0, 180.0, 360.0, 720.0, 1440.0}) {
+      step = m;  // divisors of a turn, so that ±90°, ±180°, ±360° are ticks
+      if (step >= raw) break;
+    }
   } else {
     const double magnitude = std::pow(10.0, std::floor(std::log10(raw)));
     for (double m : {1.0, 2.0, 5.0, 10.0}) {
