@@ -144,11 +144,13 @@ void run_render(const RenderOptions& options, const Context& context) {
   renderer_options.backend.width = width;
   renderer_options.backend.height = height;
   renderer_options.backend.title = "felis render " + options.session_path;
-  // The layout is drawn for 1280×800 at 15 px; other sizes scale the text with the picture's area.
+  // The dashboard is laid out for 1280×800 at 15 px; other sizes scale the text with the picture's
+  // area. A single view has room to spare, so its text stays readable (≥ 13 px) when small.
+  const float smallest = snapshot.view == ui::View::kDashboard ? 9.0f : 13.0f;
   renderer_options.font_size = std::clamp(
       15.0f *
           std::sqrt(static_cast<float>(width) * static_cast<float>(height) / (1280.0f * 800.0f)),
-      9.0f, 36.0f);
+      smallest, 36.0f);
   std::unique_ptr<ui::Renderer> renderer;
   try {
     renderer = std::make_unique<ui::Renderer>(renderer_options);
