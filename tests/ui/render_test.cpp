@@ -144,6 +144,24 @@ TEST(Snapshot, DashboardAtFullSize) {
   keep(render_snapshot(view, options), "ghosts.png");
 }
 
+TEST(Snapshot, AMotionThatLeavesTheDomainStillRenders) {
+  // Huge torques straighten the robot (ψ → π) early: the motion stops there, and the figures and
+  // the 3D view show what exists up to the violation instead of failing.
+  const ViewModel view =
+      make_view_model(test::paper_problem(), Eigen::VectorXd::Constant(12, 60.0), {}, "infeasible");
+  ASSERT_FALSE(view.evaluation.feasible());
+  EXPECT_LT(view.end_time(), view.duration());
+  EXPECT_FALSE(landed(view));
+  EXPECT_DOUBLE_EQ(view.time.back(), view.end_time());
+  SnapshotOptions options;
+  options.width = 640;
+  options.height = 400;
+  options.state.time = view.duration();  // beyond the end of the motion: clamped
+  const Image image = render_snapshot(view, options);
+  EXPECT_EQ(image.width, 640);
+  EXPECT_GT(count_colour(image, rgb_of(kFrontColour), 12), 20);
+}
+
 TEST(Png, WritesAtomicallyAndReportsBadPaths) {
   Image image;
   image.width = 16;
