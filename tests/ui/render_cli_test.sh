@@ -27,6 +27,21 @@ ls "$out"/.a.png* >/dev/null 2>&1 && fail "a temporary file was left behind"
   --size 160x120 --backend headless >/dev/null 2>&1 || fail "animation failed"
 [ "$(ls "$out/frames" | wc -l)" = "6" ] || fail "expected 6 frames, got $(ls "$out/frames" | wc -l)"
 
+if command -v ffmpeg >/dev/null 2>&1; then
+  "$felis" render "$sessions/paper-replay.json" -o "$out/flip.gif" --animate --fps 2 --view robot \
+    --size 160x120 --backend headless >/dev/null 2>&1 || fail "GIF animation failed"
+  [ "$(head -c 4 "$out/flip.gif")" = "GIF8" ] || fail "flip.gif is not a GIF"
+  ls "$out"/.flip.gif* >/dev/null 2>&1 && fail "a temporary GIF was left behind"
+else
+  echo "ffmpeg is missing: GIF output not checked"
+fi
+# Without ffmpeg on PATH a GIF is refused with a message (exit 2), nothing is written.
+PATH=/nonexistent "$felis" render "$sessions/paper-replay.json" -o "$out/none.gif" --animate \
+  --backend headless >/dev/null 2>"$out/err"
+[ $? -eq 2 ] || fail "GIF without ffmpeg: exit code is not 2"
+grep -q ffmpeg "$out/err" || fail "GIF without ffmpeg: the message does not name ffmpeg"
+[ -e "$out/none.gif" ] && fail "GIF without ffmpeg left a file"
+
 expect_bad() {
   name=$1
   shift
