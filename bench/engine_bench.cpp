@@ -59,7 +59,9 @@ void BM_TableIRun(benchmark::State& state) {
     felis::Swarm swarm = pso.initialize(problem);
     pso.run(problem, swarm, 500);
     best = swarm.global_best_cost;
-    benchmark::DoNotOptimize(best);
+    // The const overload: Google Benchmark 1.7's "+m,r" one miscompiles with GCC 12 (it clobbered
+    // this double).
+    benchmark::DoNotOptimize(static_cast<const double&>(best));
   }
   state.counters["J"] = best;
   state.counters["evaluations"] = 20 + 500 * 20;
