@@ -1,0 +1,423 @@
+// Every row of docs/bad-input.md, run against the felis binary: the exact message on stderr (one
+// line naming what and where), exit code 2, nothing on stdout, nothing written, the input untouched
+// byte for byte. A row's message here and in the table must agree (the last test checks that).
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "felis/session.hpp"
+#include "felis_process.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using felis::Json;
+using felis::reliability::read_bytes;
+using felis::reliability::write_bytes;
+
+const fs::path kSourceDir = FELIS_SOURCE_DIR;
+
+std::string preset_text() {
+  return read_bytes(kSourceDir / "sessions" / "paper.json");
+}
+Json preset() {
+  return Json::parse(preset_text());
+}
+std::string edited(const std::function<void(Json&)>& edit) {
+  Json doc = preset();
+  edit(doc);
+  return doc.dump(2) + "\n";
+}
+
+struct BadInput {
+  std::string name;  // the row's id in docs/bad-input.md
+  std::function<void(const fs::path& folder)> setup;
+  std::vector<std::string> args;
+  std::string message;        // stderr, exactly, without the final newline
+  bool unprivileged = false;  // needs file permissions to apply (run as nobody)
+};
+
+// gtest names a failing row by its id, not by its bytes.
+void PrintTo(const BadInput& row, std::ostream* os) {
+  *os << row.name;
+}
+
+// A session file "bad.json" with these bytes.
+std::function<void(const fs::path&)> file(std::string bytes) {
+  return [bytes = std::move(bytes)](const fs::path& folder) {
+    write_bytes(folder / "bad.json", bytes);
+  };
+}
+// The preset with problem.penalty written as `literal`, a number nlohmann cannot hold.
+std::string with_literal(const std::string& literal) {
+  std::string text = edited([](Json& d) { d["problem"]["penalty"] = "PENALTY"; });
+  return text.replace(text.find("\"PENALTY\""), 9, literal);
+}
+std::function<void(const fs::path&)> good_file() {
+  return file(preset_text());
+}
+
+const std::vector<BadInput>& cases() {
+  static const std::vector<BadInput> table = {
+      // [SECTION] the bytes
+      {"invalid-json",
+       file("{\"format\": \"felis-session\",\n \"version\": 1,,\n}\n"),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: invalid JSON at line 2, column 15: syntax error while parsing "
+       "object key - unexpected ','; expected string literal"},
+      {"truncated",
+       file(preset_text().substr(0, preset_text().size() / 2)),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: invalid JSON at line 20, column 13: syntax error while parsing "
+       "object key - invalid string: missing closing quote; last read: '\"max_s'; expected string "
+       "literal"},
+      {"empty",
+       file(""),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: empty: a session is a JSON object {\"format\": \"felis-session\", "
+       "...}"},
+      {"binary",
+       file(std::string("\x1f\x8b\x08\0\0\0\0\0", 8)),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: invalid JSON at line 1, column 1: syntax error while parsing value "
+       "- invalid literal; last read: '<U+001F>'"},
+      {"wrong-root",
+       file("[1, 2, 3]\n"),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: expected a JSON object {\"format\": \"felis-session\", ...}, got "
+       "[1,2,3]"},
+      {"wrong-format",
+       file("{\"format\": \"felis-scene\", \"version\": 1}\n"),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /format: expected \"felis-session\", got \"felis-scene\""},
+      // [SECTION] keys
+      {"misspelt-key",
+       file(edited([](Json& d) {
+         d["problem"]["penalt"] = d["problem"]["penalty"];
+         d["problem"].erase("penalty");
+       })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /problem/penalt: unknown key \"penalt\" (did you mean "
+       "\"penalty\"?)"},
+      {"unknown-key",
+       file(edited([](Json& d) { d["problem"]["colour"] = "red"; })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /problem/colour: unknown key \"colour\" (known here: T, dt, x0, "
+       "xf, penalty, integrator, dopri5)"},
+      {"missing-format",
+       file("{\"version\": 1}\n"),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /format: missing: a session starts with \"format\": "
+       "\"felis-session\""},
+      {"missing-version",
+       file("{\"format\": \"felis-session\"}\n"),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /version: missing"},
+      {"missing-result-key",
+       file(edited([](Json& d) {
+         d["result"] = {{"J", 1.0}, {"energy", 0.5}, {"xT", std::vector<double>(9, 0.0)}};
+       })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /result/terminal_error: missing"},
+      // [SECTION] types and lengths
+      {"wrong-type",
+       file(edited([](Json& d) { d["model"]["I1"] = "heavy"; })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /model/I1: expected a number in (0, 1000000], got \"heavy\""},
+      {"wrong-type-integer",
+       file(edited([](Json& d) { d["controls"]["intervals"] = 5.5; })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /controls/intervals: expected an integer in [2, 1000], got 5.5"},
+      {"short-array",
+       file(edited([](Json& d) { d["problem"]["x0"].erase(8); })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /problem/x0: expected an array of 9 numbers, got 8"},
+      {"knot-count",
+       file(edited([](Json& d) { d["controls"]["knots"][1].push_back(0); })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /controls/knots/1: expected 6 numbers (N + 1 knot values for N = "
+       "5), got 7"},
+      // [SECTION] numbers
+      {"non-finite",
+       file(with_literal("1e999")),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /problem/penalty: expected a finite number, got 1e999"},
+      {"absurd-number",
+       file(edited([](Json& d) { d["model"]["I1"] = 1e308; })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /model/I1: expected a number in (0, 1000000], got 1e+308"},
+      {"negative-zero-duration",
+       file(edited([](Json& d) { d["problem"]["T"] = -0.0; })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /problem/T: expected a number in (0, 1000], got -0.0"},
+      {"negative-zero-bending",
+       file(edited([](Json& d) { d["problem"]["x0"][0] = -0.0; })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /problem/x0/0: expected a number in (0, π) (or an angle such as "
+       "\"7pi/12\"), got -0.0"},
+      {"huge-seed",
+       file(edited([](Json& d) { d["optimizer"]["pso"]["seed"] = -1; })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /optimizer/pso/seed: expected an integer in [0, 2^64 - 1], got -1"},
+      // [SECTION] the model's domain and the problem's settings
+      {"psi-outside",
+       file(edited([](Json& d) { d["problem"]["x0"][0] = "pi"; })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /problem/x0/0: expected a number in (0, π) (or an angle such as "
+       "\"7pi/12\"), got \"pi\""},
+      {"chi3-outside",
+       file(edited([](Json& d) { d["problem"]["x0"][5] = "pi/2"; })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /problem/x0/5: expected a number in (-π/2, π/2) (or an angle such "
+       "as \"7pi/12\"), got \"pi/2\""},
+      {"dt-above-T",
+       file(edited([](Json& d) { d["problem"]["dt"] = 3.0; })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /problem/dt: T = 2.5 s is not a whole number of steps dt = 3 s "
+       "(T/dt = 0.833333333); choose dt so that T/dt is an integer"},
+      {"dt-not-divisor",
+       file(edited([](Json& d) { d["problem"]["dt"] = 0.07; })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /problem/dt: T = 2.5 s is not a whole number of steps dt = 0.07 s "
+       "(T/dt = 35.7142857); choose dt so that T/dt is an integer"},
+      {"negative-penalty",
+       file(edited([](Json& d) { d["problem"]["penalty"] = -1.0; })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /problem/penalty: expected a number in [0, ∞), got -1.0"},
+      {"nonzero-fixed-end",
+       file(edited([](Json& d) { d["controls"]["knots"][0][0] = 1.5; })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /controls/knots/0/0: expected 0: controls.zero_ends fixes the "
+       "first and last knot values, got 1.5"},
+      // [SECTION] sizes that would exhaust memory
+      {"huge-intervals",
+       file(edited([](Json& d) { d["controls"]["intervals"] = 100000000; })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /controls/intervals: expected an integer in [2, 1000], got "
+       "100000000"},
+      {"huge-particles",
+       file(edited([](Json& d) { d["optimizer"]["pso"]["particles"] = 2000000000; })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /optimizer/pso/particles: expected an integer in [1, 100000], got "
+       "2000000000"},
+      {"huge-steps",
+       file(edited([](Json& d) {
+         d["problem"]["T"] = 1000.0;
+         d["problem"]["dt"] = 0.0001;
+       })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /problem/dt: T/dt = 1e+07 steps is more than the limit of 1000000"},
+      {"huge-stage-table",
+       file(edited([](Json& d) {
+         // N = 100 keeps the spline's set-up quick; 99 × 500001 stage values exceed the limit.
+         d["problem"]["dt"] = 0.00001;
+         d["controls"]["intervals"] = 100;
+         d["controls"].erase("knots");
+       })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /problem: the input table would hold 99 coefficients × 500001 "
+       "stage times, more than the limit of 20000000 values: use fewer knots or a larger dt"},
+      // [SECTION] versions
+      {"future-version",
+       file(edited([](Json& d) { d["version"] = 2; })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /version: version 2 is newer than this felis understands (1): "
+       "update felis"},
+      {"version-zero",
+       file(edited([](Json& d) { d["version"] = 0; })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /version: expected a version >= 1, got 0"},
+      // [SECTION] files
+      {"missing-file",
+       [](const fs::path&) {},
+       {"validate", "nothing.json"},
+       "felis: error: nothing.json: cannot read: No such file or directory"},
+      {"directory",
+       [](const fs::path& folder) { fs::create_directory(folder / "folder.json"); },
+       {"validate", "folder.json"},
+       "felis: error: folder.json: cannot read: is a directory"},
+      {"unreadable-file",
+       [](const fs::path& folder) {
+         write_bytes(folder / "bad.json", preset_text());
+         fs::permissions(folder / "bad.json", fs::perms::none);
+       },
+       {"validate", "bad.json"},
+       "felis: error: bad.json: cannot read: Permission denied",
+       true},
+      {"fifo",
+       [](const fs::path& folder) { ::mkfifo((folder / "bad.json").c_str(), 0644); },
+       {"validate", "bad.json"},
+       "felis: error: bad.json: empty: a session is a JSON object {\"format\": \"felis-session\", "
+       "...}"},
+      // [SECTION] outputs
+      {"output-missing-folder",
+       good_file(),
+       {"optimize", "bad.json", "--iterations", "1", "-o", "missing/out.json"},
+       "felis: error: missing/out.json: cannot write: the folder missing does not exist"},
+      {"output-read-only-folder",
+       [](const fs::path& folder) {
+         write_bytes(folder / "bad.json", preset_text());
+         fs::create_directory(folder / "read-only");
+         fs::permissions(folder / "read-only", fs::perms::owner_read | fs::perms::owner_exec |
+                                                   fs::perms::group_read | fs::perms::group_exec |
+                                                   fs::perms::others_read | fs::perms::others_exec);
+       },
+       {"optimize", "bad.json", "--iterations", "1", "-o", "read-only/out.json"},
+       "felis: error: read-only/out.json: cannot write in the folder read-only: Permission denied",
+       true},
+      {"output-is-directory",
+       [](const fs::path& folder) {
+         write_bytes(folder / "bad.json", preset_text());
+         fs::create_directory(folder / "out");
+       },
+       {"optimize", "bad.json", "--iterations", "1", "-o", "out"},
+       "felis: error: out: cannot write: is a directory"},
+      {"csv-missing-folder",
+       good_file(),
+       {"simulate", "bad.json", "--csv", "missing/trajectory.csv"},
+       "felis: error: missing/trajectory.csv: cannot write: the folder missing does not exist"},
+      // [SECTION] the command line
+      {"no-command",
+       good_file(),
+       {},
+       "felis: error: A subcommand is required (felis --help shows the usage)"},
+      {"unknown-command",
+       good_file(),
+       {"optimise", "bad.json"},
+       "felis: error: unknown command \"optimise\" (did you mean \"optimize\"?)"},
+      {"unknown-option",
+       good_file(),
+       {"validate", "bad.json", "--fast"},
+       "felis: error: validate: The following argument was not expected: --fast (felis validate "
+       "--help shows its usage)"},
+      {"missing-argument",
+       good_file(),
+       {"simulate"},
+       "felis: error: simulate: SESSION is required (felis simulate --help shows its usage)"},
+      {"iterations-negative",
+       good_file(),
+       {"optimize", "bad.json", "--iterations", "-5"},
+       "felis: error: optimize: --iterations: Value -5 not in range 0 to 10000000 (felis optimize "
+       "--help shows its usage)"},
+      {"iterations-not-a-number",
+       good_file(),
+       {"optimize", "bad.json", "--iterations", "many"},
+       "felis: error: optimize: --iterations: Value many not in range 0 to 10000000 (felis "
+       "optimize --help shows its usage)"},
+      {"threads-too-many",
+       good_file(),
+       {"optimize", "bad.json", "--threads", "5000"},
+       "felis: error: optimize: --threads: Value 5000 not in range 0 to 1024 (felis optimize "
+       "--help shows its usage)"},
+      {"seed-not-a-number",
+       good_file(),
+       {"optimize", "bad.json", "--seed", "-3"},
+       "felis: error: --seed: expected an integer in [0, 2^64 - 1], got \"-3\""},
+      {"integrator-unknown",
+       good_file(),
+       {"simulate", "bad.json", "--integrator", "euler"},
+       "felis: error: simulate: --integrator: euler not in {rk4,dopri5} (felis simulate --help "
+       "shows its usage)"},
+      {"set-unknown-key",
+       good_file(),
+       {"simulate", "bad.json", "--set", "problem.penalt=3"},
+       "felis: error: --set problem.penalt: unknown parameter (did you mean \"problem.penalty\"?)"},
+      {"set-bad-value",
+       good_file(),
+       {"simulate", "bad.json", "--set", "problem.dt=fast"},
+       "felis: error: --set problem.dt: expected a number in (0, 10], got \"fast\""},
+      {"set-outside-range",
+       good_file(),
+       {"simulate", "bad.json", "--set", "problem.x0.0=4"},
+       "felis: error: --set problem.x0.0: expected a number in (0, π) (or an angle such as "
+       "\"7pi/12\"), got \"4\""},
+      {"set-no-equals",
+       good_file(),
+       {"simulate", "bad.json", "--set", "problem.dt"},
+       "felis: error: --set problem.dt: expected key=value, e.g. problem.penalty=100"},
+  };
+  return table;
+}
+
+// Every file and folder below `root`: type, permissions and bytes.
+std::map<std::string, std::string> snapshot(const fs::path& root) {
+  std::map<std::string, std::string> entries;
+  for (const auto& entry : fs::recursive_directory_iterator(root)) {
+    const fs::file_status status = entry.symlink_status();
+    std::string description = std::to_string(static_cast<int>(status.type())) + " " +
+                              std::to_string(static_cast<int>(status.permissions()));
+    if (status.type() == fs::file_type::regular) description += " " + read_bytes(entry.path());
+    entries[fs::relative(entry.path(), root).string()] = description;
+  }
+  return entries;
+}
+
+class BadInputTest : public ::testing::TestWithParam<BadInput> {};
+
+TEST_P(BadInputTest, OneMessageExitTwoNothingWritten) {
+  const BadInput& c = GetParam();
+  std::string folder_template = (fs::temp_directory_path() / "felis-bad-XXXXXX").string();
+  ASSERT_NE(::mkdtemp(folder_template.data()), nullptr);
+  const fs::path folder = folder_template;
+  // Writable by the unprivileged user too, so "nothing written" is felis's choice, not a denial.
+  fs::permissions(folder, fs::perms::all);
+  if (c.unprivileged && !felis::reliability::can_drop_privileges(folder)) {
+    fs::remove_all(folder);
+    GTEST_SKIP() << c.name
+                 << ": needs to run felis as an unprivileged user (root ignores permissions) and "
+                    "this process cannot setuid";
+  }
+  c.setup(folder);
+  const auto before = snapshot(folder);
+  const auto outcome = felis::reliability::run_program(FELIS_BINARY, c.args, folder, c.unprivileged,
+                                                       std::chrono::seconds(60));
+  const auto after = snapshot(folder);
+  fs::permissions(folder, fs::perms::all);
+  for (const auto& entry : fs::recursive_directory_iterator(folder)) {
+    if (entry.is_directory()) fs::permissions(entry.path(), fs::perms::all);
+  }
+  fs::remove_all(folder);
+
+  // In the test report (--gtest_output=json): what felis answered, for the table.
+  RecordProperty("stderr", outcome.err);
+  RecordProperty("exit_code", outcome.exit_code);
+  EXPECT_FALSE(outcome.timed_out) << "felis hung";
+  EXPECT_EQ(outcome.signal, 0) << "felis died of signal " << outcome.signal;
+  EXPECT_EQ(outcome.exit_code, 2);
+  EXPECT_EQ(outcome.err, c.message + "\n");
+  EXPECT_EQ(outcome.out, "");
+  EXPECT_EQ(after, before) << "felis wrote or changed something in the folder";
+}
+
+INSTANTIATE_TEST_SUITE_P(Rows, BadInputTest, ::testing::ValuesIn(cases()),
+                         [](const ::testing::TestParamInfo<BadInput>& param_info) {
+                           std::string name = param_info.param.name;
+                           for (char& ch : name) {
+                             if (ch == '-') ch = '_';
+                           }
+                           return name;
+                         });
+
+// docs/bad-input.md has a row for every case here, with the message felis prints.
+TEST(BadInputTable, DocumentsEveryRowWithItsMessage) {
+  const std::string doc = read_bytes(kSourceDir / "docs" / "bad-input.md");
+  ASSERT_FALSE(doc.empty());
+  for (const BadInput& c : cases()) {
+    const std::size_t row = doc.find("| `" + c.name + "` |");
+    ASSERT_NE(row, std::string::npos) << "docs/bad-input.md has no row `" << c.name << "`";
+    const std::string line = doc.substr(row, doc.find('\n', row) - row);
+    std::string escaped;
+    for (char ch : c.message) escaped += ch == '|' ? std::string("\\|") : std::string(1, ch);
+    EXPECT_NE(line.find(escaped), std::string::npos)
+        << "the row `" << c.name << "` does not show the message:\n"
+        << c.message;
+  }
+}
+
+}  // namespace

@@ -1,0 +1,95 @@
+// Older session versions keep loading: versions/ holds a stored file of every format version this
+// build has known (v1-*.json, v2-*.json, …), written by that version and never edited since. Each
+// must load through the migration steps and give the values it was saved with.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "felis/session.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kVersionsDir = FELIS_VERSIONS_DIR;
+
+// version → its stored files
+std::map<int, std::vector<fs::path>> stored_files() {
+  std::map<int, std::vector<fs::path>> files;
+  for (const auto& entry : fs::directory_iterator(kVersionsDir)) {
+    const std::string name = entry.path().filename().string();
+    if (name.size() < 3 || name[0] != 'v' || entry.path().extension() != ".json") continue;
+    files[std::stoi(name.substr(1))].push_back(entry.path());
+  }
+  return files;
+}
+
+TEST(SessionVersions, EveryVersionHasAStoredFile) {
+  const auto files = stored_files();
+  for (int version = 1; version <= felis::kSessionFormatVersion; ++version) {
+    EXPECT_TRUE(files.count(version) > 0)
+        << "no stored session of version " << version << " in " << kVersionsDir
+        << ": save one with the build that introduced it";
+  }
+  // A stored file from a newer version than this build would be rejected, not migrated.
+  ASSERT_FALSE(files.empty());
+  EXPECT_LE(files.rbegin()->first, felis::kSessionFormatVersion);
+}
+
+TEST(SessionVersions, EveryStoredFileLoadsAndRoundTrips) {
+  for (const auto& [version, paths] : stored_files()) {
+    for (const fs::path& path : paths) {
+      SCOPED_TRACE(path.string());
+      felis::Session session;
+      ASSERT_NO_THROW(session = felis::load_session(path));
+      const std::string text = felis::dump_session(session);
+      EXPECT_EQ(felis::dump_session(felis::parse_session(text, "again")), text);
+      EXPECT_NO_THROW(felis::make_problem(session));
+    }
+  }
+}
+
+// The values version 1 stored, read back exactly.
+TEST(SessionVersions, Version1PaperPresetKeepsItsValues) {
+  const felis::Session s = felis::load_session(kVersionsDir / "v1-paper.json");
+  EXPECT_EQ(s.model.inertia_ratio, 0.3158);
+  EXPECT_EQ(s.model.mass_ratio, 2.5263);
+  EXPECT_EQ(s.problem.duration, 2.5);
+  EXPECT_EQ(s.problem.dt, 0.05);
+  EXPECT_EQ(s.problem.penalty, 194.85);
+  EXPECT_DOUBLE_EQ(s.problem.initial[0], 7.0 * felis::kPi / 12.0);
+  EXPECT_DOUBLE_EQ(s.problem.target[1], -2.0 * felis::kPi);
+  EXPECT_EQ(s.controls.basis, felis::BasisKind::kSpline);
+  EXPECT_EQ(s.controls.intervals, 5);
+  EXPECT_TRUE(s.controls.zero_ends);
+  EXPECT_EQ(s.optimizer.pso.particles, 20);
+  EXPECT_EQ(s.optimizer.iterations, 500);
+  EXPECT_EQ(s.optimizer.pso.seed, 1u);
+  EXPECT_FALSE(s.result.has_value());
+}
+
+// A version-1 file with a stored swarm continues: the swarm fits the problem, a step runs, and the
+// best cost never gets worse.
+TEST(SessionVersions, Version1SwarmContinues) {
+  const felis::Session s = felis::load_session(kVersionsDir / "v1-swarm.json");
+  ASSERT_TRUE(s.result && s.result->swarm);
+  const felis::FlipProblem problem = felis::make_problem(s);
+  const felis::Pso pso = felis::make_pso(s);
+  felis::Swarm swarm = *s.result->swarm;
+  ASSERT_NO_THROW(pso.check_compatible(problem, swarm));
+  const double before = swarm.global_best_cost;
+  const int iteration = swarm.iteration;
+  pso.step(problem, swarm);
+  EXPECT_EQ(swarm.iteration, iteration + 1);
+  EXPECT_LE(swarm.global_best_cost, before);
+  EXPECT_TRUE(std::isfinite(swarm.global_best_cost));
+  // The stored best is the evaluation of the stored controls.
+  const felis::Evaluation best = problem.evaluate(felis::decision_vector(s));
+  EXPECT_EQ(best.cost, s.result->cost);
+}
+
+}  // namespace
