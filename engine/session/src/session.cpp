@@ -62,6 +62,12 @@ std::string number_text(double value) {
   return buffer;
 }
 
+// nlohmann reads "-0" as a signed integer 0: it is the seed 0 like "0", not a negative number.
+bool is_non_negative_integer(const Json& value) {
+  return value.is_number_unsigned() ||
+         (value.is_number_integer() && value.get<std::int64_t>() == 0);
+}
+
 int free_values_per_input(const ControlsConfig& c) {
   if (c.basis == BasisKind::kFourier) return 2 * c.harmonics + 1;
   return c.zero_ends ? c.intervals - 1 : c.intervals + 1;
@@ -182,7 +188,7 @@ class Reader {
   }
 
   std::uint64_t unsigned_integer(const Json& value, const std::string& path) const {
-    if (!value.is_number_unsigned()) {
+    if (!is_non_negative_integer(value)) {
       fail(path, "expected an integer in [0, 2^64 - 1], got " + quote(value));
     }
     return value.get<std::uint64_t>();
@@ -363,7 +369,7 @@ ParameterValue read_parameter(const Parameter& p, const Json& value, const std::
       }
       return value.get<std::int64_t>();
     case ParameterType::kSeed:
-      if (!value.is_number_unsigned()) reader.fail(path, expected);
+      if (!is_non_negative_integer(value)) reader.fail(path, expected);
       return value.get<std::uint64_t>();
     case ParameterType::kBoolean:
       if (!value.is_boolean()) reader.fail(path, expected);
