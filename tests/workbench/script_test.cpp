@@ -179,7 +179,7 @@ TEST_F(WorkbenchFixture, ScriptKeysUndoAndRedoAndUnknownButtonsFail) {
 // frames are drawn while the iteration count stays the same.
 TEST_F(WorkbenchFixture, FramesKeepComingWhileAnIterationRuns) {
   Session slow;
-  slow.optimizer.pso.particles = 400;
+  slow.optimizer.pso.particles = 1000;
   slow.optimizer.pso.threads = 1;
   slow.problem.integrator = Integrator::kDopri5;
   slow.problem.dopri5.rtol = 1e-12;

@@ -268,6 +268,7 @@ void Workbench::save_as(const std::filesystem::path& path) {
   const Session out = session_with_run();
   save_session_atomic(out, path);
   path_ = path;
+  view_dirty_ = true;  // the title names the file
   history_.mark_saved();
   saved_run_ = {snapshot_->iteration(), snapshot_->best_revision};
   run_saved_ = true;
@@ -1100,7 +1101,6 @@ void Workbench::draw_knot_table() {
   for (const char* name : {"u1 (ψ)", "u2 (θ1)", "u3 (θ2)"}) ImGui::TableSetupColumn(name);
   ImGui::TableHeadersRow();
   const int n = c.values_per_input();
-  const int harmonics = c.harmonics;
   for (int k = 0; k < n; ++k) {
     ImGui::TableNextRow();
     ImGui::TableNextColumn();
@@ -1110,7 +1110,6 @@ void Workbench::draw_knot_table() {
     } else {
       ImGui::Text("%s%d", k == 0 ? "a" : (k % 2 == 1 ? "a" : "b"), k == 0 ? 0 : (k + 1) / 2);
     }
-    (void)harmonics;
     for (int j = 0; j < kInputDim; ++j) {
       ImGui::TableNextColumn();
       const double v = c.coefficients[static_cast<std::size_t>(j)][static_cast<std::size_t>(k)];
