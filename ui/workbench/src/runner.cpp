@@ -2,6 +2,10 @@
 // by one iteration, publish a snapshot; repeat while iterations are left, sleep otherwise.
 #include "felis/workbench/runner.hpp"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include "felis/polish_session.hpp"
 
 #include <algorithm>
@@ -90,6 +94,9 @@ bool OptimiserRunner::wait_idle(double timeout_seconds) const {
 }
 
 void OptimiserRunner::loop() {
+  // The UI comes first: this thread, and the PSO's worker threads it starts (they inherit it),
+  // run at a lower priority (nice 10, Linux: per thread). A failure leaves the priority as it was.
+  (void)setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 10);
   for (;;) {
     std::vector<RunCommand> commands;
     std::shared_ptr<const Session> session;

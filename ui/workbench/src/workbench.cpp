@@ -879,7 +879,7 @@ void Workbench::draw_run_tab() {
     ImGui::Text("iteration %d   best J = %.5g", run.iteration(), run.best_cost());
     std::int64_t evaluations = run.swarm() ? run.swarm()->evaluations : 0;
     for (const PolishState& p : run.state->polishes) evaluations += p.evaluations;
-    ImGui::TextColored(kMuted, "%.0f evaluations/s   %lld evaluations   %.2f s",
+    ImGui::TextColored(kMuted, "%.0f evaluations/s   %lld evaluations   %.3g s",
                        run.evaluations_per_second, static_cast<long long>(evaluations),
                        run.seconds);
     for (std::size_t k = 0; k < run.state->polishes.size(); ++k) {
