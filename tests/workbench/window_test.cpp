@@ -25,6 +25,7 @@ Result run(const std::string& command) {
   std::stringstream text;
   text << in.rdbuf();
   r.output = text.str();
+  std::filesystem::remove_all(log.parent_path());
   return r;
 }
 
