@@ -1,8 +1,10 @@
 // `felis study seeds`: the same session optimised from many seeds (in parallel on all cores), J,
 // energy, terminal error and time per seed, with min / median / max. `felis study penalty`: energy
 // against terminal error as τ varies, next to the hard-constraint optimum. `felis study duration`:
-// the lowest energy of x(T) = x_f as T varies, spline against Fourier. Each writes a CSV and a PNG
-// plot drawn by the project's plot widget on the headless renderer.
+// the lowest energy of x(T) = x_f as T varies, spline against Fourier, best of several starts. Each
+// writes a CSV and a PNG plot drawn by the project's plot widget on the headless renderer. Every
+// point is a session; `--emit-jobs FILE` writes them with one `felis optimize` command each instead
+// of running them, and `felis study collect FILE.d` turns the results into the same CSV and plot.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -10,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <sstream>
 #include <thread>
@@ -17,6 +20,7 @@
 #include "cli_support.hpp"
 #include "commands/commands.hpp"
 #include "felis/polish_session.hpp"
+#include "felis/thread_pool.hpp"
 
 #if FELIS_WITH_UI
 #include <imgui.h>
@@ -35,6 +39,7 @@ struct StudyOptions {
   std::string seeds = "1..10";
   std::string method;
   std::string out_dir = "study";
+  std::string emit_jobs;
   int iterations = 0;
   int threads = 0;
   CLI::Option* iterations_option = nullptr;
@@ -130,56 +135,172 @@ void write_plot_png(const ui::PlotSpec& spec, const std::filesystem::path& path)
 }
 #endif
 
-void run_seeds_study(const StudyOptions& options, Context& context) {
-  Session session = load_session(options.session_path);
-  if (!options.method.empty()) apply_setting(session, "optimizer.method=" + options.method);
-  session.result.reset();
-  const std::vector<std::uint64_t> seeds = parse_seed_range(options.seeds);
-  const int iterations =
-      options.iterations_option->count() > 0 ? options.iterations : session.optimizer.iterations;
-  MethodSettings base = method_settings(session, options.session_path);
-  base.pso.threads = 1;  // the seeds run side by side, one per core
-  const FlipProblem problem = make_problem(session);
-  std::optional<Eigen::VectorXd> start;
-  if (base.method == Method::kPolish || session.optimizer.warm_start) {
-    start = decision_vector(session);
-  }
-  const std::filesystem::path dir = options.out_dir;
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw SessionError("", "--out", "cannot create " + dir.string() + ": " + ec.message());
-  check_writable(dir / "seeds.csv");
-
-  std::vector<SeedResult> results(seeds.size());
+// Runs fn(i) for i in [0, n) on up to `threads` threads (0: all cores); returns the count used.
+int parallel_for(std::size_t n, int requested, const std::function<void(std::size_t)>& fn) {
+  const int threads = std::max(
+      1, std::min<int>(resolve_threads(requested), static_cast<int>(std::max<std::size_t>(n, 1))));
   std::atomic<std::size_t> next{0};
   const auto work = [&] {
-    for (std::size_t i = next++; i < seeds.size(); i = next++) {
-      MethodSettings settings = base;
-      settings.pso.seed = seeds[i];
-      MethodState state;
-      const auto begin = std::chrono::steady_clock::now();
-      run_method(problem, settings, state, iterations, start);
-      SeedResult& r = results[i];
-      r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-      const MethodBest best = best_of(state);
-      const Evaluation e = problem.evaluate(best.decision);
-      r.seed = seeds[i];
-      r.cost = e.cost;
-      r.pso_cost = state.swarm.empty() ? e.cost : state.swarm.global_best_cost;
-      r.energy = e.energy;
-      r.terminal = session.problem.penalty * e.terminal_error.squaredNorm();
-      r.max_error = e.terminal_error.cwiseAbs().maxCoeff();
-      r.evaluations = state.swarm.evaluations;
-      for (const PolishState& p : state.polishes) r.evaluations += p.evaluations;
-    }
+    for (std::size_t i = next++; i < n; i = next++) fn(i);
   };
-  const int threads =
-      std::min<int>(resolve_threads(options.threads), static_cast<int>(seeds.size()));
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(work);
   work();
   for (std::thread& t : pool) t.join();
+  return threads;
+}
 
+std::filesystem::path make_out_dir(const std::string& out_dir, const char* csv_name) {
+  const std::filesystem::path dir = out_dir;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw SessionError("", "--out", "cannot create " + dir.string() + ": " + ec.message());
+  check_writable(dir / csv_name);
+  return dir;
+}
+
+// One optimisation of a study: the point's session, run the way `felis optimize` runs it (particle
+// 0 at the controls with warm_start, the polish from the controls).
+struct PointRun {
+  MethodState state;
+  double seconds = 0.0;
+};
+
+PointRun run_point(const Session& point, const std::string& name) {
+  MethodSettings settings = method_settings(point, name);
+  settings.pso.threads = 1;  // the points run side by side, one per core
+  const FlipProblem problem = make_problem(point);
+  std::optional<Eigen::VectorXd> start;
+  if (settings.method == Method::kPolish || point.optimizer.warm_start) {
+    start = decision_vector(point);
+  }
+  PointRun run;
+  const auto begin = std::chrono::steady_clock::now();
+  run_method(problem, settings, run.state, point.optimizer.iterations, start);
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  return run;
+}
+
+// --emit-jobs FILE: FILE.d/ holds base.json (the study's session), one session per point and
+// study.json (what collect needs); FILE one `felis optimize` command per point, its --json summary
+// redirected next to its session (its progress to a .log). Paths are absolute (a shared file system
+// across machines).
+std::string shell_quote(const std::string& text) {
+  std::string out = "'";
+  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+void emit_jobs(const std::string& jobs_file, const std::string& study, const Session& base,
+               const std::vector<Session>& points, Json extra, Context& context) {
+  namespace fs = std::filesystem;
+  const fs::path file = fs::absolute(jobs_file);
+  const fs::path dir = file.string() + ".d";
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    throw SessionError("", "--emit-jobs", "cannot create " + dir.string() + ": " + ec.message());
+  }
+  check_writable(file);
+  const fs::path felis = fs::read_symlink("/proc/self/exe", ec);
+  const std::string program = ec ? std::string("felis") : felis.string();
+  save_session_atomic(base, dir / "base.json");
+  Json manifest = Json::object();
+  manifest["study"] = study;
+  for (auto& [key, value] : extra.items()) manifest[key] = value;
+  Json list = Json::array();
+  std::ostringstream jobs;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const std::string stem = format("point-%04zu", i);
+    save_session_atomic(points[i], dir / (stem + ".json"));
+    list.push_back({{"session", stem + ".json"},
+                    {"output", stem + ".out.json"},
+                    {"result", stem + ".result.json"}});
+    jobs << shell_quote(program) << " optimize " << shell_quote((dir / (stem + ".json")).string())
+         << " --iterations " << points[i].optimizer.iterations << " --threads 1 -o "
+         << shell_quote((dir / (stem + ".out.json")).string()) << " --json > "
+         << shell_quote((dir / (stem + ".result.json")).string()) << " 2> "
+         << shell_quote((dir / (stem + ".log")).string()) << '\n';
+  }
+  manifest["points"] = list;
+  write_file_atomic(dir / "study.json", manifest.dump(2) + "\n");
+  write_file_atomic(file, jobs.str());
+  std::ostream& out = *context.out;
+  out << format("study %s: %zu jobs, one `felis optimize` each\n", study.c_str(), points.size());
+  out << "wrote " << file.string() << " and " << dir.string() << "/\n";
+  out << "run them, e.g.: parallel < " << file.string() << "\nthen: felis study collect "
+      << dir.string() << '\n';
+}
+
+// A finished job read back by collect: its output session and run state, its wall time.
+struct CollectedPoint {
+  Session session;
+  MethodState state;
+  double seconds = 0.0;
+};
+
+Json read_json_file(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw SessionError(path.string(), "", "cannot read (has its job run?)");
+  std::stringstream text;
+  text << in.rdbuf();
+  try {
+    return Json::parse(text.str());
+  } catch (const Json::parse_error& e) {
+    throw SessionError(path.string(), "", std::string("not JSON (did its job fail?): ") + e.what());
+  }
+}
+
+std::vector<CollectedPoint> collect_points(const std::filesystem::path& dir, const Json& manifest) {
+  const std::string where = (dir / "study.json").string();
+  if (!manifest.contains("points") || !manifest["points"].is_array()) {
+    throw SessionError(where, "/points", "expected an array of points");
+  }
+  std::vector<CollectedPoint> points;
+  for (std::size_t i = 0; i < manifest["points"].size(); ++i) {
+    const Json& p = manifest["points"][i];
+    const std::string path = format("/points/%zu", i);
+    if (!p.is_object() || !p.contains("output") || !p["output"].is_string() ||
+        !p.contains("result") || !p["result"].is_string()) {
+      throw SessionError(where, path, "expected {\"output\": file, \"result\": file}");
+    }
+    const std::filesystem::path output = dir / p["output"].get<std::string>();
+    const std::filesystem::path result = dir / p["result"].get<std::string>();
+    CollectedPoint point;
+    point.session = load_session(output);
+    if (!point.session.result) throw SessionError(output.string(), "/result", "no result");
+    point.state = method_state(point.session, output.string());
+    if (point.state.empty()) throw SessionError(output.string(), "/result", "no run state");
+    const Json summary = read_json_file(result);
+    if (!summary.is_object() || !summary.contains("seconds") || !summary["seconds"].is_number()) {
+      throw SessionError(result.string(), "/seconds", "expected the --json summary of optimize");
+    }
+    point.seconds = summary["seconds"].get<double>();
+    points.push_back(std::move(point));
+  }
+  return points;
+}
+
+SeedResult seed_row(const Session& point, const MethodState& state, double seconds) {
+  const FlipProblem problem = make_problem(point);
+  const MethodBest best = best_of(state);
+  const Evaluation e = problem.evaluate(best.decision);
+  SeedResult r;
+  r.seconds = seconds;
+  r.seed = point.optimizer.pso.seed;
+  r.cost = e.cost;
+  r.pso_cost = state.swarm.empty() ? e.cost : state.swarm.global_best_cost;
+  r.energy = e.energy;
+  r.terminal = point.problem.penalty * e.terminal_error.squaredNorm();
+  r.max_error = e.terminal_error.cwiseAbs().maxCoeff();
+  r.evaluations = state.swarm.evaluations;
+  for (const PolishState& p : state.polishes) r.evaluations += p.evaluations;
+  return r;
+}
+
+void report_seeds(const std::vector<SeedResult>& results, const Session& base,
+                  const std::string& headline, const std::filesystem::path& dir, Context& context) {
+  const Method method = parse_method(base.optimizer.method);
   std::ostringstream csv;
   csv << "seed,J,J_pso,energy,terminal_penalty,max_terminal_error,evaluations,seconds\n";
   csv.precision(17);
@@ -190,10 +311,8 @@ void run_seeds_study(const StudyOptions& options, Context& context) {
   write_file_atomic(dir / "seeds.csv", csv.str());
 
   std::ostream& out = *context.out;
-  const bool with_pso = base.method != Method::kPolish;
-  out << format("study seeds %s: %s, %zu seeds, %d PSO iterations each, %d threads\n",
-                options.session_path.c_str(), to_string(base.method), seeds.size(),
-                uses_pso(base.method) ? iterations : 0, threads);
+  const bool with_pso = method != Method::kPolish;
+  out << headline;
   out << "  seed          J    J (PSO alone)     energy   max|x(T)-x_f|   time [s]\n";
   for (const SeedResult& r : results) {
     out << format("  %4llu %10.4f %16.4f %10.4f %15.3g %10.3f\n",
@@ -208,18 +327,43 @@ void run_seeds_study(const StudyOptions& options, Context& context) {
                   *std::max_element(v.begin(), v.end()));
   };
   stats("J", &SeedResult::cost);
-  if (with_pso && base.method != Method::kPso) stats("J, PSO alone", &SeedResult::pso_cost);
+  if (with_pso && method != Method::kPso) stats("J, PSO alone", &SeedResult::pso_cost);
   stats("energy", &SeedResult::energy);
   stats("time [s]", &SeedResult::seconds);
-  if (is_table_one(session)) out << format("  (paper: J = %.2f from one run)\n", kPaperCost);
+  if (is_table_one(base)) out << format("  (paper: J = %.2f from one run)\n", kPaperCost);
   out << "wrote " << (dir / "seeds.csv").string() << '\n';
 #if FELIS_WITH_UI
-  write_seeds_plot(results, to_string(base.method), with_pso, is_table_one(session),
-                   dir / "seeds.png");
+  write_seeds_plot(results, to_string(method), with_pso, is_table_one(base), dir / "seeds.png");
   out << "wrote " << (dir / "seeds.png").string() << '\n';
 #else
   out << "(no plot: this felis was built without the UI)\n";
 #endif
+}
+
+void run_seeds_study(const StudyOptions& options, Context& context) {
+  Session session = load_session(options.session_path);
+  if (!options.method.empty()) apply_setting(session, "optimizer.method=" + options.method);
+  session.result.reset();
+  if (options.iterations_option->count() > 0) session.optimizer.iterations = options.iterations;
+  const std::vector<std::uint64_t> seeds = parse_seed_range(options.seeds);
+  const MethodSettings base = method_settings(session, options.session_path);
+  std::vector<Session> points(seeds.size(), session);
+  for (std::size_t i = 0; i < seeds.size(); ++i) points[i].optimizer.pso.seed = seeds[i];
+  if (!options.emit_jobs.empty()) {
+    emit_jobs(options.emit_jobs, "seeds", session, points, Json::object(), context);
+    return;
+  }
+  const std::filesystem::path dir = make_out_dir(options.out_dir, "seeds.csv");
+  std::vector<SeedResult> results(seeds.size());
+  const int threads = parallel_for(seeds.size(), options.threads, [&](std::size_t i) {
+    const PointRun run = run_point(points[i], options.session_path);
+    results[i] = seed_row(points[i], run.state, run.seconds);
+  });
+  report_seeds(results, session,
+               format("study seeds %s: %s, %zu seeds, %d PSO iterations each, %d threads\n",
+                      options.session_path.c_str(), to_string(base.method), seeds.size(),
+                      uses_pso(base.method) ? session.optimizer.iterations : 0, threads),
+               dir, context);
 }
 
 struct PenaltyOptions {
@@ -228,6 +372,7 @@ struct PenaltyOptions {
   int steps = 7;
   std::string method;
   std::string out_dir = "study";
+  std::string emit_jobs;
   int iterations = 0;
   int threads = 0;
   CLI::Option* iterations_option = nullptr;
@@ -263,58 +408,27 @@ std::vector<double> parse_tau_range(const std::string& text, int steps) {
   return out;
 }
 
-// Energy against terminal error as τ varies (the trade-off behind eq. 9), next to the optimum of
-// the hard-constraint problem x(T) = x_f (SLSQP from the point of the largest τ).
-void run_penalty_study(const PenaltyOptions& options, Context& context) {
-  Session session = load_session(options.session_path);
-  if (!options.method.empty()) apply_setting(session, "optimizer.method=" + options.method);
-  session.result.reset();
-  const std::vector<double> taus = parse_tau_range(options.tau, options.steps);
-  const int iterations =
-      options.iterations_option->count() > 0 ? options.iterations : session.optimizer.iterations;
-  MethodSettings base = method_settings(session, options.session_path);
-  base.pso.threads = 1;  // the τ points run side by side, one per core
-  base.polish.algorithm = PolishAlgorithm::kLbfgs;
-  std::optional<Eigen::VectorXd> start;
-  if (base.method == Method::kPolish || session.optimizer.warm_start) {
-    start = decision_vector(session);
-  }
-  const std::filesystem::path dir = options.out_dir;
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw SessionError("", "--out", "cannot create " + dir.string() + ": " + ec.message());
-  check_writable(dir / "penalty.csv");
+PenaltyPoint penalty_row(const Session& point, const MethodState& state) {
+  const FlipProblem problem = make_problem(point);
+  const MethodBest best = best_of(state);
+  const Evaluation e = problem.evaluate(best.decision);
+  PenaltyPoint p;
+  p.tau = point.problem.penalty;
+  p.cost = e.cost;
+  p.energy = e.energy;
+  p.error_norm = e.terminal_error.norm();
+  p.max_error = e.terminal_error.cwiseAbs().maxCoeff();
+  p.decision = best.decision;
+  return p;
+}
 
-  std::vector<PenaltyPoint> points(taus.size());
-  std::atomic<std::size_t> next{0};
-  const auto work = [&] {
-    for (std::size_t i = next++; i < taus.size(); i = next++) {
-      Session point_session = session;
-      point_session.problem.penalty = taus[i];
-      const FlipProblem problem = make_problem(point_session);
-      MethodState state;
-      run_method(problem, base, state, iterations, start);
-      const MethodBest best = best_of(state);
-      const Evaluation e = problem.evaluate(best.decision);
-      PenaltyPoint& p = points[i];
-      p.tau = taus[i];
-      p.cost = e.cost;
-      p.energy = e.energy;
-      p.error_norm = e.terminal_error.norm();
-      p.max_error = e.terminal_error.cwiseAbs().maxCoeff();
-      p.decision = best.decision;
-    }
-  };
-  const int threads =
-      std::min<int>(resolve_threads(options.threads), static_cast<int>(taus.size()));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-
-  // The hard constraint, from the soft optimum nearest to it (the largest τ).
+// The hard constraint x(T) = x_f (SLSQP from the soft optimum nearest to it, the largest τ), then
+// the CSV, the table and the plot.
+void report_penalty(const std::vector<PenaltyPoint>& points, const Session& session,
+                    const std::string& headline, const std::filesystem::path& dir,
+                    Context& context) {
   const FlipProblem problem = make_problem(session);
-  PolishSettings hard_settings = base.polish;
+  PolishSettings hard_settings = method_settings(session).polish;
   hard_settings.algorithm = PolishAlgorithm::kConstrained;
   const Polish hard(hard_settings);
   PolishState constrained = hard.initialize(problem, points.back().decision);
@@ -333,9 +447,7 @@ void run_penalty_study(const PenaltyOptions& options, Context& context) {
   write_file_atomic(dir / "penalty.csv", csv.str());
 
   std::ostream& out = *context.out;
-  out << format("study penalty %s: %s, %zu values of tau, %d PSO iterations each, %d threads\n",
-                options.session_path.c_str(), to_string(base.method), taus.size(),
-                uses_pso(base.method) ? iterations : 0, threads);
+  out << headline;
   out << "         tau          J     energy   |x(T)-x_f|   max|x(T)-x_f|\n";
   for (const PenaltyPoint& p : points) {
     out << format("  %10.4g %10.4f %10.4f %12.4g %15.4g\n", p.tau, p.cost, p.energy, p.error_norm,
@@ -349,15 +461,15 @@ void run_penalty_study(const PenaltyOptions& options, Context& context) {
   spec.title = "Energy against terminal error as tau varies (eq. 9)";
   spec.x_label = "|x(T) - x_f|";
   spec.y_label = "energy";
-  ui::PlotSeries soft{
-      "soft penalty, tau " + format("%.3g", taus.front()) + " .. " + format("%.3g", taus.back()),
-      {},
-      {},
-      IM_COL32(200, 60, 40, 255),
-      2.0f,
-      true,
-      true,
-      true};
+  ui::PlotSeries soft{"soft penalty, tau " + format("%.3g", points.front().tau) + " .. " +
+                          format("%.3g", points.back().tau),
+                      {},
+                      {},
+                      IM_COL32(200, 60, 40, 255),
+                      2.0f,
+                      true,
+                      true,
+                      true};
   std::vector<const PenaltyPoint*> by_error;
   for (const PenaltyPoint& p : points) by_error.push_back(&p);
   std::stable_sort(
@@ -377,12 +489,44 @@ void run_penalty_study(const PenaltyOptions& options, Context& context) {
 #endif
 }
 
+// Energy against terminal error as τ varies (the trade-off behind eq. 9), next to the optimum of
+// the hard-constraint problem x(T) = x_f.
+void run_penalty_study(const PenaltyOptions& options, Context& context) {
+  Session session = load_session(options.session_path);
+  if (!options.method.empty()) apply_setting(session, "optimizer.method=" + options.method);
+  session.result.reset();
+  if (options.iterations_option->count() > 0) session.optimizer.iterations = options.iterations;
+  const std::vector<double> taus = parse_tau_range(options.tau, options.steps);
+  MethodSettings base = method_settings(session, options.session_path);
+  base.polish.algorithm = PolishAlgorithm::kLbfgs;
+  session.optimizer.polish = polish_settings_json(base);
+  std::vector<Session> sessions(taus.size(), session);
+  for (std::size_t i = 0; i < taus.size(); ++i) sessions[i].problem.penalty = taus[i];
+  if (!options.emit_jobs.empty()) {
+    emit_jobs(options.emit_jobs, "penalty", session, sessions, Json::object(), context);
+    return;
+  }
+  const std::filesystem::path dir = make_out_dir(options.out_dir, "penalty.csv");
+  std::vector<PenaltyPoint> points(taus.size());
+  const int threads = parallel_for(taus.size(), options.threads, [&](std::size_t i) {
+    points[i] = penalty_row(sessions[i], run_point(sessions[i], options.session_path).state);
+  });
+  report_penalty(points, session,
+                 format("study penalty %s: %s, %zu values of tau, %d PSO iterations each, %d "
+                        "threads\n",
+                        options.session_path.c_str(), to_string(base.method), taus.size(),
+                        uses_pso(base.method) ? session.optimizer.iterations : 0, threads),
+                 dir, context);
+}
+
 struct DurationOptions {
   std::string session_path;
   std::string duration = "1.5..5";
   int steps = 6;
+  int starts = 4;
   std::optional<double> torque_limit;
   std::string out_dir = "study";
+  std::string emit_jobs;
   int iterations = 0;
   int threads = 0;
   CLI::Option* iterations_option = nullptr;
@@ -391,15 +535,133 @@ struct DurationOptions {
 struct DurationPoint {
   double duration = 0.0;
   BasisKind basis = BasisKind::kSpline;
+  std::uint64_t seed = 0;    // the start (PSO seed) this row's optimum came from
   double soft_cost = 0.0;    // J of pso+polish (eq. 9)
   double hard_energy = 0.0;  // energy of the x(T) = x_f optimum (SLSQP from the soft optimum)
   double violation = 0.0;    // its max |x_i(T) − x_f,i|
   double max_torque = 0.0;   // its max |u_j| over the RK4 stage times
   bool reachable = false;    // violation ≤ 1e-6 inside the domain (and within the torque limit)
+  int reached = 0;           // starts (of `starts`) that reached x_f
+  int starts = 1;
 };
 
+// One start of a duration point: SLSQP on x(T) = x_f from the pso+polish optimum.
+DurationPoint duration_row(const Session& point, const MethodState& state,
+                           std::optional<double> torque_limit) {
+  const FlipProblem problem = make_problem(point);
+  const MethodSettings settings = method_settings(point);
+  const MethodBest best = best_of(state);
+  DurationPoint p;
+  p.duration = point.problem.duration;
+  p.basis = point.controls.basis;
+  p.seed = point.optimizer.pso.seed;
+  p.soft_cost = best.cost;
+  PolishSettings hard_settings = settings.polish;
+  hard_settings.algorithm = PolishAlgorithm::kConstrained;
+  const Polish hard(hard_settings);
+  PolishState constrained = hard.initialize(problem, best.decision);
+  hard.run_to_convergence(problem, constrained);
+  p.hard_energy = constrained.energy;
+  p.violation = constrained.constraint_violation;
+  const Eigen::Map<const Eigen::MatrixXd> c(constrained.point.data(),
+                                            problem.basis().coefficients_per_input(), kInputDim);
+  p.max_torque = (c.transpose() * problem.stage_weights()).cwiseAbs().maxCoeff();
+  p.reachable = constrained.feasible && p.violation <= 1e-6 &&
+                (!torque_limit || p.max_torque <= *torque_limit);
+  p.reached = p.reachable ? 1 : 0;
+  return p;
+}
+
+// The best of each run of consecutive starts of one (T, basis): the lowest energy among the starts
+// that reached x_f, or, when none did, the smallest violation. rows.size() is a multiple of starts.
+std::vector<DurationPoint> best_of_starts(const std::vector<DurationPoint>& rows, int starts) {
+  std::vector<DurationPoint> best;
+  for (std::size_t first = 0; first < rows.size(); first += static_cast<std::size_t>(starts)) {
+    const DurationPoint* pick = &rows[first];
+    int reached = 0;
+    for (std::size_t i = first; i < first + static_cast<std::size_t>(starts); ++i) {
+      const DurationPoint& r = rows[i];
+      reached += r.reached;
+      const bool better =
+          r.reachable != pick->reachable
+              ? r.reachable
+              : (r.reachable ? r.hard_energy < pick->hard_energy : r.violation < pick->violation);
+      if (better) pick = &r;
+    }
+    DurationPoint p = *pick;
+    p.reached = reached;
+    p.starts = starts;
+    best.push_back(p);
+  }
+  return best;
+}
+
+void report_duration(const std::vector<DurationPoint>& points, const std::string& headline,
+                     const std::filesystem::path& dir, Context& context) {
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "T,basis,J_soft,energy_hard,violation,max_torque,reachable,best_seed,starts_reached,"
+         "starts\n";
+  for (const DurationPoint& p : points) {
+    csv << p.duration << ',' << (p.basis == BasisKind::kSpline ? "spline" : "fourier") << ','
+        << p.soft_cost << ',' << p.hard_energy << ',' << p.violation << ',' << p.max_torque << ','
+        << (p.reachable ? "true" : "false") << ',' << p.seed << ',' << p.reached << ',' << p.starts
+        << '\n';
+  }
+  write_file_atomic(dir / "duration.csv", csv.str());
+
+  std::ostream& out = *context.out;
+  out << headline;
+  out << "      T  basis      J (soft)   energy, x(T)=x_f   violation   max|u|  reachable  "
+         "(starts)  seed\n";
+  for (const DurationPoint& p : points) {
+    out << format("  %5.2f  %-8s %10.4f %18.4f %11.2g %8.3g  %-9s  %d/%d  %6llu\n", p.duration,
+                  p.basis == BasisKind::kSpline ? "spline" : "fourier", p.soft_cost, p.hard_energy,
+                  p.violation, p.max_torque, p.reachable ? "yes" : "no", p.reached, p.starts,
+                  static_cast<unsigned long long>(p.seed));
+  }
+  out << "wrote " << (dir / "duration.csv").string() << '\n';
+#if FELIS_WITH_UI
+  ui::PlotSpec spec;
+  spec.title = "Lowest energy of the flip x(T) = x_f against T (reachable points, best of " +
+               std::to_string(points.empty() ? 1 : points.front().starts) + " starts)";
+  spec.x_label = "T [s]";
+  spec.y_label = "energy";
+  spec.y_scale = ui::AxisScale::kLog;
+  ui::PlotSeries spline{"spline", {}, {}, IM_COL32(200, 60, 40, 255), 2.0f, true, true, true};
+  ui::PlotSeries fourier{"Fourier", {}, {}, IM_COL32(60, 90, 200, 255), 2.0f, true, true, true};
+  for (const DurationPoint& p : points) {
+    if (!p.reachable) continue;
+    ui::PlotSeries& series = p.basis == BasisKind::kSpline ? spline : fourier;
+    series.x.push_back(p.duration);
+    series.y.push_back(p.hard_energy);
+  }
+  if (spline.x.empty() && fourier.x.empty()) spec.note = "no flip time reaches x(T) = x_f";
+  spec.series.push_back(spline);
+  spec.series.push_back(fourier);
+  write_plot_png(spec, dir / "duration.png");
+  out << "wrote " << (dir / "duration.png").string() << '\n';
+#else
+  out << "(no plot: this felis was built without the UI)\n";
+#endif
+}
+
+std::string duration_headline(const std::string& source, const Session& session, std::size_t times,
+                              int starts, std::optional<double> torque_limit, int threads) {
+  const std::string limit = torque_limit ? format(", |u| <= %g", *torque_limit) : std::string();
+  const ControlsConfig& controls = session.controls;
+  return format(
+      "study duration %s: spline N = %d%s vs Fourier K = %d, %zu flip times, best of %d "
+      "starts (seeds %llu..), %d PSO iterations + polish each%s, %d threads\n",
+      source.c_str(), controls.intervals, controls.zero_ends ? " (zero ends)" : "",
+      controls.harmonics, times, starts,
+      static_cast<unsigned long long>(session.optimizer.pso.seed), session.optimizer.iterations,
+      limit.c_str(), threads);
+}
+
 // The lowest energy of the flip, and whether x(T) = x_f is reachable, as the flip time T varies:
-// spline (the session's N and ends) against Fourier (the session's K), paper Sec. V.B.
+// spline (the session's N and ends) against Fourier (the session's K), paper Sec. V.B. Each
+// (T, basis) is the best of `starts` deterministic starts (PSO seeds seed, seed + 1, …).
 void run_duration_study(const DurationOptions& options, Context& context) {
   Session session = load_session(options.session_path);
   session.result.reset();
@@ -424,114 +686,120 @@ void run_duration_study(const DurationOptions& options, Context& context) {
     const double rounded = std::max(1.0, std::round(t / dt)) * dt;
     if (durations.empty() || rounded > durations.back() + 0.5 * dt) durations.push_back(rounded);
   }
-  const int iterations =
-      options.iterations_option->count() > 0 ? options.iterations : session.optimizer.iterations;
+  if (options.iterations_option->count() > 0) session.optimizer.iterations = options.iterations;
   session.optimizer.method = "pso+polish";
+  session.optimizer.warm_start = false;
   MethodSettings base = method_settings(session, options.session_path);
-  base.pso.threads = 1;
   base.polish.algorithm = PolishAlgorithm::kLbfgs;
+  session.optimizer.polish = polish_settings_json(base);
   if (options.torque_limit) {  // the PSO searches knot values / coefficients within ±limit
-    base.pso.bound_low = -*options.torque_limit;
-    base.pso.bound_high = *options.torque_limit;
-    base.pso.init_low = std::max(base.pso.init_low, -*options.torque_limit);
-    base.pso.init_high = std::min(base.pso.init_high, *options.torque_limit);
+    PsoSettings& pso = session.optimizer.pso;
+    pso.bound_low = -*options.torque_limit;
+    pso.bound_high = *options.torque_limit;
+    pso.init_low = std::max(pso.init_low, -*options.torque_limit);
+    pso.init_high = std::min(pso.init_high, *options.torque_limit);
   }
-  const std::filesystem::path dir = options.out_dir;
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw SessionError("", "--out", "cannot create " + dir.string() + ": " + ec.message());
-  check_writable(dir / "duration.csv");
-
   const ControlsConfig controls = session.controls;
-  std::vector<DurationPoint> points;
+  std::vector<Session> sessions;
   for (double t : durations) {
     for (BasisKind kind : {BasisKind::kSpline, BasisKind::kFourier}) {
-      DurationPoint p;
-      p.duration = t;
-      p.basis = kind;
-      points.push_back(p);
+      for (int s = 0; s < options.starts; ++s) {
+        Session point = session;
+        point.problem.duration = t;
+        point.optimizer.pso.seed = session.optimizer.pso.seed + static_cast<std::uint64_t>(s);
+        reshape_controls(point, kind, controls.intervals, controls.zero_ends, controls.harmonics);
+        sessions.push_back(std::move(point));
+      }
     }
   }
-  std::atomic<std::size_t> next{0};
-  const auto work = [&] {
-    for (std::size_t i = next++; i < points.size(); i = next++) {
-      DurationPoint& p = points[i];
-      Session point = session;
-      point.problem.duration = p.duration;
-      reshape_controls(point, p.basis, controls.intervals, controls.zero_ends, controls.harmonics);
-      const FlipProblem problem = make_problem(point);
-      MethodState state;
-      run_method(problem, base, state, iterations, std::nullopt);
-      const MethodBest best = best_of(state);
-      p.soft_cost = best.cost;
-      PolishSettings hard_settings = base.polish;
-      hard_settings.algorithm = PolishAlgorithm::kConstrained;
-      const Polish hard(hard_settings);
-      PolishState constrained = hard.initialize(problem, best.decision);
-      hard.run_to_convergence(problem, constrained);
-      p.hard_energy = constrained.energy;
-      p.violation = constrained.constraint_violation;
-      const Eigen::Map<const Eigen::MatrixXd> c(
-          constrained.point.data(), problem.basis().coefficients_per_input(), kInputDim);
-      p.max_torque = (c.transpose() * problem.stage_weights()).cwiseAbs().maxCoeff();
-      p.reachable = constrained.feasible && p.violation <= 1e-6 &&
-                    (!options.torque_limit || p.max_torque <= *options.torque_limit);
+  if (!options.emit_jobs.empty()) {
+    Json extra = Json::object();
+    extra["starts"] = options.starts;
+    extra["flip_times"] = durations.size();
+    if (options.torque_limit) extra["torque_limit"] = *options.torque_limit;
+    emit_jobs(options.emit_jobs, "duration", session, sessions, extra, context);
+    return;
+  }
+  const std::filesystem::path dir = make_out_dir(options.out_dir, "duration.csv");
+  std::vector<DurationPoint> rows(sessions.size());
+  const int threads = parallel_for(sessions.size(), options.threads, [&](std::size_t i) {
+    rows[i] = duration_row(sessions[i], run_point(sessions[i], options.session_path).state,
+                           options.torque_limit);
+  });
+  report_duration(best_of_starts(rows, options.starts),
+                  duration_headline(options.session_path, session, durations.size(), options.starts,
+                                    options.torque_limit, threads),
+                  dir, context);
+}
+
+struct CollectOptions {
+  std::string dir;
+  std::string out_dir;
+  int threads = 0;
+};
+
+// `felis study collect DIR`: the results of the jobs --emit-jobs wrote, as the study's CSV and
+// plot.
+void run_collect(const CollectOptions& options, Context& context) {
+  const std::filesystem::path dir = options.dir;
+  const std::string where = (dir / "study.json").string();
+  const Json manifest = read_json_file(dir / "study.json");
+  if (!manifest.is_object() || !manifest.contains("study") || !manifest["study"].is_string()) {
+    throw SessionError(where, "/study", "expected \"seeds\", \"penalty\" or \"duration\"");
+  }
+  const std::string study = manifest["study"].get<std::string>();
+  const Session base = load_session(dir / "base.json");
+  const std::vector<CollectedPoint> points = collect_points(dir, manifest);
+  if (points.empty()) throw SessionError(where, "/points", "no points");
+  const std::string out_dir = options.out_dir.empty() ? dir.string() : options.out_dir;
+  const std::string source = "collect " + dir.string();
+  if (study == "seeds") {
+    const std::filesystem::path out = make_out_dir(out_dir, "seeds.csv");
+    std::vector<SeedResult> results;
+    for (const CollectedPoint& p : points)
+      results.push_back(seed_row(p.session, p.state, p.seconds));
+    const Method method = parse_method(base.optimizer.method);
+    report_seeds(
+        results, base,
+        format("study seeds, %s: %s, %zu seeds, %d PSO iterations each\n", source.c_str(),
+               to_string(method), results.size(), uses_pso(method) ? base.optimizer.iterations : 0),
+        out, context);
+  } else if (study == "penalty") {
+    const std::filesystem::path out = make_out_dir(out_dir, "penalty.csv");
+    std::vector<PenaltyPoint> rows;
+    for (const CollectedPoint& p : points) rows.push_back(penalty_row(p.session, p.state));
+    const Method method = parse_method(base.optimizer.method);
+    report_penalty(
+        rows, base,
+        format("study penalty, %s: %s, %zu values of tau, %d PSO iterations each\n", source.c_str(),
+               to_string(method), rows.size(), uses_pso(method) ? base.optimizer.iterations : 0),
+        out, context);
+  } else if (study == "duration") {
+    if (!manifest.contains("starts") || !manifest["starts"].is_number_integer() ||
+        manifest["starts"].get<int>() < 1 || points.size() % manifest["starts"].get<int>() != 0) {
+      throw SessionError(where, "/starts", "expected a whole number of starts per point");
     }
-  };
-  const int threads =
-      std::min<int>(resolve_threads(options.threads), static_cast<int>(points.size()));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-
-  std::ostringstream csv;
-  csv.precision(17);
-  csv << "T,basis,J_soft,energy_hard,violation,max_torque,reachable\n";
-  for (const DurationPoint& p : points) {
-    csv << p.duration << ',' << (p.basis == BasisKind::kSpline ? "spline" : "fourier") << ','
-        << p.soft_cost << ',' << p.hard_energy << ',' << p.violation << ',' << p.max_torque << ','
-        << (p.reachable ? "true" : "false") << '\n';
+    const int starts = manifest["starts"].get<int>();
+    std::optional<double> limit;
+    if (manifest.contains("torque_limit")) {
+      if (!manifest["torque_limit"].is_number()) {
+        throw SessionError(where, "/torque_limit", "expected a number");
+      }
+      limit = manifest["torque_limit"].get<double>();
+    }
+    const std::filesystem::path out = make_out_dir(out_dir, "duration.csv");
+    std::vector<DurationPoint> rows(points.size());
+    const int threads = parallel_for(points.size(), options.threads, [&](std::size_t i) {
+      rows[i] = duration_row(points[i].session, points[i].state, limit);
+    });
+    report_duration(
+        best_of_starts(rows, starts),
+        duration_headline(source, base, points.size() / (2 * starts), starts, limit, threads), out,
+        context);
+  } else {
+    throw SessionError(where, "/study",
+                       "expected \"seeds\", \"penalty\" or \"duration\", got \"" + study + "\"");
   }
-  write_file_atomic(dir / "duration.csv", csv.str());
-
-  std::ostream& out = *context.out;
-  const std::string limit =
-      options.torque_limit ? format(", |u| <= %g", *options.torque_limit) : std::string();
-  out << format(
-      "study duration %s: spline N = %d%s vs Fourier K = %d, %zu flip times, %d PSO "
-      "iterations + polish each%s, %d threads\n",
-      options.session_path.c_str(), controls.intervals, controls.zero_ends ? " (zero ends)" : "",
-      controls.harmonics, durations.size(), iterations, limit.c_str(), threads);
-  out << "      T  basis      J (soft)   energy, x(T)=x_f   violation   max|u|  reachable\n";
-  for (const DurationPoint& p : points) {
-    out << format("  %5.2f  %-8s %10.4f %18.4f %11.2g %8.3g  %s\n", p.duration,
-                  p.basis == BasisKind::kSpline ? "spline" : "fourier", p.soft_cost, p.hard_energy,
-                  p.violation, p.max_torque, p.reachable ? "yes" : "no");
-  }
-  out << "wrote " << (dir / "duration.csv").string() << '\n';
-#if FELIS_WITH_UI
-  ui::PlotSpec spec;
-  spec.title = "Lowest energy of the flip x(T) = x_f against T (reachable points)";
-  spec.x_label = "T [s]";
-  spec.y_label = "energy";
-  spec.y_scale = ui::AxisScale::kLog;
-  ui::PlotSeries spline{"spline", {}, {}, IM_COL32(200, 60, 40, 255), 2.0f, true, true, true};
-  ui::PlotSeries fourier{"Fourier", {}, {}, IM_COL32(60, 90, 200, 255), 2.0f, true, true, true};
-  for (const DurationPoint& p : points) {
-    if (!p.reachable) continue;
-    ui::PlotSeries& series = p.basis == BasisKind::kSpline ? spline : fourier;
-    series.x.push_back(p.duration);
-    series.y.push_back(p.hard_energy);
-  }
-  if (spline.x.empty() && fourier.x.empty()) spec.note = "no flip time reaches x(T) = x_f";
-  spec.series.push_back(spline);
-  spec.series.push_back(fourier);
-  write_plot_png(spec, dir / "duration.png");
-  out << "wrote " << (dir / "duration.png").string() << '\n';
-#else
-  out << "(no plot: this felis was built without the UI)\n";
-#endif
 }
 
 }  // namespace
@@ -558,6 +826,11 @@ void add_study_command(CLI::App& app, Context& context) {
       ->check(CLI::Range(0, 1024));
   seeds->add_option("--out", options->out_dir,
                     "Folder for seeds.csv and seeds.png (default: study)");
+  seeds
+      ->add_option("--emit-jobs", options->emit_jobs,
+                   "Write one `felis optimize` command per point to FILE (sessions in FILE.d/) "
+                   "instead of running them; `felis study collect FILE.d` gathers the results")
+      ->type_name("FILE");
   seeds->callback([options, &context] { run_seeds_study(*options, context); });
 
   auto penalty_options = std::make_shared<PenaltyOptions>();
@@ -581,6 +854,11 @@ void add_study_command(CLI::App& app, Context& context) {
       ->check(CLI::Range(0, 1024));
   penalty->add_option("--out", penalty_options->out_dir,
                       "Folder for penalty.csv and penalty.png (default: study)");
+  penalty
+      ->add_option("--emit-jobs", penalty_options->emit_jobs,
+                   "Write one `felis optimize` command per point to FILE (sessions in FILE.d/) "
+                   "instead of running them; `felis study collect FILE.d` gathers the results")
+      ->type_name("FILE");
   penalty->callback([penalty_options, &context] { run_penalty_study(*penalty_options, context); });
   auto duration_options = std::make_shared<DurationOptions>();
   CLI::App* duration = study->add_subcommand(
@@ -605,8 +883,31 @@ void add_study_command(CLI::App& app, Context& context) {
       ->check(CLI::Range(0, 1024));
   duration->add_option("--out", duration_options->out_dir,
                        "Folder for duration.csv and duration.png (default: study)");
+  duration
+      ->add_option("--emit-jobs", duration_options->emit_jobs,
+                   "Write one `felis optimize` command per point to FILE (sessions in FILE.d/) "
+                   "instead of running them; `felis study collect FILE.d` gathers the results")
+      ->type_name("FILE");
+  duration
+      ->add_option("--starts", duration_options->starts,
+                   "Deterministic starts per point (PSO seeds seed, seed + 1, ...), the best kept "
+                   "(default 4)")
+      ->check(CLI::Range(1, 1000));
   duration->callback(
       [duration_options, &context] { run_duration_study(*duration_options, context); });
+
+  auto collect_options = std::make_shared<CollectOptions>();
+  CLI::App* collect = study->add_subcommand(
+      "collect", "Gather the results of the jobs --emit-jobs wrote into the study's CSV and plot");
+  collect->add_option("DIR", collect_options->dir, "The FILE.d folder --emit-jobs FILE wrote")
+      ->required();
+  collect->add_option("--out", collect_options->out_dir,
+                      "Folder for the CSV and the plot (default: DIR)");
+  collect
+      ->add_option("--threads", collect_options->threads,
+                   "Threads for the final SLSQP of duration points (0: all cores)")
+      ->check(CLI::Range(0, 1024));
+  collect->callback([collect_options, &context] { run_collect(*collect_options, context); });
 }
 
 }  // namespace felis::app

@@ -9,3 +9,10 @@ if(TARGET felis)
   add_test(NAME polish_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_polish_test.sh
                                    $<TARGET_FILE:felis> ${PROJECT_SOURCE_DIR}/sessions)
 endif()
+
+# felis study --emit-jobs → GNU parallel → felis study collect equals the in-process study.
+if(TARGET felis)
+  add_test(NAME study_jobs COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/study_jobs_test.sh
+                                   $<TARGET_FILE:felis> ${PROJECT_SOURCE_DIR}/sessions)
+  set_tests_properties(study_jobs PROPERTIES SKIP_RETURN_CODE 77)
+endif()

@@ -56,7 +56,7 @@ awk -F, 'NR > 2 && ($3 < e || $4 > err) { bad = 1 } NR > 1 { e = $3; err = $4 }
 "$felis" study duration "$sessions/paper.json" --T 2.5..2.5 --steps 1 --iterations 60 \
   --out "$dir/study" >/dev/null || fail "study duration"
 [ "$(wc -l <"$dir/study/duration.csv")" -eq 3 ] || fail "duration.csv should have 2 rows"
-grep -q '^2.5,spline,.*,true$' "$dir/study/duration.csv" ||
+grep -q '^2.5,spline,[^,]*,[^,]*,[^,]*,[^,]*,true,' "$dir/study/duration.csv" ||
   fail "the spline should reach x_f at T = 2.5 s: $(cat "$dir/study/duration.csv")"
 
 # Bad input: exit code 2 and a message with the JSON path.
