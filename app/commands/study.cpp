@@ -239,9 +239,9 @@ struct CollectedPoint {
   double seconds = 0.0;
 };
 
-Json read_json_file(const std::filesystem::path& path) {
+Json read_json_file(const std::filesystem::path& path, const std::string& missing) {
   std::ifstream in(path);
-  if (!in) throw SessionError(path.string(), "", "cannot read (has its job run?)");
+  if (!in) throw SessionError(path.string(), "", "cannot read: " + missing);
   std::stringstream text;
   text << in.rdbuf();
   try {
@@ -271,7 +271,7 @@ std::vector<CollectedPoint> collect_points(const std::filesystem::path& dir, con
     if (!point.session.result) throw SessionError(output.string(), "/result", "no result");
     point.state = method_state(point.session, output.string());
     if (point.state.empty()) throw SessionError(output.string(), "/result", "no run state");
-    const Json summary = read_json_file(result);
+    const Json summary = read_json_file(result, "has its job run?");
     if (!summary.is_object() || !summary.contains("seconds") || !summary["seconds"].is_number()) {
       throw SessionError(result.string(), "/seconds", "expected the --json summary of optimize");
     }
@@ -743,8 +743,11 @@ struct CollectOptions {
 void run_collect(const CollectOptions& options, Context& context) {
   const std::filesystem::path dir = options.dir;
   const std::string where = (dir / "study.json").string();
-  const Json manifest = read_json_file(dir / "study.json");
-  if (!manifest.is_object() || !manifest.contains("study") || !manifest["study"].is_string()) {
+  const Json manifest = read_json_file(
+      dir / "study.json", "DIR should be the FILE.d folder that --emit-jobs FILE wrote");
+  if (!manifest.is_object() || !manifest.contains("study") || !manifest["study"].is_string() ||
+      (manifest["study"] != "seeds" && manifest["study"] != "penalty" &&
+       manifest["study"] != "duration")) {
     throw SessionError(where, "/study", "expected \"seeds\", \"penalty\" or \"duration\"");
   }
   const std::string study = manifest["study"].get<std::string>();
