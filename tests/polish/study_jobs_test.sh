@@ -45,6 +45,15 @@ round_trip penalty penalty.csv 1-5 penalty "$sessions/paper.json" --tau 100..100
 round_trip duration duration.csv 1-10 duration "$sessions/paper.json" --T 2.5 --steps 1 \
   --starts 2 --iterations 60
 [ "$(wc -l <"$dir/duration.jobs")" -eq 4 ] || fail "duration: expected 2 bases x 2 starts"
+awk -F, 'NR > 1 && ($10 != 2 || $9 < 0 || $9 > $10 || ($7 == "true") != ($9 > 0)) { bad = 1 }
+         END { exit bad }' "$dir/duration.jobs.d/duration.csv" ||
+  fail "duration: starts columns: $(cat "$dir/duration.jobs.d/duration.csv")"
+# The best of 2 starts is no worse than the first start alone (seed 1) wherever that one reached.
+"$felis" study duration "$sessions/paper.json" --T 2.5 --steps 1 --starts 1 --iterations 60 \
+  --threads 2 --out "$dir/one-start" >/dev/null 2>&1 || fail "duration, one start"
+paste -d, "$dir/one-start/duration.csv" "$dir/duration-inproc/duration.csv" |
+  awk -F, 'NR > 1 && $7 == "true" && !($17 == "true" && $14 <= $4) { bad = 1 } END { exit bad }' ||
+  fail "duration: the best of 2 starts is worse than its first start"
 
 # A job that has not run: collect names its result and exits 2.
 "$felis" study seeds "$sessions/paper.json" --seeds 1..2 --emit-jobs "$dir/pending.jobs" \
