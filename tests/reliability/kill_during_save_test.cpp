@@ -73,11 +73,11 @@ TEST(KillDuringSave, FileIsAlwaysTheOldOrTheNewVersion) {
   const fs::path target = folder / "session.json";
 
   // Kill moments spread over a few save durations, so they land before, inside and between saves.
+  const felis::Session sessions[2] = {felis::parse_session(versions[0], "old"),
+                                      felis::parse_session(versions[1], "new")};
   const auto start = std::chrono::steady_clock::now();
   constexpr int kTimedSaves = 5;
-  for (int k = 0; k < kTimedSaves; ++k) {
-    felis::save_session_atomic(felis::parse_session(versions[k % 2], "trial"), target);
-  }
+  for (int k = 0; k < kTimedSaves; ++k) felis::save_session_atomic(sessions[k % 2], target);
   const double save_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / kTimedSaves;
   std::mt19937_64 random(20261214);
@@ -126,8 +126,10 @@ TEST(KillDuringSave, FileIsAlwaysTheOldOrTheNewVersion) {
   RecordProperty("damaged", damaged);
   RecordProperty("killed_mid_save", killed_mid_save);
   EXPECT_EQ(damaged, 0);
-  // The trial means something only if many kills landed inside a save and both versions were seen.
-  EXPECT_GE(killed_mid_save, kTrials / 10);
+  // The trial means something only if kills landed between mkstemp and rename and both versions
+  // were seen. Without sanitizers about half the kills land there; under ASan, where writing the
+  // JSON text (before the temporary file exists) dominates a save, about one in fifteen.
+  EXPECT_GE(killed_mid_save, kTrials / 40);
   EXPECT_GT(old_version, 0);
   EXPECT_GT(new_version, 0);
 }
