@@ -48,7 +48,8 @@ inline constexpr int kUnprivilegedId = 65534;
 inline Outcome run_program(const std::string& program, const std::vector<std::string>& args,
                            const std::filesystem::path& folder, bool unprivileged = false,
                            std::chrono::seconds limit = std::chrono::seconds(60),
-                           int signal_after_ms = -1, int signal_number = SIGINT) {
+                           int signal_after_ms = -1, int signal_number = SIGINT,
+                           const std::string& signal_after_err_text = {}) {
   namespace fs = std::filesystem;
   std::string capture_template = (fs::temp_directory_path() / "felis-capture-XXXXXX").string();
   Outcome outcome;
@@ -79,14 +80,21 @@ inline Outcome run_program(const std::string& program, const std::vector<std::st
     ::_exit(127);
   }
 
-  const auto start = std::chrono::steady_clock::now();
+  auto start = std::chrono::steady_clock::now();
+  // The signal's clock starts when stderr shows signal_after_err_text (e.g. that the handler is in
+  // place), so a loaded machine cannot make it arrive too early.
+  bool armed = signal_after_err_text.empty();
   bool signalled = false;
   int status = 0;
   while (true) {
     const pid_t done = ::waitpid(pid, &status, WNOHANG);
     if (done == pid) break;
+    if (!armed && read_bytes(err_path).find(signal_after_err_text) != std::string::npos) {
+      armed = true;
+      start = std::chrono::steady_clock::now();
+    }
     const auto elapsed = std::chrono::steady_clock::now() - start;
-    if (!signalled && signal_after_ms >= 0 &&
+    if (armed && !signalled && signal_after_ms >= 0 &&
         elapsed >= std::chrono::milliseconds(signal_after_ms)) {
       ::kill(pid, signal_number);
       signalled = true;

@@ -37,7 +37,7 @@ TEST_P(InterruptTest, SavesASessionThatContinuesExactly) {
   const auto interrupted =
       run_program(FELIS_BINARY,
                   {"optimize", "paper.json", "--iterations", "10000000", "-o", "interrupted.json"},
-                  folder, false, std::chrono::seconds(120), 1500, signal_number);
+                  folder, false, std::chrono::seconds(300), 1000, signal_number, "Ctrl-C");
   ASSERT_FALSE(interrupted.timed_out) << "felis did not stop on the signal";
   // Not a success and not bad input (2); Ctrl-C gives what shells give, 128 + SIGINT.
   EXPECT_NE(interrupted.exit_code, 0) << interrupted.err;
