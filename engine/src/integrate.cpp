@@ -19,6 +19,14 @@ Integrator parse_integrator(const std::string& name) {
   throw std::invalid_argument("unknown integrator '" + name + "' (expected rk4 or dopri5)");
 }
 
+bool Trajectory::record(double t, const State& x, const Input& u) {
+  time.push_back(t);
+  states.push_back(x);
+  inputs.push_back(u);
+  violation = check_domain(x, t);
+  return !violation;
+}
+
 int rk4_step_count(double duration, double dt) {
   char buffer[200];
   if (!std::isfinite(duration) || duration <= 0.0) {
@@ -70,25 +78,13 @@ Trajectory integrate_rk4(const ModelParams& p, const State& x0, double duration,
   out.inputs.reserve(steps + 1);
   State x = x0;
   Input u_start = u(0.0);
-  out.time.push_back(0.0);
-  out.states.push_back(x);
-  out.inputs.push_back(u_start);
-  if (auto v = check_domain(x, 0.0)) {
-    out.violation = v;
-    return out;
-  }
+  if (!out.record(0.0, x, u_start)) return out;
   for (int k = 0; k < steps; ++k) {
     const double t = k * h;
     const double t_next = (k + 1) * h;
     const Input u_end = u(t_next);
     x = rk4_step(p, x, h, u_start, u(t + 0.5 * h), u_end);
-    out.time.push_back(t_next);
-    out.states.push_back(x);
-    out.inputs.push_back(u_end);
-    if (auto v = check_domain(x, t_next)) {
-      out.violation = v;
-      return out;
-    }
+    if (!out.record(t_next, x, u_end)) return out;
     u_start = u_end;
   }
   return out;
@@ -129,13 +125,7 @@ Trajectory integrate_dopri5(const ModelParams& p, const State& x0, double durati
   Trajectory out;
   State x = x0;
   double t = 0.0;
-  out.time.push_back(t);
-  out.states.push_back(x);
-  out.inputs.push_back(u(t));
-  if (auto v = check_domain(x, t)) {
-    out.violation = v;
-    return out;
-  }
+  if (!out.record(t, x, u(t))) return out;
   std::array<State, 7> k;
   {
     const Input u0 = u(t);
@@ -172,13 +162,7 @@ Trajectory integrate_dopri5(const ModelParams& p, const State& x0, double durati
       t = last ? duration : t + h;
       x = x_new;
       k[0] = k[6];
-      out.time.push_back(t);
-      out.states.push_back(x);
-      out.inputs.push_back(u(t));
-      if (auto v = check_domain(x, t)) {
-        out.violation = v;
-        return out;
-      }
+      if (!out.record(t, x, u(t))) return out;
     } else {
       ++out.rejected_steps;
     }

@@ -1,5 +1,6 @@
 // Particle swarm optimisation, paper eqs. (10)–(11), deterministic for any thread count.
 #include "felis/pso.hpp"
+#include "felis/checks.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,16 +11,6 @@
 namespace felis {
 
 namespace {
-
-std::string number(double value) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%g", value);
-  return buffer;
-}
-
-void require(bool ok, const std::string& message) {
-  if (!ok) throw std::invalid_argument(message);
-}
 
 // Streams of the counter-based generator: one per use, so no two draws share counters.
 enum Stream : std::uint64_t { kInitPosition = 1, kInitVelocity = 2, kCognitive = 3, kSocial = 4 };
@@ -35,8 +26,8 @@ void check_size(int dimension, int particles) {
   const double values = static_cast<double>(dimension) * particles;
   require(values <= kMaxSwarmValues,
           "a swarm of " + std::to_string(particles) + " particles in " + std::to_string(dimension) +
-              " dimensions holds " + number(values) +
-              " values per matrix, more than the limit of " + number(kMaxSwarmValues));
+              " dimensions holds " + format_number(values) +
+              " values per matrix, more than the limit of " + format_number(kMaxSwarmValues));
 }
 
 }  // namespace
@@ -56,27 +47,28 @@ void validate(const PsoSettings& s) {
   require(s.particles >= 1, "particles must be >= 1, got " + std::to_string(s.particles));
   require(s.particles <= 100000, "particles must be <= 100000, got " + std::to_string(s.particles));
   require(std::isfinite(s.inertia) && s.inertia >= 0.0,
-          "inertia (omega) must be a finite number >= 0, got " + number(s.inertia));
+          "inertia (omega) must be a finite number >= 0, got " + format_number(s.inertia));
   require(std::isfinite(s.cognitive) && s.cognitive >= 0.0,
-          "cognitive (c1) must be a finite number >= 0, got " + number(s.cognitive));
+          "cognitive (c1) must be a finite number >= 0, got " + format_number(s.cognitive));
   require(std::isfinite(s.social) && s.social >= 0.0,
-          "social (c2) must be a finite number >= 0, got " + number(s.social));
+          "social (c2) must be a finite number >= 0, got " + format_number(s.social));
   require(std::isfinite(s.init_low) && std::isfinite(s.init_high) && s.init_low < s.init_high,
-          "initial box must have finite init_low < init_high, got [" + number(s.init_low) + ", " +
-              number(s.init_high) + "]");
-  require(std::isfinite(s.initial_velocity) && s.initial_velocity >= 0.0,
-          "initial_velocity must be a finite number >= 0, got " + number(s.initial_velocity));
+          "initial box must have finite init_low < init_high, got [" + format_number(s.init_low) +
+              ", " + format_number(s.init_high) + "]");
+  require(
+      std::isfinite(s.initial_velocity) && s.initial_velocity >= 0.0,
+      "initial_velocity must be a finite number >= 0, got " + format_number(s.initial_velocity));
   if (s.bound_low || s.bound_high) {
     require(s.bound_low.has_value() && s.bound_high.has_value(),
             "bounds need both bound_low and bound_high");
     require(
         std::isfinite(*s.bound_low) && std::isfinite(*s.bound_high) && *s.bound_low < *s.bound_high,
-        "bounds must have finite bound_low < bound_high, got [" + number(*s.bound_low) + ", " +
-            number(*s.bound_high) + "]");
+        "bounds must have finite bound_low < bound_high, got [" + format_number(*s.bound_low) +
+            ", " + format_number(*s.bound_high) + "]");
   }
   if (s.max_velocity) {
     require(std::isfinite(*s.max_velocity) && *s.max_velocity > 0.0,
-            "max_velocity must be a finite number > 0, got " + number(*s.max_velocity));
+            "max_velocity must be a finite number > 0, got " + format_number(*s.max_velocity));
   }
   require(s.threads >= 0 && s.threads <= 1024,
           "threads must be in [0, 1024] (0: all cores), got " + std::to_string(s.threads));

@@ -45,6 +45,10 @@ struct Trajectory {
   int rejected_steps = 0;                    // Dopri5 only
 
   [[nodiscard]] bool completed() const { return !violation && !step_underflow; }
+
+  // Appends the sample (t, x, u); when x is outside the domain, records the violation and returns
+  // false (the integrators then stop).
+  bool record(double t, const State& x, const Input& u);
   [[nodiscard]] const State& final_state() const { return states.back(); }
 };
 

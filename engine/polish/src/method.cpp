@@ -1,5 +1,6 @@
 // The method driver: PSO, polish and pso+polish as one plan-then-advance loop over plain data.
 #include "felis/method.hpp"
+#include "felis/checks.hpp"
 
 #include <omp.h>
 
@@ -11,10 +12,6 @@
 namespace felis {
 
 namespace {
-
-void require(bool ok, const std::string& message) {
-  if (!ok) throw std::invalid_argument(message);
-}
 
 bool unfinished(const PolishState& p, int round_target) {
   return !p.converged && p.rounds < round_target;

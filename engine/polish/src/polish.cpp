@@ -3,6 +3,7 @@
 // [SECTION] NLopt callbacks
 // [SECTION] Polish
 #include "felis/polish.hpp"
+#include "felis/checks.hpp"
 
 #include <nlopt.h>
 
@@ -19,16 +20,6 @@ namespace felis {
 // [SECTION] settings and names
 
 namespace {
-
-std::string number(double value) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%g", value);
-  return buffer;
-}
-
-void require(bool ok, const std::string& message) {
-  if (!ok) throw std::invalid_argument(message);
-}
 
 const char* result_name(nlopt_result result) {
   switch (result) {
@@ -81,15 +72,15 @@ void validate(const PolishSettings& s) {
   require(s.max_rounds >= 1 && s.max_rounds <= 100'000,
           "max_rounds must be in [1, 100000], got " + std::to_string(s.max_rounds));
   require(std::isfinite(s.ftol_rel) && s.ftol_rel >= 0.0,
-          "ftol_rel must be a finite number >= 0, got " + number(s.ftol_rel));
+          "ftol_rel must be a finite number >= 0, got " + format_number(s.ftol_rel));
   require(std::isfinite(s.xtol_rel) && s.xtol_rel >= 0.0,
-          "xtol_rel must be a finite number >= 0, got " + number(s.xtol_rel));
+          "xtol_rel must be a finite number >= 0, got " + format_number(s.xtol_rel));
   require(std::isfinite(s.converged_rel) && s.converged_rel >= 0.0,
-          "converged_rel must be a finite number >= 0, got " + number(s.converged_rel));
+          "converged_rel must be a finite number >= 0, got " + format_number(s.converged_rel));
   require(s.memory >= 1 && s.memory <= 1000,
           "memory must be in [1, 1000], got " + std::to_string(s.memory));
   require(std::isfinite(s.constraint_tol) && s.constraint_tol > 0.0,
-          "constraint_tol must be a finite number > 0, got " + number(s.constraint_tol));
+          "constraint_tol must be a finite number > 0, got " + format_number(s.constraint_tol));
 }
 
 // [SECTION] NLopt callbacks
