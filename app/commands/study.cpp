@@ -34,15 +34,19 @@ namespace felis::app {
 
 namespace {
 
-struct StudyOptions {
+// What every study takes: the session, where to write, the jobs file, iterations and threads.
+struct CommonStudyOptions {
   std::string session_path;
-  std::string seeds = "1..10";
-  std::string method;
   std::string out_dir = "study";
   std::string emit_jobs;
   int iterations = 0;
   int threads = 0;
   CLI::Option* iterations_option = nullptr;
+};
+
+struct StudyOptions : CommonStudyOptions {
+  std::string seeds = "1..10";
+  std::string method;
 };
 
 struct SeedResult {
@@ -366,16 +370,10 @@ void run_seeds_study(const StudyOptions& options, Context& context) {
                dir, context);
 }
 
-struct PenaltyOptions {
-  std::string session_path;
+struct PenaltyOptions : CommonStudyOptions {
   std::string tau = "10..10000";
   int steps = 7;
   std::string method;
-  std::string out_dir = "study";
-  std::string emit_jobs;
-  int iterations = 0;
-  int threads = 0;
-  CLI::Option* iterations_option = nullptr;
 };
 
 struct PenaltyPoint {
@@ -519,17 +517,11 @@ void run_penalty_study(const PenaltyOptions& options, Context& context) {
                  dir, context);
 }
 
-struct DurationOptions {
-  std::string session_path;
+struct DurationOptions : CommonStudyOptions {
   std::string duration = "1.5..5";
   int steps = 6;
   int starts = 4;
   std::optional<double> torque_limit;
-  std::string out_dir = "study";
-  std::string emit_jobs;
-  int iterations = 0;
-  int threads = 0;
-  CLI::Option* iterations_option = nullptr;
 };
 
 struct DurationPoint {
@@ -807,6 +799,27 @@ void run_collect(const CollectOptions& options, Context& context) {
 
 }  // namespace
 
+// SESSION, --iterations, --threads, --out and --emit-jobs, the same on every study; `point` names
+// one point of the study in the help ("seed", "tau", "point") and `kind` its files.
+void add_common_study_options(CLI::App* cmd, CommonStudyOptions& options, const std::string& point,
+                              const std::string& kind) {
+  cmd->add_option("SESSION", options.session_path, "Session file (JSON)")->required();
+  options.iterations_option =
+      cmd->add_option("--iterations", options.iterations,
+                      "PSO iterations per " + point + " (default: optimizer.iterations)")
+          ->check(CLI::Range(0, 10'000'000));
+  cmd->add_option(
+         "--threads", options.threads,
+         (point == "seed" ? "Seeds" : "Points") + std::string(" run at once (0: all cores)"))
+      ->check(CLI::Range(0, 1024));
+  cmd->add_option("--out", options.out_dir,
+                  "Folder for " + kind + ".csv and " + kind + ".png (default: study)");
+  cmd->add_option("--emit-jobs", options.emit_jobs,
+                  "Write one `felis optimize` command per point to FILE (sessions in FILE.d/) "
+                  "instead of running them; `felis study collect FILE.d` gathers the results")
+      ->type_name("FILE");
+}
+
 void add_study_command(CLI::App& app, Context& context) {
   CLI::App* study = app.add_subcommand("study", "Studies over many optimisations: CSV and plot");
   study->require_subcommand(1, 1);
@@ -814,32 +827,18 @@ void add_study_command(CLI::App& app, Context& context) {
   CLI::App* seeds = study->add_subcommand(
       "seeds",
       "Optimise the session from each seed (in parallel): J, energy, terminal error, time");
-  seeds->add_option("SESSION", options->session_path, "Session file (JSON)")->required();
+  add_common_study_options(seeds, *options, "seed", "seeds");
   seeds->add_option("--seeds", options->seeds, "Seeds a..b (default 1..10)");
   seeds
       ->add_option("--method", options->method,
                    "pso, polish or pso+polish (default: the session's)")
       ->check(CLI::IsMember(optimizer_methods()));
-  options->iterations_option =
-      seeds
-          ->add_option("--iterations", options->iterations,
-                       "PSO iterations per seed (default: optimizer.iterations)")
-          ->check(CLI::Range(0, 10'000'000));
-  seeds->add_option("--threads", options->threads, "Seeds run at once (0: all cores)")
-      ->check(CLI::Range(0, 1024));
-  seeds->add_option("--out", options->out_dir,
-                    "Folder for seeds.csv and seeds.png (default: study)");
-  seeds
-      ->add_option("--emit-jobs", options->emit_jobs,
-                   "Write one `felis optimize` command per point to FILE (sessions in FILE.d/) "
-                   "instead of running them; `felis study collect FILE.d` gathers the results")
-      ->type_name("FILE");
   seeds->callback([options, &context] { run_seeds_study(*options, context); });
 
   auto penalty_options = std::make_shared<PenaltyOptions>();
   CLI::App* penalty = study->add_subcommand(
       "penalty", "Energy against terminal error as tau varies, and the x(T) = x_f optimum");
-  penalty->add_option("SESSION", penalty_options->session_path, "Session file (JSON)")->required();
+  add_common_study_options(penalty, *penalty_options, "tau", "penalty");
   penalty->add_option("--tau", penalty_options->tau,
                       "tau from a to b, log-spaced (default 10..10000)");
   penalty->add_option("--steps", penalty_options->steps, "Number of tau values (default 7)")
@@ -848,26 +847,11 @@ void add_study_command(CLI::App& app, Context& context) {
       ->add_option("--method", penalty_options->method,
                    "pso, polish or pso+polish (default: the session's)")
       ->check(CLI::IsMember(optimizer_methods()));
-  penalty_options->iterations_option =
-      penalty
-          ->add_option("--iterations", penalty_options->iterations,
-                       "PSO iterations per tau (default: optimizer.iterations)")
-          ->check(CLI::Range(0, 10'000'000));
-  penalty->add_option("--threads", penalty_options->threads, "Points run at once (0: all cores)")
-      ->check(CLI::Range(0, 1024));
-  penalty->add_option("--out", penalty_options->out_dir,
-                      "Folder for penalty.csv and penalty.png (default: study)");
-  penalty
-      ->add_option("--emit-jobs", penalty_options->emit_jobs,
-                   "Write one `felis optimize` command per point to FILE (sessions in FILE.d/) "
-                   "instead of running them; `felis study collect FILE.d` gathers the results")
-      ->type_name("FILE");
   penalty->callback([penalty_options, &context] { run_penalty_study(*penalty_options, context); });
   auto duration_options = std::make_shared<DurationOptions>();
   CLI::App* duration = study->add_subcommand(
       "duration", "Lowest energy and reachability of x(T) = x_f as T varies: spline vs Fourier");
-  duration->add_option("SESSION", duration_options->session_path, "Session file (JSON)")
-      ->required();
+  add_common_study_options(duration, *duration_options, "point", "duration");
   duration->add_option("--T", duration_options->duration,
                        "Flip times a..b [s], rounded to whole RK4 steps (default 1.5..5)");
   duration->add_option("--steps", duration_options->steps, "Number of flip times (default 6)")
@@ -877,20 +861,6 @@ void add_study_command(CLI::App& app, Context& context) {
                    "Bound the PSO's knot values / coefficients by ±u and count a flip as "
                    "reachable only when max|u(t)| <= u")
       ->check(CLI::PositiveNumber);
-  duration_options->iterations_option =
-      duration
-          ->add_option("--iterations", duration_options->iterations,
-                       "PSO iterations per point (default: optimizer.iterations)")
-          ->check(CLI::Range(0, 10'000'000));
-  duration->add_option("--threads", duration_options->threads, "Points run at once (0: all cores)")
-      ->check(CLI::Range(0, 1024));
-  duration->add_option("--out", duration_options->out_dir,
-                       "Folder for duration.csv and duration.png (default: study)");
-  duration
-      ->add_option("--emit-jobs", duration_options->emit_jobs,
-                   "Write one `felis optimize` command per point to FILE (sessions in FILE.d/) "
-                   "instead of running them; `felis study collect FILE.d` gathers the results")
-      ->type_name("FILE");
   duration
       ->add_option("--starts", duration_options->starts,
                    "Deterministic starts per point (PSO seeds seed, seed + 1, ...), the best kept "
