@@ -352,7 +352,10 @@ std::map<std::string, std::string> snapshot(const fs::path& root) {
     const fs::file_status status = entry.symlink_status();
     std::string description = std::to_string(static_cast<int>(status.type())) + " " +
                               std::to_string(static_cast<int>(status.permissions()));
-    if (status.type() == fs::file_type::regular) description += " " + read_bytes(entry.path());
+    if (status.type() == fs::file_type::regular) {
+      description += ' ';
+      description += read_bytes(entry.path());  // not " " + …: GCC 12 warns falsely (-Wrestrict)
+    }
     entries[fs::relative(entry.path(), root).string()] = description;
   }
   return entries;

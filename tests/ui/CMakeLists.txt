@@ -1,4 +1,7 @@
 # Tests of the renderer: headless pictures inspected pixel by pixel, and the window path under Xvfb.
+if(NOT TARGET felis_ui)  # FELIS_BUILD_UI=OFF
+  return()
+endif()
 felis_test(ui_tests
   render_test.cpp
   plot_test.cpp

@@ -1,3 +1,7 @@
+# Workbench tests (the UI is built only with FELIS_BUILD_UI=ON).
+if(NOT TARGET felis_workbench)
+  return()
+endif()
 felis_test(workbench_tests
   runner_test.cpp
   history_test.cpp
