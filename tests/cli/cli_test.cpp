@@ -145,7 +145,7 @@ TEST_F(Cli, BadSessionsExitTwoAndWriteNothing) {
       {"particles", [](json& d) { d["optimizer"]["pso"]["particles"] = 0; },
        "/optimizer/pso/particles"},
       {"tau", [](json& d) { d["problem"]["penalty"] = -1; },
-       "/problem/penalty: expected a number in [0, ∞)"},
+       "/problem/penalty: expected a number in [0, 1000000]"},
       {"x0", [](json& d) { d["problem"]["x0"][3] = "pi/"; },
        "/problem/x0/3: expected a finite number (or an angle"},
       {"bend", [](json& d) { d["problem"]["x0"][0] = 3.5; },

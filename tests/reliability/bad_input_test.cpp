@@ -189,7 +189,7 @@ const std::vector<BadInput>& cases() {
       {"negative-penalty",
        file(edited([](Json& d) { d["problem"]["penalty"] = -1.0; })),
        {"validate", "bad.json"},
-       "felis: error: bad.json: /problem/penalty: expected a number in [0, ∞), got -1.0"},
+       "felis: error: bad.json: /problem/penalty: expected a number in [0, 1000000], got -1.0"},
       {"nonzero-fixed-end",
        file(edited([](Json& d) { d["controls"]["knots"][0][0] = 1.5; })),
        {"validate", "bad.json"},

@@ -103,7 +103,7 @@ void expect_set_error(const std::string& assignment, const std::string& path,
 TEST(ApplySetting, RejectsBadInputWithTheKey) {
   expect_set_error("problem.penalti=3", "--set problem.penalti",
                    "did you mean \"problem.penalty\"");
-  expect_set_error("problem.penalty=-1", "--set problem.penalty", "[0, ∞)");
+  expect_set_error("problem.penalty=-1", "--set problem.penalty", "[0, 1000000]");
   expect_set_error("problem.penalty=abc", "--set problem.penalty", "got \"abc\"");
   expect_set_error("problem.penalty=1.5x", "--set problem.penalty", "got \"1.5x\"");
   expect_set_error("problem.x0.0=4", "--set problem.x0.0", "(0, π)");

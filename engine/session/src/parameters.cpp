@@ -233,9 +233,10 @@ std::vector<Parameter> build_table() {
   add_states(rows, true, std::make_integer_sequence<int, kStateDim>{});
   add_states(rows, false, std::make_integer_sequence<int, kStateDim>{});
   rows.push_back(real(
-      "problem.penalty", problem.penalty, 0.0, kInf, false, true, "",
-      "τ, weight of the terminal error ‖x(T) − x_f‖² in J", true,
-      [](const Session& s) -> ParameterValue { return s.problem.penalty; },
+      "problem.penalty", problem.penalty, 0.0, 1e6, false, false, "",
+      "τ, weight of the terminal error ‖x(T) − x_f‖² in J (at most 1e6, so that a feasible J stays "
+      "below the infeasible candidates' 1e10)",
+      true, [](const Session& s) -> ParameterValue { return s.problem.penalty; },
       [](Session& s, const ParameterValue& v) { s.problem.penalty = as_real(v); }));
   rows.push_back(choice(
       "problem.integrator", "rk4", {"rk4", "dopri5"},
