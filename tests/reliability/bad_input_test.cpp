@@ -370,11 +370,12 @@ TEST_P(BadInputTest, OneMessageExitTwoNothingWritten) {
   const fs::path folder = folder_template;
   // Writable by the unprivileged user too, so "nothing written" is felis's choice, not a denial.
   fs::permissions(folder, fs::perms::all);
-  if (c.unprivileged && !felis::reliability::can_drop_privileges(folder)) {
+  if (c.unprivileged && !felis::reliability::can_drop_privileges(folder, FELIS_BINARY)) {
     fs::remove_all(folder);
     GTEST_SKIP() << c.name
-                 << ": needs to run felis as an unprivileged user (root ignores permissions) and "
-                    "this process cannot setuid";
+                 << ": needs to run felis as an unprivileged user (root ignores permissions), and "
+                    "this process cannot setuid or that user cannot reach "
+                 << FELIS_BINARY;
   }
   c.setup(folder);
   const auto before = snapshot(folder);

@@ -115,11 +115,13 @@ inline Outcome run_program(const std::string& program, const std::vector<std::st
   return outcome;
 }
 
-// True when this process can run children as another user (root, and setuid allowed).
-inline bool can_drop_privileges(const std::filesystem::path& folder) {
+// True when this process can run `program` as another user: root, setuid allowed, and the program
+// reachable by that user (a clone under /root, mode 0700, is not).
+inline bool can_drop_privileges(const std::filesystem::path& folder, const std::string& program) {
   if (::geteuid() != 0) return false;
-  const Outcome probe = run_program("/bin/sh", {"-c", "test \"$(id -u)\" = 65534"}, folder, true,
-                                    std::chrono::seconds(10));
+  const Outcome probe =
+      run_program("/bin/sh", {"-c", "test \"$(id -u)\" = 65534 && test -x \"$0\"", program}, folder,
+                  true, std::chrono::seconds(10));
   return probe.exit_code == 0;
 }
 
