@@ -81,12 +81,7 @@ int run_pso(Session& session, const OptimizeOptions& options, int iterations, Co
 
   const Evaluation best = problem.evaluate(swarm.global_best);
   set_decision_vector(session, swarm.global_best);
-  RunResult result;
-  result.cost = best.cost;
-  result.energy = best.energy;
-  result.terminal_error = best.terminal_error;
-  result.final_state = best.final_state;
-  result.feasible = best.feasible();
+  RunResult result = RunResult::from_evaluation(best);
   result.history = swarm.history;
   result.iterations = swarm.iteration;
   result.evaluations = swarm.evaluations;

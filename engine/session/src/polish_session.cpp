@@ -257,12 +257,7 @@ void store_method_state(Session& session, const FlipProblem& problem, const Meth
   const MethodBest best = best_of(state);
   const Evaluation e = problem.evaluate(best.decision);
   set_decision_vector(session, best.decision);
-  RunResult r;
-  r.cost = e.cost;
-  r.energy = e.energy;
-  r.terminal_error = e.terminal_error;
-  r.final_state = e.final_state;
-  r.feasible = e.feasible();
+  RunResult r = RunResult::from_evaluation(e);
   if (!state.swarm.empty()) {
     r.history = state.swarm.history;
     r.iterations = state.swarm.iteration;

@@ -103,6 +103,18 @@ struct RunResult {
   std::optional<Swarm> swarm;  // the PSO's state, to continue the run exactly
   // The polish runs' state (felis/polish_session.hpp), to continue them exactly (null when absent).
   Json polish;
+
+  // J, energy, x(T), the terminal error and feasibility from an evaluation of the best controls;
+  // the run's history, counts, time and state are left for the caller.
+  [[nodiscard]] static RunResult from_evaluation(const Evaluation& best) {
+    RunResult r;
+    r.cost = best.cost;
+    r.energy = best.energy;
+    r.terminal_error = best.terminal_error;
+    r.final_state = best.final_state;
+    r.feasible = best.feasible();
+    return r;
+  }
 };
 
 struct Session {
