@@ -30,7 +30,7 @@ TEST(ScriptParse, EveryErrorNamesTheAction) {
                             {"set": "problem.tau", "value": 3}])"),
             "s.json: /3/set: unknown parameter 'problem.tau' (did you mean 'problem.T'?)");
   EXPECT_EQ(script_error(R"([{"set": "problem.penalty", "value": -1}])"),
-            "s.json: /0/value: expected a number in [0, ∞), got \"-1\"");
+            "s.json: /0/value: expected a number in [0, 1000000], got \"-1\"");
   EXPECT_EQ(script_error(R"([{"set": "problem.penalty"}])"),
             "s.json: /0: \"set\" needs a \"value\"");
   EXPECT_NE(script_error(R"([{"clack": "Optimise"}])").find("/0: unknown action \"clack\""),
