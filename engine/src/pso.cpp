@@ -46,18 +46,13 @@ double counter_uniform(std::uint64_t seed, std::uint64_t a, std::uint64_t b, std
 void validate(const PsoSettings& s) {
   require(s.particles >= 1, "particles must be >= 1, got " + std::to_string(s.particles));
   require(s.particles <= 100000, "particles must be <= 100000, got " + std::to_string(s.particles));
-  require(std::isfinite(s.inertia) && s.inertia >= 0.0,
-          "inertia (omega) must be a finite number >= 0, got " + format_number(s.inertia));
-  require(std::isfinite(s.cognitive) && s.cognitive >= 0.0,
-          "cognitive (c1) must be a finite number >= 0, got " + format_number(s.cognitive));
-  require(std::isfinite(s.social) && s.social >= 0.0,
-          "social (c2) must be a finite number >= 0, got " + format_number(s.social));
+  require_finite_nonnegative(s.inertia, "inertia (omega)");
+  require_finite_nonnegative(s.cognitive, "cognitive (c1)");
+  require_finite_nonnegative(s.social, "social (c2)");
   require(std::isfinite(s.init_low) && std::isfinite(s.init_high) && s.init_low < s.init_high,
           "initial box must have finite init_low < init_high, got [" + format_number(s.init_low) +
               ", " + format_number(s.init_high) + "]");
-  require(
-      std::isfinite(s.initial_velocity) && s.initial_velocity >= 0.0,
-      "initial_velocity must be a finite number >= 0, got " + format_number(s.initial_velocity));
+  require_finite_nonnegative(s.initial_velocity, "initial_velocity");
   if (s.bound_low || s.bound_high) {
     require(s.bound_low.has_value() && s.bound_high.has_value(),
             "bounds need both bound_low and bound_high");

@@ -2,6 +2,7 @@
 // throws std::invalid_argument with that message. Shared by the engine's and the polish's settings.
 #pragma once
 
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -17,6 +18,12 @@ inline std::string format_number(double value) {
 
 inline void require(bool ok, const std::string& message) {
   if (!ok) throw std::invalid_argument(message);
+}
+
+// "NAME must be a finite number >= 0, got VALUE" unless value is finite and at least zero.
+inline void require_finite_nonnegative(double value, const std::string& name) {
+  require(std::isfinite(value) && value >= 0.0,
+          name + " must be a finite number >= 0, got " + format_number(value));
 }
 
 }  // namespace felis

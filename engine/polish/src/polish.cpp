@@ -71,12 +71,9 @@ void validate(const PolishSettings& s) {
           "max_evaluations must be in [1, 10000000], got " + std::to_string(s.max_evaluations));
   require(s.max_rounds >= 1 && s.max_rounds <= 100'000,
           "max_rounds must be in [1, 100000], got " + std::to_string(s.max_rounds));
-  require(std::isfinite(s.ftol_rel) && s.ftol_rel >= 0.0,
-          "ftol_rel must be a finite number >= 0, got " + format_number(s.ftol_rel));
-  require(std::isfinite(s.xtol_rel) && s.xtol_rel >= 0.0,
-          "xtol_rel must be a finite number >= 0, got " + format_number(s.xtol_rel));
-  require(std::isfinite(s.converged_rel) && s.converged_rel >= 0.0,
-          "converged_rel must be a finite number >= 0, got " + format_number(s.converged_rel));
+  require_finite_nonnegative(s.ftol_rel, "ftol_rel");
+  require_finite_nonnegative(s.xtol_rel, "xtol_rel");
+  require_finite_nonnegative(s.converged_rel, "converged_rel");
   require(s.memory >= 1 && s.memory <= 1000,
           "memory must be in [1, 1000], got " + std::to_string(s.memory));
   require(std::isfinite(s.constraint_tol) && s.constraint_tol > 0.0,
