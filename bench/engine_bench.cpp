@@ -14,17 +14,10 @@ felis::FlipProblem paper_problem() {
                             std::make_shared<felis::CubicSplineBasis>(2.5, 5, true));
 }
 
-Eigen::VectorXd paper_optimum() {
-  Eigen::VectorXd z(12);
-  z << 1.8478, 2.0056, 6.3784, 2.2741, -2.0944, 0.2825, -1.0456, 1.1589, -2.3531, -0.4120, 2.3566,
-      1.1113;
-  return z;
-}
-
 void BM_FitnessOneEvaluation(benchmark::State& state) {
   const felis::FlipProblem problem = paper_problem();
   felis::FlipProblem::Workspace work = problem.make_workspace();
-  Eigen::VectorXd z = paper_optimum();
+  Eigen::VectorXd z = felis::paper_printed_optimum();
   for (auto _ : state) {
     benchmark::DoNotOptimize(problem.fitness(z.data(), work));
     benchmark::ClobberMemory();
@@ -37,7 +30,7 @@ BENCHMARK(BM_FitnessOneEvaluation);
 void BM_FitnessSwarmOfTwenty(benchmark::State& state) {
   const felis::FlipProblem problem = paper_problem();
   Eigen::MatrixXd positions(12, 20);
-  for (int i = 0; i < 20; ++i) positions.col(i) = paper_optimum() * (0.5 + 0.05 * i);
+  for (int i = 0; i < 20; ++i) positions.col(i) = felis::paper_printed_optimum() * (0.5 + 0.05 * i);
   Eigen::VectorXd costs(20);
   felis::FlipProblem::Workspace work = problem.make_workspace();
   for (auto _ : state) {

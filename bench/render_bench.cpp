@@ -12,14 +12,6 @@
 
 namespace {
 
-Eigen::VectorXd paper_optimum() {
-  Eigen::VectorXd z(12);
-  z << 1.8478, 2.0056, 6.3784, 2.2741,   //
-      -2.0944, 0.2825, -1.0456, 1.1589,  //
-      -2.3531, -0.4120, 2.3566, 1.1113;
-  return z;
-}
-
 felis::FlipProblem paper_problem() {
   return felis::FlipProblem(felis::ModelParams{}, felis::ProblemSettings{},
                             std::make_shared<felis::CubicSplineBasis>(2.5, 5, true));
@@ -28,8 +20,8 @@ felis::FlipProblem paper_problem() {
 felis::ui::ViewModel paper_view() {
   std::vector<double> history;
   for (int i = 0; i <= 500; ++i) history.push_back(60.0 + 3000.0 / (1.0 + i));
-  felis::ui::ViewModel view =
-      felis::ui::make_view_model(paper_problem(), paper_optimum(), history, "paper replay");
+  felis::ui::ViewModel view = felis::ui::make_view_model(
+      paper_problem(), felis::paper_printed_optimum(), history, "paper replay");
   view.reference_cost = 64.81;
   return view;
 }
@@ -146,7 +138,7 @@ BENCHMARK(BM_PngSnapshotWithNewRenderer)->Unit(benchmark::kMillisecond)->MinTime
 
 void BM_ViewModel(benchmark::State& state) {
   const felis::FlipProblem problem = paper_problem();
-  const Eigen::VectorXd z = paper_optimum();
+  const Eigen::VectorXd z = felis::paper_printed_optimum();
   for (auto _ : state) {
     benchmark::DoNotOptimize(felis::ui::make_view_model(problem, z));
   }

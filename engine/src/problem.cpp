@@ -33,6 +33,14 @@ State paper_printed_target_state() {
   return x;
 }
 
+Eigen::VectorXd paper_printed_optimum() {
+  Eigen::VectorXd z(12);
+  z << 1.8478, 2.0056, 6.3784, 2.2741,   // ζ1 (u1)
+      -2.0944, 0.2825, -1.0456, 1.1589,  // ζ2 (u2)
+      -2.3531, -0.4120, 2.3566, 1.1113;  // ζ3 (u3)
+  return z;
+}
+
 void validate(const ProblemSettings& s) {
   rk4_step_count(s.duration, s.dt);  // throws for T ≤ 0, dt ≤ 0, non-integer T/dt
   if (!std::isfinite(s.penalty) || s.penalty < 0.0) {

@@ -15,18 +15,9 @@ std::shared_ptr<const ControlBasis> paper_spline() {
   return std::make_shared<CubicSplineBasis>(2.5, 5, true);
 }
 
-// ζ1, ζ2, ζ3 of paper Sec. V.A without their fixed zero ends.
-Eigen::VectorXd paper_optimum() {
-  Eigen::VectorXd z(12);
-  z << 1.8478, 2.0056, 6.3784, 2.2741,   //
-      -2.0944, 0.2825, -1.0456, 1.1589,  //
-      -2.3531, -0.4120, 2.3566, 1.1113;
-  return z;
-}
-
 TEST(PaperReplay, ReproducesModelFigures) {
   const FlipProblem problem(ModelParams{}, ProblemSettings{}, paper_spline());
-  const Evaluation e = problem.evaluate(paper_optimum());
+  const Evaluation e = problem.evaluate(paper_printed_optimum());
   ASSERT_TRUE(e.feasible());
   EXPECT_NEAR(e.energy, 34.672, 5e-4);
   EXPECT_NEAR(e.cost, 1847.30, 5e-2);
@@ -43,15 +34,15 @@ TEST(PaperReplay, PrintedTargetGivesADifferentCost) {
   printed.target = paper_printed_target_state();
   const FlipProblem intended(ModelParams{}, ProblemSettings{}, paper_spline());
   const FlipProblem as_printed(ModelParams{}, printed, paper_spline());
-  const double j_intended = intended.fitness(paper_optimum());
-  const double j_printed = as_printed.fitness(paper_optimum());
+  const double j_intended = intended.fitness(paper_printed_optimum());
+  const double j_printed = as_printed.fitness(paper_printed_optimum());
   // Moving π from χ2 to χ1 adds 194.85·(Δ²) for both components: far worse for the replay.
   EXPECT_GT(j_printed, j_intended + 1000.0);
 }
 
 TEST(Fitness, FastPathEqualsFullEvaluationBitForBit) {
   const FlipProblem problem(ModelParams{}, ProblemSettings{}, paper_spline());
-  Eigen::VectorXd z = paper_optimum();
+  Eigen::VectorXd z = paper_printed_optimum();
   for (int trial = 0; trial < 5; ++trial) {
     z = z * 0.9 + Eigen::VectorXd::Constant(12, 0.1 * trial);
     EXPECT_EQ(problem.fitness(z), problem.evaluate(z).cost);
@@ -62,7 +53,8 @@ TEST(Fitness, EnergyTermIsTheClosedFormAndPenaltyScales) {
   ProblemSettings no_penalty;
   no_penalty.penalty = 0.0;
   const FlipProblem problem(ModelParams{}, no_penalty, paper_spline());
-  EXPECT_DOUBLE_EQ(problem.fitness(paper_optimum()), paper_spline()->energy(paper_optimum()));
+  EXPECT_DOUBLE_EQ(problem.fitness(paper_printed_optimum()),
+                   paper_spline()->energy(paper_printed_optimum()));
 }
 
 TEST(Fitness, InfeasibleCandidateIsLargeFiniteAndGraded) {
@@ -74,7 +66,7 @@ TEST(Fitness, InfeasibleCandidateIsLargeFiniteAndGraded) {
   EXPECT_GE(e.cost, kInfeasibleCost);
   EXPECT_EQ(problem.fitness(wild), e.cost);
   // Non-finite coefficients: still a finite cost, never NaN.
-  Eigen::VectorXd nan = paper_optimum();
+  Eigen::VectorXd nan = paper_printed_optimum();
   nan[3] = std::nan("");
   EXPECT_TRUE(std::isfinite(problem.fitness(nan)));
   EXPECT_GE(problem.fitness(nan), kInfeasibleCost);
@@ -85,8 +77,8 @@ TEST(Fitness, Dopri5IntegratorGivesNearlyTheSameCost) {
   settings.integrator = Integrator::kDopri5;
   const FlipProblem dopri(ModelParams{}, settings, paper_spline());
   const FlipProblem rk4(ModelParams{}, ProblemSettings{}, paper_spline());
-  const double a = dopri.fitness(paper_optimum());
-  const double b = rk4.fitness(paper_optimum());
+  const double a = dopri.fitness(paper_printed_optimum());
+  const double b = rk4.fitness(paper_printed_optimum());
   EXPECT_NE(a, b);
   EXPECT_NEAR(a, b, 1e-2 * b);  // RK4 at h = 0.05 is accurate to well under a percent here
 }
@@ -121,7 +113,7 @@ TEST(FitnessBatch, EveryLaneWidthGivesTheScalarBits) {
   Eigen::MatrixXd decisions(problem.dimension(), count);
   for (int c = 0; c < count; ++c)
     for (int j = 0; j < problem.dimension(); ++j) decisions(j, c) = value(rng);
-  decisions.col(3) = paper_optimum();
+  decisions.col(3) = paper_printed_optimum();
   decisions.col(5).setConstant(80.0);  // leaves the domain early
   decisions(2, 7) = std::nan("");
   FlipProblem::Workspace work = problem.make_workspace();

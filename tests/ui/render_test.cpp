@@ -254,7 +254,7 @@ TEST(ViewModel, InterpolationMatchesTheSamplesAndLanding) {
   fine.dt = 0.005;
   const FlipProblem fine_problem(ModelParams{}, fine,
                                  std::make_shared<CubicSplineBasis>(2.5, 5, true));
-  const Trajectory reference = fine_problem.simulate(test::paper_optimum());
+  const Trajectory reference = fine_problem.simulate(paper_printed_optimum());
   const State mid = state_at(view, reference.time[55]);  // t = 0.275 s, between RK4 samples
   EXPECT_LT((mid - reference.states[55]).norm(), 2e-3);
   // χ2(T) = 3.038 on this replay: within the landing tolerance of π; zero torques do not land.

@@ -16,21 +16,13 @@
 
 namespace felis::ui::test {
 
-inline Eigen::VectorXd paper_optimum() {
-  Eigen::VectorXd z(12);
-  z << 1.8478, 2.0056, 6.3784, 2.2741,   //
-      -2.0944, 0.2825, -1.0456, 1.1589,  //
-      -2.3531, -0.4120, 2.3566, 1.1113;
-  return z;
-}
-
 inline FlipProblem paper_problem() {
   return FlipProblem(ModelParams{}, ProblemSettings{},
                      std::make_shared<CubicSplineBasis>(2.5, 5, true));
 }
 
 inline ViewModel paper_view(std::vector<double> history = {}) {
-  ViewModel view = make_view_model(paper_problem(), paper_optimum(), std::move(history),
+  ViewModel view = make_view_model(paper_problem(), paper_printed_optimum(), std::move(history),
                                    "paper replay", "the printed optimum of Sec. V.A");
   view.reference_cost = 64.81;
   return view;

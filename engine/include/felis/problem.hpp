@@ -18,6 +18,9 @@ namespace felis {
 State paper_initial_state();
 State paper_target_state();          // the intended target (MODEL.md, inconsistency 1)
 State paper_printed_target_state();  // as printed in Table I: π on χ1
+// The paper's printed optimum ζ1, ζ2, ζ3 (Sec. V.A) without their fixed zero ends: the 12 free
+// values of the spline with N = 5 and zero ends (MODEL.md, inconsistency 2).
+Eigen::VectorXd paper_printed_optimum();
 
 struct ProblemSettings {
   double duration = 2.5;  // T [s]
