@@ -35,7 +35,8 @@ std::string run_method_optimize(Session& session, const std::string& session_pat
   Progress progress(context, std::max(0, state.pso_target - first_iteration));
   const InterruptGuard interrupt;
   bool interrupted = false;
-  while (advance(problem, settings, state)) {
+  const MethodDriver driver(settings);
+  while (driver.advance(problem, state)) {
     if (uses_pso(settings.method) && state.polished_at < 0) {
       progress.update(state.swarm.iteration - first_iteration, state.swarm.global_best_cost,
                       state.swarm.evaluations - first_evaluations);
@@ -50,7 +51,7 @@ std::string run_method_optimize(Session& session, const std::string& session_pat
     *context.err << "optimize: interrupted; the session is saved and `felis optimize SESSION "
                     "--iterations 0` finishes this run exactly\n"
                  << std::flush;
-    context.exit_code = kInterruptedExitCode;
+    context.exit_code = interrupt.exit_code();
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();

@@ -13,5 +13,5 @@ add_library(felis_polish
   src/method.cpp
 )
 target_include_directories(felis_polish PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(felis_polish PUBLIC felis_engine PRIVATE ${FELIS_NLOPT_TARGET} OpenMP::OpenMP_CXX)
+target_link_libraries(felis_polish PUBLIC felis_engine PRIVATE ${FELIS_NLOPT_TARGET})
 target_compile_options(felis_polish PRIVATE ${FELIS_WARNINGS})

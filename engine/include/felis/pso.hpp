@@ -88,6 +88,9 @@ class Pso {
   // Throws std::invalid_argument when the swarm does not fit the problem and these settings.
   void check_compatible(const FlipProblem& problem, const Swarm& swarm) const;
 
+  // The workers this PSO evaluates on (settings.threads in all), for other work between steps.
+  [[nodiscard]] ThreadPool& pool() const { return *pool_; }
+
  private:
   void evaluate(const FlipProblem& problem, Swarm& swarm) const;
 

@@ -1,8 +1,7 @@
 // The method driver: PSO, polish and pso+polish as one plan-then-advance loop over plain data.
 #include "felis/method.hpp"
 #include "felis/checks.hpp"
-
-#include <omp.h>
+#include "felis/thread_pool.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -147,53 +146,57 @@ void begin_run(const FlipProblem& problem, const MethodSettings& settings, Metho
   }
 }
 
-bool advance(const FlipProblem& problem, const MethodSettings& settings, MethodState& state) {
+MethodDriver::MethodDriver(const MethodSettings& settings)
+    : settings_(settings), pso_(settings.pso), polish_(settings.polish) {
+  validate(settings_);
+}
+
+bool MethodDriver::advance(const FlipProblem& problem, MethodState& state) const {
   if (uses_pso(state.method) && state.swarm.iteration < state.pso_target) {
-    Pso(settings.pso).step(problem, state.swarm);
+    pso_.step(problem, state.swarm);
     return true;
   }
   if (state.method == Method::kPsoPolish && state.polished_at < 0) {
-    const Polish polish(settings.polish);
     state.polishes.clear();
     for (const Eigen::VectorXd& s :
-         polish_starts(state.swarm, settings.candidates, settings.distinct_distance)) {
-      state.polishes.push_back(polish.initialize(problem, s));
+         polish_starts(state.swarm, settings_.candidates, settings_.distinct_distance)) {
+      state.polishes.push_back(polish_.initialize(problem, s));
     }
     state.polished_at = state.swarm.iteration;
     return true;
   }
   if (!uses_polish(state.method)) return false;
-  std::vector<int> pending;
+  std::vector<std::size_t> pending;
   for (std::size_t k = 0; k < state.polishes.size(); ++k) {
-    if (unfinished(state.polishes[k], state.polish_round_target)) {
-      pending.push_back(static_cast<int>(k));
-    }
+    if (unfinished(state.polishes[k], state.polish_round_target)) pending.push_back(k);
   }
   if (pending.empty()) return false;
-  const Polish polish(settings.polish);
-  const int count = static_cast<int>(pending.size());
-  const int threads = std::min(resolve_threads(settings.pso.threads), count);
   // Each polish is independent and deterministic: the thread that runs it cannot matter.
   std::vector<std::string> errors(pending.size());
-#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
-  for (int i = 0; i < count; ++i) {
+  pso_.pool().parallel_for(static_cast<int>(pending.size()), [&](int i) {
+    const auto k = static_cast<std::size_t>(i);
     try {
-      polish.step(problem, state.polishes[static_cast<std::size_t>(pending[i])]);
+      polish_.step(problem, state.polishes[pending[k]]);
     } catch (const std::exception& e) {
-      errors[static_cast<std::size_t>(i)] = e.what();
+      errors[k] = e.what();
     }
-  }
+  });
   for (const std::string& e : errors) {
     if (!e.empty()) throw std::invalid_argument(e);
   }
   return true;
 }
 
+bool advance(const FlipProblem& problem, const MethodSettings& settings, MethodState& state) {
+  return MethodDriver(settings).advance(problem, state);
+}
+
 void run_method(const FlipProblem& problem, const MethodSettings& settings, MethodState& state,
                 int iterations, const std::optional<Eigen::VectorXd>& start,
                 const std::function<void(const MethodState&)>& progress) {
   begin_run(problem, settings, state, iterations, start);
-  while (advance(problem, settings, state)) {
+  const MethodDriver driver(settings);
+  while (driver.advance(problem, state)) {
     if (progress) progress(state);
   }
 }

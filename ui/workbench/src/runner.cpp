@@ -127,7 +127,7 @@ void OptimiserRunner::prepare(const std::shared_ptr<const Session>& session) {
     problem_.reset();
     problem_.emplace(make_problem(*session));
     method_ = method_settings(*session);
-    if (!pso_ || !(pso_->settings() == method_.pso)) pso_.emplace(method_.pso);
+    if (!driver_ || !(driver_->settings() == method_)) driver_.emplace(method_);
     error_.clear();
   } catch (const std::exception& e) {
     problem_.reset();
@@ -136,7 +136,8 @@ void OptimiserRunner::prepare(const std::shared_ptr<const Session>& session) {
     return;
   }
   restart_reason_.clear();
-  if (!state_.swarm.empty()) restart_reason_ = incompatibility(*problem_, *pso_, state_.swarm);
+  if (!state_.swarm.empty())
+    restart_reason_ = incompatibility(*problem_, driver_->pso(), state_.swarm);
   if (restart_reason_.empty() && !state_.polishes.empty()) {
     try {
       const Polish polish(method_.polish);
@@ -229,7 +230,7 @@ void OptimiserRunner::take(RunCommand& command) {
       const auto clock = Clock::now();
       state_ = MethodState{};
       state_.method = method_.method;
-      state_.swarm = pso_->initialize(*problem_, command.decision);
+      state_.swarm = driver_->pso().initialize(*problem_, command.decision);
       seconds_ = seconds_since(clock);
       active_ = false;
       goal_ = done_ = 0;
@@ -245,7 +246,7 @@ void OptimiserRunner::take(RunCommand& command) {
       rate_ = 0.0;
       restart_reason_.clear();
       if (!state_.swarm.empty() && usable) {
-        restart_reason_ = incompatibility(*problem_, *pso_, state_.swarm);
+        restart_reason_ = incompatibility(*problem_, driver_->pso(), state_.swarm);
       }
       if (restart_reason_.empty() && usable) refresh_best(true);
       ++best_revision_;
@@ -278,12 +279,7 @@ void OptimiserRunner::iterate() {
   bool more = true;
   const bool pso_phase = uses_pso(state_.method) && state_.swarm.iteration < state_.pso_target;
   try {
-    if (pso_phase) {
-      // What advance() does for this unit, with the PSO kept between iterations.
-      pso_->step(*problem_, state_.swarm);
-    } else {
-      more = advance(*problem_, method_, state_);
-    }
+    more = driver_->advance(*problem_, state_);
   } catch (const std::exception& e) {
     error_ = e.what();
     active_ = false;

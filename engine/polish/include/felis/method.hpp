@@ -78,8 +78,25 @@ MethodBest best_of(const MethodState& state);
 void begin_run(const FlipProblem& problem, const MethodSettings& settings, MethodState& state,
                int iterations, const std::optional<Eigen::VectorXd>& start);
 
-// One unit of work (one PSO iteration, the choice of the polish starts, or one round of every
-// unfinished polish, these in parallel). Returns false, doing nothing, when the run is complete.
+// Advances runs of one set of settings, keeping its worker threads from one unit to the next.
+class MethodDriver {
+ public:
+  explicit MethodDriver(const MethodSettings& settings);  // validates; starts the workers
+
+  [[nodiscard]] const MethodSettings& settings() const { return settings_; }
+  [[nodiscard]] const Pso& pso() const { return pso_; }
+
+  // One unit of work (one PSO iteration, the choice of the polish starts, or one round of every
+  // unfinished polish, these in parallel). Returns false, doing nothing, when the run is complete.
+  bool advance(const FlipProblem& problem, MethodState& state) const;
+
+ private:
+  MethodSettings settings_;
+  Pso pso_;
+  Polish polish_;
+};
+
+// MethodDriver(settings).advance(problem, state): one unit with workers started for it alone.
 bool advance(const FlipProblem& problem, const MethodSettings& settings, MethodState& state);
 
 // begin_run, then advance until complete, calling progress (when set) after every unit.

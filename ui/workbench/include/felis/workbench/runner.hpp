@@ -106,7 +106,7 @@ class OptimiserRunner {
   // The worker's own state.
   std::shared_ptr<const Session> used_session_;
   std::optional<FlipProblem> problem_;
-  std::optional<Pso> pso_;  // the PSO phase, kept between iterations (its thread pool too)
+  std::optional<MethodDriver> driver_;  // kept between iterations (its thread pool too)
   MethodSettings method_;
   MethodState state_;
   std::uint64_t taken_ = 0;
