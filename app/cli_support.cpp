@@ -13,8 +13,9 @@ namespace felis::app {
 
 namespace {
 
-// A signal handler can only talk to the program through a flag like this one: it is the one piece
-// of global state of the executable, set by the handler and read by InterruptGuard.
+// A signal handler can only talk to the program through a flag like this one (the number of the
+// signal that asked to stop, 0 for none): the one piece of global state of the executable, set by
+// the handler and read by InterruptGuard.
 volatile std::sig_atomic_t interrupt_requested = 0;
 
 extern "C" void on_interrupt(int signal_number) {
@@ -23,7 +24,7 @@ extern "C" void on_interrupt(int signal_number) {
     std::raise(signal_number);
     return;
   }
-  interrupt_requested = 1;
+  interrupt_requested = signal_number;
 }
 
 }  // namespace
@@ -41,6 +42,10 @@ InterruptGuard::~InterruptGuard() {
 
 bool InterruptGuard::requested() const {
   return interrupt_requested != 0;
+}
+
+int InterruptGuard::exit_code() const {
+  return 128 + static_cast<int>(interrupt_requested);
 }
 
 void add_set_option(CLI::App& command, std::vector<std::string>& assignments) {

@@ -33,9 +33,6 @@ std::string format(const char* pattern, ...) __attribute__((format(printf, 1, 2)
 // "[2.4410, -7.4970, …]" with the given printf precision.
 std::string vector_text(const State& v, int precision);
 
-// Exit code of a run stopped by Ctrl-C after saving its session (128 + SIGINT, as shells do).
-inline constexpr int kInterruptedExitCode = 130;
-
 // While alive, the first SIGINT or SIGTERM only asks the run to stop after the current iteration,
 // so that its session is saved and can be continued exactly; a second one ends the program at
 // once. The previous handlers are restored on destruction.
@@ -46,6 +43,9 @@ class InterruptGuard {
   InterruptGuard(const InterruptGuard&) = delete;
   InterruptGuard& operator=(const InterruptGuard&) = delete;
   [[nodiscard]] bool requested() const;
+  // What a shell reports for the signal that stopped the run: 128 + its number (130 for Ctrl-C,
+  // 143 for SIGTERM). Only meaningful once requested().
+  [[nodiscard]] int exit_code() const;
 
  private:
   void (*previous_sigint_)(int) = nullptr;

@@ -74,7 +74,7 @@ int run_pso(Session& session, const OptimizeOptions& options, int iterations, Co
         "optimize: interrupted after %d of %d iterations; the session is saved "
         "and optimize continues it exactly\n",
         done, iterations);
-    context.exit_code = kInterruptedExitCode;
+    context.exit_code = interrupt.exit_code();
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -12,8 +12,8 @@ namespace felis::app {
 
 // Runs `iterations` more PSO iterations (pso+polish) and the polish, continuing the session's
 // stored run when it has one. `threads` overrides optimizer.pso.threads (never changes a result).
-// Ctrl-C stops after the current unit of work (exit code 130); the saved session then finishes
-// the run exactly with --iterations 0. Returns the text report of the polish starts.
+// Ctrl-C stops after the current unit of work (exit code 128 + the signal); the saved session then
+// finishes the run exactly with --iterations 0. Returns the text report of the polish starts.
 std::string run_method_optimize(Session& session, const std::string& session_path, int iterations,
                                 std::optional<int> threads, Context& context);
 

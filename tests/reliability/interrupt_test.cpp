@@ -39,12 +39,8 @@ TEST_P(InterruptTest, SavesASessionThatContinuesExactly) {
                   {"optimize", "paper.json", "--iterations", "10000000", "-o", "interrupted.json"},
                   folder, false, std::chrono::seconds(300), 1000, signal_number, "Ctrl-C");
   ASSERT_FALSE(interrupted.timed_out) << "felis did not stop on the signal";
-  // Not a success and not bad input (2); Ctrl-C gives what shells give, 128 + SIGINT.
-  EXPECT_NE(interrupted.exit_code, 0) << interrupted.err;
-  EXPECT_NE(interrupted.exit_code, 2) << interrupted.err;
-  if (signal_number == SIGINT) {
-    EXPECT_EQ(interrupted.exit_code, 130) << interrupted.err;
-  }
+  // What shells give for a process the signal ended: 128 + its number (130 SIGINT, 143 SIGTERM).
+  EXPECT_EQ(interrupted.exit_code, 128 + signal_number) << interrupted.err;
   EXPECT_NE(interrupted.err.find("interrupted"), std::string::npos) << interrupted.err;
   ASSERT_TRUE(fs::exists(folder / "interrupted.json")) << interrupted.err;
   const felis::Session saved = felis::load_session(folder / "interrupted.json");
