@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "felis/session.hpp"
+#include "script_input_check.hpp"
 #include "session_input_check.hpp"
 
 namespace {
@@ -35,9 +36,12 @@ std::string read_bytes(const fs::path& path) {
   return buffer.str();
 }
 
-void expect_sound(const std::vector<fs::path>& files) {
+using Check = std::optional<std::string> (*)(std::string_view);
+
+void expect_sound(const std::vector<fs::path>& files,
+                  Check check = felis::fuzz::session_input_defect) {
   for (const fs::path& file : files) {
-    const auto defect = felis::fuzz::session_input_defect(read_bytes(file));
+    const auto defect = check(read_bytes(file));
     EXPECT_FALSE(defect.has_value()) << file << ": " << defect.value_or("");
   }
 }
@@ -72,6 +76,26 @@ TEST(SessionFuzzReplay, CheckJudgesErrorsAndSessions) {
   EXPECT_FALSE(felis::fuzz::session_input_defect("{\"format\": 1}").has_value());
   EXPECT_FALSE(felis::fuzz::session_input_defect("{\"format\": \"felis-session\", \"version\": 1}")
                    .has_value());
+}
+
+TEST(ScriptFuzzReplay, CorpusInputsKeepTheReaderSound) {
+  const auto files = files_in(kFuzzDir / "corpus" / "script");
+  ASSERT_GE(files.size(), 20u);
+  expect_sound(files, felis::fuzz::script_input_defect);
+}
+
+TEST(ScriptFuzzReplay, RegressionInputsStayFixed) {
+  expect_sound(files_in(kFuzzDir / "regressions" / "script"), felis::fuzz::script_input_defect);
+}
+
+// The check must tell a sound reader's answers from broken ones: a good script passes, and so do
+// errors whose path leads into the document or to a member it lacks.
+TEST(ScriptFuzzReplay, CheckJudgesErrorsAndScripts) {
+  using felis::fuzz::script_input_defect;
+  EXPECT_FALSE(script_input_defect(R"([{"click": "Optimise"}, {"wait": "idle"}])").has_value());
+  EXPECT_FALSE(script_input_defect(R"([{"drag_knot": {"input": 1, "knot": 2}}])").has_value());
+  EXPECT_FALSE(script_input_defect("not json").has_value());
+  EXPECT_FALSE(script_input_defect(R"([{"set": "problem.penalty", "value": 5}])").has_value());
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <sys/types.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -25,6 +26,9 @@ const fs::path kSourceDir = FELIS_SOURCE_DIR;
 
 std::string preset_text() {
   return read_bytes(kSourceDir / "sessions" / "paper.json");
+}
+std::ptrdiff_t lines(const std::string& text) {
+  return std::count(text.begin(), text.end(), '\n');
 }
 Json preset() {
   return Json::parse(preset_text());
@@ -85,8 +89,13 @@ const std::vector<BadInput>& cases() {
       {"binary",
        file(std::string("\x1f\x8b\x08\0\0\0\0\0", 8)),
        {"validate", "bad.json"},
-       "felis: error: bad.json: invalid JSON at line 1, column 1: syntax error while parsing value "
-       "- invalid literal; last read: '<U+001F>'"},
+       "felis: error: bad.json: invalid JSON at line 1, column 4: a NUL byte (a binary or damaged "
+       "file)"},
+      {"nul-after-document",
+       file(preset_text() + std::string("\0trailing bytes", 15)),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: invalid JSON at line " + std::to_string(lines(preset_text()) + 1) +
+           ", column 1: a NUL byte (a binary or damaged file)"},
       {"wrong-root",
        file("[1, 2, 3]\n"),
        {"validate", "bad.json"},
@@ -110,6 +119,11 @@ const std::vector<BadInput>& cases() {
        {"validate", "bad.json"},
        "felis: error: bad.json: /problem/colour: unknown key \"colour\" (known here: T, dt, x0, "
        "xf, penalty, integrator, dopri5)"},
+      {"control-character-in-key",
+       file(edited([](Json& d) { d["problem"]["pen\nalty\u0001"] = 1; })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /problem/pen\\nalty\\u0001: unknown key \"pen\\nalty\\u0001\" "
+       "(did you mean \"penalty\"?)"},
       {"missing-format",
        file("{\"version\": 1}\n"),
        {"validate", "bad.json"},

@@ -48,7 +48,20 @@ TEST(ScriptParse, EveryErrorNamesTheAction) {
             "s.json: /0/key: unknown modifier \"hyper\" (ctrl, shift, alt)");
   EXPECT_NE(script_error(R"({"click": "Optimise"})").find("expected a JSON list"),
             std::string::npos);
-  EXPECT_NE(script_error("[{").find("not valid JSON"), std::string::npos);
+  // The JSON itself is read as sessions are: where, duplicates, numbers beyond a double.
+  EXPECT_EQ(script_error("[{"),
+            "s.json: invalid JSON at line 1, column 3: syntax error while parsing object key - "
+            "unexpected end of input; expected string literal");
+  EXPECT_EQ(
+      script_error(R"([{"frames": 1}, {"drag_knot": {"input": 1, "knot": 1, "value": 1e999}}])"),
+      "s.json: /1/drag_knot/value: expected a finite number, got 1e999");
+  EXPECT_EQ(script_error(R"([{"click": "Optimise", "click": "Stop"}])"),
+            "s.json: /0/click: duplicate key \"click\": a key may appear only once in an object");
+  EXPECT_EQ(script_error(" \n"),
+            "s.json: empty: a script is a JSON list of actions, e.g. [{\"click\": \"Optimise\"}]");
+  // A key's '/' and '~' are escaped in the path (RFC 6901), so the path leads to it.
+  EXPECT_EQ(script_error(R"([{"click": "Optimise", "a/b~": 1}])"),
+            "s.json: /0/a~1b~0: unexpected field in a \"click\" action");
   // Valid values of every kind parse.
   const auto ok = parse_script(
       R"([{"set": "problem.xf.4", "value": "pi"}, {"set": "controls.zero_ends", "value": false},

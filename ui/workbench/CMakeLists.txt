@@ -7,6 +7,6 @@ add_library(felis_workbench
   src/script.cpp
 )
 target_include_directories(felis_workbench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(felis_workbench PUBLIC felis_ui felis_session Threads::Threads
+target_link_libraries(felis_workbench PUBLIC felis_ui felis_script felis_session Threads::Threads
                                       PRIVATE PkgConfig::GLFW)
 target_compile_options(felis_workbench PRIVATE ${FELIS_WARNINGS})

@@ -18,6 +18,7 @@
 #include <limits>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "felis/parameters.hpp"
 #include "felis/polish_session.hpp"
@@ -33,20 +34,6 @@ std::string join_error(const std::string& source, const std::string& path,
   if (!source.empty()) text += source + ": ";
   if (!path.empty()) text += path + ": ";
   return text + message;
-}
-
-std::string escape_token(std::string_view token) {
-  std::string out;
-  for (char c : token) {
-    if (c == '~') {
-      out += "~0";
-    } else if (c == '/') {
-      out += "~1";
-    } else {
-      out += c;
-    }
-  }
-  return out;
 }
 
 // A JSON value as a short quote for an error message.
@@ -75,11 +62,50 @@ int free_values_per_input(const ControlsConfig& c) {
 
 }  // namespace
 
+std::string json_pointer_token(std::string_view token) {
+  std::string out;
+  for (char c : token) {
+    if (c == '~') {
+      out += "~0";
+    } else if (c == '/') {
+      out += "~1";
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+std::string printable(std::string_view text) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else if (byte < 0x20 || byte == 0x7f) {
+      out += "\\u00";
+      out += kHex[byte >> 4];
+      out += kHex[byte & 0xf];
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+// What the user reads is one line whatever the input held: control characters of a key, a value
+// or a file name are shown escaped. path() stays the exact pointer.
 SessionError::SessionError(std::string source, std::string path, std::string message)
-    : std::runtime_error(join_error(source, path, message)),
+    : std::runtime_error(join_error(printable(source), printable(path), printable(message))),
       source_(std::move(source)),
       path_(std::move(path)),
-      message_(std::move(message)) {}
+      message_(printable(message)) {}
 
 int ControlsConfig::values_per_input() const {
   return basis == BasisKind::kFourier ? 2 * harmonics + 1 : intervals + 1;
@@ -246,7 +272,7 @@ class Reader {
     for (const auto& item : value.items()) {
       if (std::find(known.begin(), known.end(), item.key()) != known.end()) continue;
       const std::string suggestion = nearest_key(item.key(), known);
-      fail(path + "/" + escape_token(item.key()),
+      fail(path + "/" + json_pointer_token(item.key()),
            "unknown key \"" + item.key() + "\"" +
                (suggestion.empty() ? std::string(" (known here: ") + list(known) + ")"
                                    : " (did you mean \"" + suggestion + "\"?)"));
@@ -334,7 +360,7 @@ void check_shape(const Json& node, const std::string& pointer, const Reader& rea
   reader.object(node, pointer);
   reader.only_keys(node, pointer, children);
   for (const auto& item : node.items()) {
-    const std::string child = pointer + "/" + escape_token(item.key());
+    const std::string child = pointer + "/" + json_pointer_token(item.key());
     if (is_special_leaf(child) || is_parameter_leaf(child)) continue;
     check_shape(item.value(), child, reader);
   }
@@ -534,12 +560,11 @@ Session read_current(const Json& doc, const Reader& reader) {
   return session;
 }
 
-// "invalid JSON at line 3, column 7: <nlohmann's reason>".
-std::string describe_parse_error(std::string_view text, const Json::parse_error& e) {
-  const std::size_t position = std::min<std::size_t>(e.byte > 0 ? e.byte - 1 : 0, text.size());
+// 1-based line and column of a byte offset.
+std::pair<std::size_t, std::size_t> line_and_column(std::string_view text, std::size_t offset) {
   std::size_t line = 1;
   std::size_t column = 1;
-  for (std::size_t i = 0; i < position; ++i) {
+  for (std::size_t i = 0; i < std::min(offset, text.size()); ++i) {
     if (text[i] == '\n') {
       ++line;
       column = 1;
@@ -547,6 +572,12 @@ std::string describe_parse_error(std::string_view text, const Json::parse_error&
       ++column;
     }
   }
+  return {line, column};
+}
+
+// "invalid JSON at line 3, column 7: <nlohmann's reason>".
+std::string describe_parse_error(std::string_view text, const Json::parse_error& e) {
+  const auto [line, column] = line_and_column(text, e.byte > 0 ? e.byte - 1 : 0);
   std::string reason = e.what();
   const std::size_t at = reason.find("column ");
   const std::size_t colon = at == std::string::npos ? std::string::npos : reason.find(": ", at);
@@ -587,10 +618,10 @@ struct DuplicateKeyFinder {
           found = true;
           key = name;
           for (std::size_t i = 0; i + 1 < stack.size(); ++i) {
-            path += "/" +
-                    (stack[i].object ? escape_token(stack[i].key) : std::to_string(stack[i].index));
+            path += "/" + (stack[i].object ? json_pointer_token(stack[i].key)
+                                           : std::to_string(stack[i].index));
           }
-          path += "/" + escape_token(name);
+          path += "/" + json_pointer_token(name);
         }
         frame.key = name;
         break;
@@ -622,7 +653,8 @@ std::string find_string(const Json& node, const std::string& wanted, const std::
     }
   } else if (node.is_object()) {
     for (auto it = node.cbegin(); it != node.cend(); ++it) {
-      std::string found = find_string(it.value(), wanted, pointer + "/" + escape_token(it.key()));
+      std::string found =
+          find_string(it.value(), wanted, pointer + "/" + json_pointer_token(it.key()));
       if (!found.empty()) return found;
     }
   }
@@ -655,12 +687,7 @@ std::string find_string(const Json& node, const std::string& wanted, const std::
       } catch (const Json::exception&) {
         // Another problem further on: report this one by its position below.
       }
-      std::size_t line = 1;
-      std::size_t column = 1;
-      for (std::size_t i = 0; i < at; ++i) {
-        column = text[i] == '\n' ? 1 : column + 1;
-        if (text[i] == '\n') ++line;
-      }
+      const auto [line, column] = line_and_column(text, at);
       reader.fail("", "invalid JSON at line " + std::to_string(line) + ", column " +
                           std::to_string(column) + ": " + literal + " is not a finite number");
     }
@@ -670,10 +697,13 @@ std::string find_string(const Json& node, const std::string& wanted, const std::
 
 }  // namespace
 
-Session parse_session(std::string_view text, std::string source_name) {
-  const Reader reader(std::move(source_name));
-  if (text.find_first_not_of(" \t\r\n") == std::string_view::npos) {
-    reader.fail("", "empty: a session is a JSON object {\"format\": \"felis-session\", ...}");
+Json parse_json(std::string_view text, const std::string& source_name) {
+  const Reader reader(source_name);
+  // nlohmann stops reading at a NUL byte, so "{...}\0anything" would load: refuse it here.
+  if (const std::size_t nul = text.find('\0'); nul != std::string_view::npos) {
+    const auto [line, column] = line_and_column(text, nul);
+    reader.fail("", "invalid JSON at line " + std::to_string(line) + ", column " +
+                        std::to_string(column) + ": a NUL byte (a binary or damaged file)");
   }
   Json doc;
   DuplicateKeyFinder duplicates;
@@ -688,6 +718,15 @@ Session parse_session(std::string_view text, std::string source_name) {
     reader.fail(duplicates.path, "duplicate key \"" + duplicates.key +
                                      "\": a key may appear only once in an object");
   }
+  return doc;
+}
+
+Session parse_session(std::string_view text, std::string source_name) {
+  const Reader reader(std::move(source_name));
+  if (text.find_first_not_of(" \t\r\n") == std::string_view::npos) {
+    reader.fail("", "empty: a session is a JSON object {\"format\": \"felis-session\", ...}");
+  }
+  Json doc = parse_json(text, reader.source());
   if (!doc.is_object()) {
     reader.fail("",
                 "expected a JSON object {\"format\": \"felis-session\", ...}, got " + quote(doc));

@@ -50,7 +50,8 @@ inline constexpr int kSessionFormatVersion = 1;
 inline constexpr const char* kSessionFormatName = "felis-session";
 
 // A bad session: where (the JSON pointer, e.g. "/problem/x0/3", empty for the whole document) and
-// what. what() reads "<source>: <path>: <message>" with the empty parts left out.
+// what. what() reads "<source>: <path>: <message>" with the empty parts left out, on one line:
+// control characters from the input are escaped (printable() below) in what() and message().
 class SessionError : public std::runtime_error {
  public:
   SessionError(std::string source, std::string path, std::string message);
@@ -136,6 +137,18 @@ const std::vector<std::string>& optimizer_methods();
 // Parses an angle: a JSON-style number or an expression "7pi/12", "-2pi", "pi", "5*pi/6",
 // "0.5π". Returns nullopt when the text is not one of these.
 std::optional<double> parse_angle(std::string_view text);
+
+// text with its control characters escaped as JSON escapes them ("\n", "\u001f"): a key, value
+// or file name quoted in a message keeps the message on one line.
+std::string printable(std::string_view text);
+
+// A key as one token of a JSON pointer (RFC 6901): '~' becomes "~0" and '/' becomes "~1".
+std::string json_pointer_token(std::string_view key);
+
+// Parses JSON text as every Felis file is read. Throws SessionError(source_name, path, message):
+// invalid JSON with its line and column, a number beyond a double's range with its JSON path when
+// the rest parses, a key repeated in an object with its path.
+Json parse_json(std::string_view text, const std::string& source_name);
 
 // Reads and validates a session. Every error is a SessionError with the JSON path; invalid JSON
 // reports line and column. source_name names the text in messages (usually the file name).

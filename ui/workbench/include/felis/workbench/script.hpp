@@ -1,12 +1,6 @@
-// Scripts of UI actions for `felis gui SESSION --headless --script SCRIPT.json --out DIR`: a JSON
-// list of actions replayed against the real widgets through ImGui's input (mouse position and
-// button, keys, typed characters), producing PNGs and sessions in DIR.
-//
-//   {"set": "problem.penalty", "value": 100}     type into the parameter's field (or click it)
-//   {"click": "Optimise"}                         click a button by its label
-//   {"drag_knot": {"input": 2, "knot": 3, "value": 1.5}}   drag a knot on the torque plot
-//   {"wait": "idle"}  {"wait_iterations": 20}     let the optimiser work
-//   {"snapshot": "before.png"}  {"save": "after.json"}  {"frames": 10}  {"key": "ctrl+z"}
+// The script player for `felis gui SESSION --headless --script SCRIPT.json --out DIR`: actions
+// (felis/workbench/script_format.hpp) replayed against the real widgets through ImGui's input
+// (mouse position and button, keys, typed characters), producing PNGs and sessions in DIR.
 #pragma once
 
 #include <filesystem>
@@ -14,8 +8,8 @@
 #include <string_view>
 #include <vector>
 
-#include "felis/parameters.hpp"
 #include "felis/ui/backend.hpp"
+#include "felis/workbench/script_format.hpp"
 #include "felis/workbench/workbench.hpp"
 
 namespace felis::ui {
@@ -23,36 +17,6 @@ class Renderer;
 }
 
 namespace felis::workbench {
-
-enum class ActionKind {
-  kSet,
-  kClick,
-  kDragKnot,
-  kWaitIdle,
-  kWaitIterations,
-  kSnapshot,
-  kSave,
-  kFrames,
-  kKey
-};
-
-struct ScriptAction {
-  ActionKind kind = ActionKind::kFrames;
-  std::string where;     // JSON pointer of the action for messages, e.g. "/3/set"
-  std::string name;      // set: parameter key; click: label; snapshot/save: file name; key: chord
-  std::string text;      // set: the value as typed into the field
-  ParameterValue value;  // set: the checked value
-  int input = 0;         // drag_knot: 1..3
-  int knot = 0;          // drag_knot: 0..N
-  double number = 0.0;   // drag_knot: the value [N·m]
-  int count = 0;         // frames, wait_iterations
-  int key = 0;           // key: index in ImGuiIO::KeysDown (workbench::keys)
-  bool ctrl = false, shift = false, alt = false;
-};
-
-// Reads and checks a script; errors are SessionError(source, "/3/set", "unknown parameter …").
-std::vector<ScriptAction> parse_script(std::string_view text, const std::string& source);
-std::vector<ScriptAction> load_script(const std::filesystem::path& path);
 
 struct ScriptOptions {
   std::filesystem::path out_dir;   // created when missing

@@ -1,0 +1,77 @@
+// The format of workbench scripts (`felis gui SESSION --headless --script SCRIPT.json`): a JSON
+// list of UI actions, read and checked here with no display library, so that the reader can be
+// fuzzed and tested on its own. The player that replays them is felis/workbench/script.hpp.
+//
+//   {"set": "problem.penalty", "value": 100}     type into the parameter's field (or click it)
+//   {"click": "Optimise"}                         click a button by its label
+//   {"drag_knot": {"input": 2, "knot": 3, "value": 1.5}}   drag a knot on the torque plot
+//   {"wait": "idle"}  {"wait_iterations": 20}     let the optimiser work
+//   {"snapshot": "before.png"}  {"save": "after.json"}  {"frames": 10}  {"key": "ctrl+z"}
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "felis/parameters.hpp"
+
+namespace felis::workbench {
+
+// Key indices in ImGuiIO::KeysDown: GLFW's key codes, which ImGui's GLFW backend uses, so the
+// shortcuts read the same keys with a window and with scripted input.
+namespace keys {
+inline constexpr int kSpace = 32;
+inline constexpr int kEscape = 256;
+inline constexpr int kEnter = 257;
+inline constexpr int kTab = 258;
+inline constexpr int kBackspace = 259;
+inline constexpr int kInsert = 260;
+inline constexpr int kDelete = 261;
+inline constexpr int kRight = 262;
+inline constexpr int kLeft = 263;
+inline constexpr int kDown = 264;
+inline constexpr int kUp = 265;
+inline constexpr int kPageUp = 266;
+inline constexpr int kPageDown = 267;
+inline constexpr int kHome = 268;
+inline constexpr int kEnd = 269;
+inline constexpr int kF1 = 290;
+inline constexpr int kF5 = 294;
+inline constexpr int kKeypadEnter = 335;
+// Letters are their upper-case ASCII code ('A' … 'Z').
+}  // namespace keys
+
+enum class ActionKind {
+  kSet,
+  kClick,
+  kDragKnot,
+  kWaitIdle,
+  kWaitIterations,
+  kSnapshot,
+  kSave,
+  kFrames,
+  kKey
+};
+
+struct ScriptAction {
+  ActionKind kind = ActionKind::kFrames;
+  std::string where;     // JSON pointer of the action for messages, e.g. "/3/set"
+  std::string name;      // set: parameter key; click: label; snapshot/save: file name; key: chord
+  std::string text;      // set: the value as typed into the field
+  ParameterValue value;  // set: the checked value
+  int input = 0;         // drag_knot: 1..3
+  int knot = 0;          // drag_knot: 0..N
+  double number = 0.0;   // drag_knot: the value [N·m]
+  int count = 0;         // frames, wait_iterations: 1..kMaxScriptCount
+  int key = 0;           // key: index in ImGuiIO::KeysDown (keys above)
+  bool ctrl = false, shift = false, alt = false;
+};
+
+inline constexpr int kMaxScriptCount = 10'000'000;  // frames and wait_iterations
+
+// Reads and checks a script; errors are SessionError(source, "/3/set", "unknown parameter …").
+std::vector<ScriptAction> parse_script(std::string_view text, const std::string& source);
+std::vector<ScriptAction> load_script(const std::filesystem::path& path);
+
+}  // namespace felis::workbench
