@@ -1,6 +1,7 @@
 // Rendering speed: one 1280×800 dashboard frame headless (target ≤ 10 ms on a 2-core llvmpipe
 // machine), the 3D view alone, a PNG snapshot end to end, and building the view model.
 #include <benchmark/benchmark.h>
+#include <imgui.h>
 
 #include <filesystem>
 #include <memory>
@@ -68,6 +69,13 @@ void BM_DashboardStaticFrameHeadless(benchmark::State& state) {
     renderer.render();
     renderer.end_frame();
   }
+  const ImDrawData* data = ImGui::GetDrawData();
+  int commands = 0;
+  for (int i = 0; i < data->CmdListsCount; ++i) commands += data->CmdLists[i]->CmdBuffer.Size;
+  // What the frame hands llvmpipe: ImGui's vertices, indices and draw commands.
+  state.counters["vertices"] = data->TotalVtxCount;
+  state.counters["indices"] = data->TotalIdxCount;
+  state.counters["draws"] = commands;
 }
 BENCHMARK(BM_DashboardStaticFrameHeadless)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
