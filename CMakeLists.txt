@@ -24,6 +24,11 @@ if(FELIS_WERROR)
 endif()
 add_compile_options(-ffp-contract=off)
 
+if(NOT FELIS_SANITIZE STREQUAL "")
+  # After the build type's -O3 on the command line, so it wins: a third of the build time, and
+  # reports with lines.
+  add_compile_options(-O1 -g)
+endif()
 if(FELIS_SANITIZE STREQUAL "address")
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
@@ -33,6 +38,11 @@ elseif(FELIS_SANITIZE STREQUAL "thread")
   add_link_options(-fsanitize=thread)
 elseif(NOT FELIS_SANITIZE STREQUAL "")
   message(FATAL_ERROR "FELIS_SANITIZE must be empty, address or thread, not '${FELIS_SANITIZE}'")
+endif()
+if(NOT FELIS_SANITIZE STREQUAL "")
+  # The sanitizers' default options and suppressions, linked into every executable (app, tests,
+  # benchmarks link_libraries() it).
+  add_library(felis_sanitizer_defaults OBJECT tests/sanitizers/defaults.cpp)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

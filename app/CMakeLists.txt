@@ -1,5 +1,8 @@
 # The felis executable: main.cpp owns the application context and registers one command per file
 # in commands/ (a new command is a new file there plus one line in main.cpp).
+if(TARGET felis_sanitizer_defaults)
+  link_libraries(felis_sanitizer_defaults)  # executables of a sanitizer build
+endif()
 file(GLOB FELIS_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
 # The commands that draw need the UI libraries; without FELIS_BUILD_UI the CLI builds without them.
 set(FELIS_UI_COMMAND_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/commands/render.cpp

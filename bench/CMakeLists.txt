@@ -1,4 +1,7 @@
 # Google Benchmark programs (speed and memory are measured here, never asserted in tests).
+if(TARGET felis_sanitizer_defaults)
+  link_libraries(felis_sanitizer_defaults)  # executables of a sanitizer build
+endif()
 find_package(benchmark REQUIRED)
 
 function(felis_benchmark name)

@@ -1,4 +1,7 @@
 # Tests mirror the source folders; every test binary is registered with ctest.
+if(TARGET felis_sanitizer_defaults)
+  link_libraries(felis_sanitizer_defaults)  # executables of a sanitizer build
+endif()
 find_package(GTest REQUIRED)
 include(GoogleTest)
 

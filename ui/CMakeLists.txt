@@ -32,9 +32,16 @@ target_link_libraries(felis_ui PUBLIC felis_engine PkgConfig::IMGUI
                                PRIVATE PkgConfig::OSMESA PkgConfig::GLFW)
 target_compile_options(felis_ui PRIVATE ${FELIS_WARNINGS})
 # Third-party source: ImGui's backend is compiled as shipped, with its own warning level.
+# Its loader (imgui_impl_opengl3_loader.h, 1.86) declares `GL3WglProc ptr[53]` in a union whose
+# other member holds the 54 functions it loads, so filling ptr[53] stays inside the union but is
+# out of the array's bounds: UBSan's bounds check is off for this one file.
+set(FELIS_IMGUI_OPENGL3_OPTIONS -w)
+if(FELIS_SANITIZE STREQUAL "address")
+  list(APPEND FELIS_IMGUI_OPENGL3_OPTIONS -fno-sanitize=bounds)
+endif()
 set_source_files_properties(src/imgui_opengl3.cpp PROPERTIES
   COMPILE_DEFINITIONS "FELIS_IMGUI_OPENGL3_SOURCE=\"${FELIS_IMGUI_OPENGL3_SOURCE}\""
   INCLUDE_DIRECTORIES "/usr/include/imgui/backends"
-  COMPILE_OPTIONS "-w")
+  COMPILE_OPTIONS "${FELIS_IMGUI_OPENGL3_OPTIONS}")
 target_include_directories(felis_ui PRIVATE /usr/include/imgui/backends)
 add_subdirectory(workbench)

@@ -191,8 +191,11 @@ TEST_F(WorkbenchFixture, ScriptKeysUndoAndRedoAndUnknownButtonsFail) {
 // No frame waits for an iteration: with one iteration taking long (many particles, dopri5), many
 // frames are drawn while the iteration count stays the same.
 TEST_F(WorkbenchFixture, FramesKeepComingWhileAnIterationRuns) {
+  // One iteration of 200 particles under dopri5 at rtol 1e-12 lasts ~40 frames in a release build
+  // and about as many under the sanitizers, which slow frames and iterations alike; every
+  // iteration started must end before the test does, so it is kept that short.
   Session slow;
-  slow.optimizer.pso.particles = 1000;
+  slow.optimizer.pso.particles = 200;
   slow.optimizer.pso.threads = 1;
   slow.problem.integrator = Integrator::kDopri5;
   slow.problem.dopri5.rtol = 1e-12;
