@@ -35,14 +35,10 @@ const char* __lsan_default_suppressions() {
          "leak:libXfixes.so\n";
 }
 
+// Only races inside Mesa's own code. (Telling TSan to ignore the calls that X or Mesa make,
+// called_from_lib, hides half of a lock/unlock pair and itself produces false mutex reports.)
 const char* __tsan_default_suppressions() {
-  return "called_from_lib:libOSMesa.so\n"
-         "called_from_lib:libLLVM-15.so\n"
-         "called_from_lib:libGLX_mesa.so\n"
-         "called_from_lib:swrast_dri.so\n"
-         "called_from_lib:libX11.so\n"
-         "called_from_lib:libxcb.so\n"
-         "race:libOSMesa.so\n"
+  return "race:libOSMesa.so\n"
          "race:libLLVM-15.so\n"
          "race:swrast_dri.so\n";
 }
