@@ -128,8 +128,9 @@ TEST(KillDuringSave, FileIsAlwaysTheOldOrTheNewVersion) {
   EXPECT_EQ(damaged, 0);
   // The trial means something only if kills landed between mkstemp and rename and both versions
   // were seen. Without sanitizers about half the kills land there; under ASan, where writing the
-  // JSON text (before the temporary file exists) dominates a save, about one in fifteen.
-  EXPECT_GE(killed_mid_save, kTrials / 40);
+  // JSON text (before the temporary file exists) dominates a save, about one in fifteen; under
+  // TSan one in fifty (4 of 200 on a loaded machine).
+  EXPECT_GE(killed_mid_save, kTrials / 100);
   EXPECT_GT(old_version, 0);
   EXPECT_GT(new_version, 0);
 }
