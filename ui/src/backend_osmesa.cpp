@@ -14,12 +14,15 @@ class OsMesaBackend final : public RenderBackend {
  public:
   OsMesaBackend(int width, int height)
       : width_(width), height_(height), buffer_(static_cast<std::size_t>(width) * height * 4) {
+    // No depth or stencil buffer: ImGui draws without them and the 3D view has its own. llvmpipe
+    // clears a 24-bit depth beside 8 stencil bits word by word under a mask, which was a sixth of
+    // a dashboard frame.
     const int attributes[] = {OSMESA_FORMAT,
                               OSMESA_RGBA,
                               OSMESA_DEPTH_BITS,
-                              24,
+                              0,
                               OSMESA_STENCIL_BITS,
-                              8,
+                              0,
                               OSMESA_PROFILE,
                               OSMESA_CORE_PROFILE,
                               OSMESA_CONTEXT_MAJOR_VERSION,

@@ -1,5 +1,6 @@
-// The 3D view's renderer: meshes, one shader with four modes (lit object, ground, shadow, sky), the
-// robot's parts in each body's frame, and multisampled off-screen targets.
+// The 3D view's renderer: meshes, one shader source specialised into four programs (lit object,
+// ground, shadow, sky), the robot's parts in each body's frame, and multisampled off-screen
+// targets.
 //
 // [SECTION] Shaders
 // [SECTION] Meshes
@@ -12,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "felis/geometry.hpp"
 #include "gl_api.hpp"
@@ -21,7 +23,7 @@ namespace {
 
 // [SECTION] Shaders
 
-constexpr const char* kVertexShader = R"(#version 330 core
+constexpr const char* kVertexShader = R"(
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 uniform mat4 u_model;
@@ -29,13 +31,12 @@ uniform mat4 u_normal;
 uniform mat4 u_pre;
 uniform mat4 u_view_projection;
 uniform mat4 u_inverse_view_projection;
-uniform int u_mode;
 out vec3 v_world;
 out vec3 v_normal;
 out vec3 v_local;
 out vec2 v_screen;
 void main() {
-  if (u_mode == 3) {  // sky: one triangle covering the screen
+  if (kMode == 3) {  // sky: one triangle covering the screen
     vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
     v_screen = p;
     vec4 far_point = u_inverse_view_projection * vec4(p * 2.0 - 1.0, 1.0, 1.0);
@@ -54,7 +55,7 @@ void main() {
 }
 )";
 
-constexpr const char* kFragmentShader = R"(#version 330 core
+constexpr const char* kFragmentShader = R"(
 in vec3 v_world;
 in vec3 v_normal;
 in vec3 v_local;
@@ -63,7 +64,6 @@ uniform vec4 u_colour;
 uniform float u_stripe;
 uniform vec3 u_light;
 uniform vec3 u_eye;
-uniform int u_mode;
 uniform float u_ground;
 uniform float u_fade;
 out vec4 frag_colour;
@@ -75,12 +75,12 @@ vec3 fog(vec3 colour) {
   return mix(colour, kHorizon, clamp((d - 35.0) / 110.0, 0.0, 1.0));
 }
 void main() {
-  if (u_mode == 3) {  // brighter towards the horizon, seamless with the fogged ground
+  if (kMode == 3) {  // brighter towards the horizon, seamless with the fogged ground
     float elevation = normalize(v_world - u_eye).z;
     frag_colour = vec4(mix(kHorizon, kSkyTop, smoothstep(0.0, 0.45, elevation)), 1.0);
     return;
   }
-  if (u_mode == 1) {  // ground: a 2 m grid with a heavier line every 10 m
+  if (kMode == 1) {  // ground: a 2 m grid with a heavier line every 10 m
     vec2 g = v_world.xy / 2.0;
     vec2 w = max(fwidth(g), vec2(1e-4));
     vec2 f = abs(fract(g - 0.5) - 0.5) / w;
@@ -92,7 +92,7 @@ void main() {
     frag_colour = vec4(fog(colour), 1.0);
     return;
   }
-  if (u_mode == 2) {  // shadow projected on the ground
+  if (kMode == 2) {  // shadow projected on the ground
     frag_colour = vec4(fog(kGround * 0.62), 1.0);
     return;
   }
@@ -114,8 +114,18 @@ void main() {
 }
 )";
 
-unsigned compile(const GlApi& gl, unsigned kind, const char* source) {
+// The shading modes, each its own program: llvmpipe runs both sides of a branch on a uniform for
+// every fragment, so one program with a mode uniform paid for the ground's grid and the lighting on
+// every pixel of the sky.
+constexpr int kObjectMode = 0, kGroundMode = 1, kShadowMode = 2, kSkyMode = 3;
+
+std::string specialised(const char* body, int mode) {
+  return "#version 330 core\nconst int kMode = " + std::to_string(mode) + ";\n" + body;
+}
+
+unsigned compile(const GlApi& gl, unsigned kind, const std::string& text) {
   const unsigned shader = gl.CreateShader(kind);
+  const char* source = text.c_str();
   gl.ShaderSource(shader, 1, &source, nullptr);
   gl.CompileShader(shader);
   int ok = 0;
@@ -368,35 +378,49 @@ struct RobotPart {
 
 // [SECTION] SceneRenderer
 
-SceneRenderer::SceneRenderer(const GlApi& gl, int samples) : gl_(gl) {
-  const unsigned vs = compile(gl_, GL_VERTEX_SHADER, kVertexShader);
-  const unsigned fs = compile(gl_, GL_FRAGMENT_SHADER, kFragmentShader);
-  program_ = gl_.CreateProgram();
-  gl_.AttachShader(program_, vs);
-  gl_.AttachShader(program_, fs);
-  gl_.LinkProgram(program_);
+SceneRenderer::Program SceneRenderer::build_program(int mode) {
+  const unsigned vs = compile(gl_, GL_VERTEX_SHADER, specialised(kVertexShader, mode));
+  const unsigned fs = compile(gl_, GL_FRAGMENT_SHADER, specialised(kFragmentShader, mode));
+  Program program;
+  program.id = gl_.CreateProgram();
+  gl_.AttachShader(program.id, vs);
+  gl_.AttachShader(program.id, fs);
+  gl_.LinkProgram(program.id);
   gl_.DeleteShader(vs);
   gl_.DeleteShader(fs);
   int ok = 0;
-  gl_.GetProgramiv(program_, GL_LINK_STATUS, &ok);
+  gl_.GetProgramiv(program.id, GL_LINK_STATUS, &ok);
   if (ok == 0) {
     char log[2048] = {};
-    gl_.GetProgramInfoLog(program_, sizeof(log), nullptr, log);
+    gl_.GetProgramInfoLog(program.id, sizeof(log), nullptr, log);
+    gl_.DeleteProgram(program.id);
     throw std::runtime_error(std::string("3D view shaders do not link: ") + log);
   }
-  uniforms_.model = gl_.GetUniformLocation(program_, "u_model");
-  uniforms_.normal = gl_.GetUniformLocation(program_, "u_normal");
-  uniforms_.pre = gl_.GetUniformLocation(program_, "u_pre");
-  uniforms_.view_projection = gl_.GetUniformLocation(program_, "u_view_projection");
-  uniforms_.inverse_view_projection = gl_.GetUniformLocation(program_, "u_inverse_view_projection");
-  uniforms_.colour = gl_.GetUniformLocation(program_, "u_colour");
-  uniforms_.stripe = gl_.GetUniformLocation(program_, "u_stripe");
-  uniforms_.light = gl_.GetUniformLocation(program_, "u_light");
-  uniforms_.eye = gl_.GetUniformLocation(program_, "u_eye");
-  uniforms_.mode = gl_.GetUniformLocation(program_, "u_mode");
-  uniforms_.ground = gl_.GetUniformLocation(program_, "u_ground");
-  uniforms_.fade = gl_.GetUniformLocation(program_, "u_fade");
+  const auto location = [&](const char* name) { return gl_.GetUniformLocation(program.id, name); };
+  Uniforms& u = program.uniforms;
+  u.model = location("u_model");
+  u.normal = location("u_normal");
+  u.pre = location("u_pre");
+  u.view_projection = location("u_view_projection");
+  u.inverse_view_projection = location("u_inverse_view_projection");
+  u.colour = location("u_colour");
+  u.stripe = location("u_stripe");
+  u.light = location("u_light");
+  u.eye = location("u_eye");
+  u.ground = location("u_ground");
+  u.fade = location("u_fade");
+  return program;
+}
 
+SceneRenderer::SceneRenderer(const GlApi& gl, int samples) : gl_(gl) {
+  for (int mode = 0; mode < kModes; ++mode) {
+    try {
+      programs_[static_cast<std::size_t>(mode)] = build_program(mode);
+    } catch (...) {
+      for (const Program& p : programs_) gl_.DeleteProgram(p.id);
+      throw;
+    }
+  }
   std::vector<float> v;
   std::vector<unsigned> idx;
   cylinder_mesh(48, v, idx);
@@ -438,7 +462,7 @@ SceneRenderer::~SceneRenderer() {
     gl_.DeleteBuffers(1, &m->ebo);
   }
   gl_.DeleteVertexArrays(1, &empty_vao_);
-  gl_.DeleteProgram(program_);
+  for (const Program& p : programs_) gl_.DeleteProgram(p.id);
 }
 
 SceneRenderer::Mesh SceneRenderer::upload(const std::vector<float>& vertices,
@@ -511,14 +535,22 @@ SceneRenderer::Target& SceneRenderer::target(int slot, int width, int height) {
   return t;
 }
 
+void SceneRenderer::use(int mode) {
+  const Program& program = programs_[static_cast<std::size_t>(mode)];
+  if (current_ == &program) return;
+  gl_.UseProgram(program.id);
+  current_ = &program;
+}
+
 void SceneRenderer::draw_mesh(const Mesh& mesh, const Eigen::Matrix4f& model,
                               const Eigen::Vector4f& colour, float stripe) {
   Eigen::Matrix4f normal = Eigen::Matrix4f::Identity();
   normal.block<3, 3>(0, 0) = model.block<3, 3>(0, 0).inverse().transpose();
-  gl_.UniformMatrix4fv(uniforms_.model, 1, GL_FALSE, model.data());
-  gl_.UniformMatrix4fv(uniforms_.normal, 1, GL_FALSE, normal.data());
-  gl_.Uniform4fv(uniforms_.colour, 1, colour.data());
-  gl_.Uniform1f(uniforms_.stripe, stripe);
+  const Uniforms& u = current_->uniforms;
+  gl_.UniformMatrix4fv(u.model, 1, GL_FALSE, model.data());
+  gl_.UniformMatrix4fv(u.normal, 1, GL_FALSE, normal.data());
+  gl_.Uniform4fv(u.colour, 1, colour.data());
+  gl_.Uniform1f(u.stripe, stripe);
   gl_.BindVertexArray(mesh.vao);
   gl_.DrawElements(GL_TRIANGLES, mesh.count, GL_UNSIGNED_INT, nullptr);
 }
@@ -579,15 +611,15 @@ std::vector<RobotPart> body_parts(int body, double half_length, double radius) {
 
 void SceneRenderer::draw_robot(const ScenePose& pose, const SceneSpec& spec,
                                const Eigen::Matrix4f& pre, int mode) {
-  gl_.UniformMatrix4fv(uniforms_.pre, 1, GL_FALSE, pre.data());
-  gl_.Uniform1i(uniforms_.mode, mode);
-  gl_.Uniform1f(uniforms_.fade, pose.fade);
+  use(mode);
+  gl_.UniformMatrix4fv(current_->uniforms.pre, 1, GL_FALSE, pre.data());
+  gl_.Uniform1f(current_->uniforms.fade, pose.fade);
   const RobotPose robot = robot_pose(pose.state, spec.half_length);
   const Eigen::Vector3f offset = pose.offset.cast<float>();
   const Eigen::Vector3f joint = robot.joint.cast<float>() + offset;
   const float r = static_cast<float>(spec.radius);
   // Shadows and the small poses of a strip use the coarse meshes: they are flat or tiny.
-  const bool coarse = mode == 2 || spec.coarse;
+  const bool coarse = mode == kShadowMode || spec.coarse;
   draw_mesh(coarse ? sphere_coarse_ : sphere_,
             transform(joint, Eigen::Matrix3f::Identity(), Eigen::Vector3f::Constant(0.97f * r)),
             Eigen::Vector4f(0.55f, 0.55f, 0.58f, 1.0f), 2.0f);
@@ -597,7 +629,7 @@ void SceneRenderer::draw_robot(const ScenePose& pose, const SceneSpec& spec,
     frame.block<3, 3>(0, 0) = body.rotation.cast<float>();
     frame.block<3, 1>(0, 3) = joint;
     for (const RobotPart& part : body_parts(i, spec.half_length, spec.radius)) {
-      if (mode == 2 && !part.casts_shadow) continue;
+      if (mode == kShadowMode && !part.casts_shadow) continue;
       const Eigen::Vector3f c = kBodyColour[i] * part.shade;
       const bool low = coarse || part.small;
       const Mesh& mesh = part.shape == RobotPart::kCylinder ? (low ? cylinder_coarse_ : cylinder_)
@@ -633,25 +665,29 @@ SceneView SceneRenderer::render(int slot, const SceneSpec& spec, int width, int 
   gl_.DepthMask(GL_TRUE);
   gl_.ClearColor(0.9f, 0.92f, 0.94f, 1.0f);
   gl_.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  gl_.UseProgram(program_);
-  gl_.UniformMatrix4fv(uniforms_.view_projection, 1, GL_FALSE, view.view_projection.data());
   const Eigen::Matrix4f inverse = view.view_projection.inverse();
-  gl_.UniformMatrix4fv(uniforms_.inverse_view_projection, 1, GL_FALSE, inverse.data());
-  gl_.Uniform3fv(uniforms_.light, 1, kLight.data());
-  gl_.Uniform3fv(uniforms_.eye, 1, eye.data());
   const float ground = static_cast<float>(spec.ground_height);
-  gl_.Uniform1f(uniforms_.ground, ground);
   const Eigen::Matrix4f identity = Eigen::Matrix4f::Identity();
-  gl_.UniformMatrix4fv(uniforms_.pre, 1, GL_FALSE, identity.data());
-  gl_.Uniform1f(uniforms_.fade, 0.0f);
+  for (const Program& p : programs_) {  // the frame's uniforms, the same in every mode
+    const Uniforms& u = p.uniforms;
+    gl_.UseProgram(p.id);
+    gl_.UniformMatrix4fv(u.view_projection, 1, GL_FALSE, view.view_projection.data());
+    gl_.UniformMatrix4fv(u.inverse_view_projection, 1, GL_FALSE, inverse.data());
+    gl_.Uniform3fv(u.light, 1, kLight.data());
+    gl_.Uniform3fv(u.eye, 1, eye.data());
+    gl_.Uniform1f(u.ground, ground);
+    gl_.UniformMatrix4fv(u.pre, 1, GL_FALSE, identity.data());
+    gl_.Uniform1f(u.fade, 0.0f);
+  }
+  current_ = nullptr;
 
   // Near to far, so that the depth test rejects hidden ground and sky before they are shaded
   // (llvmpipe shades fragment by fragment): robots and axes, ground, shadows on it, then sky.
   gl_.Enable(GL_DEPTH_TEST);
   gl_.DepthFunc(GL_LEQUAL);
-  gl_.UniformMatrix4fv(uniforms_.pre, 1, GL_FALSE, identity.data());
-  gl_.Uniform1i(uniforms_.mode, 0);
-  gl_.Uniform1f(uniforms_.fade, 0.0f);
+  use(kObjectMode);
+  gl_.UniformMatrix4fv(current_->uniforms.pre, 1, GL_FALSE, identity.data());
+  gl_.Uniform1f(current_->uniforms.fade, 0.0f);
   if (spec.axes) {
     // World axes standing on the ground: x red, y green, z (up) blue, 4 m long.
     const Eigen::Vector3f origin = axes_origin(spec).cast<float>();
@@ -673,22 +709,21 @@ SceneView SceneRenderer::render(int slot, const SceneSpec& spec, int width, int 
                 axis_colour[a], 2.0f);
     }
   }
-  for (const ScenePose& pose : spec.poses) draw_robot(pose, spec, identity, 0);
+  for (const ScenePose& pose : spec.poses) draw_robot(pose, spec, identity, kObjectMode);
 
   const bool above_ground = eye.z() > ground;
   if (spec.ground && above_ground) {
-    gl_.Uniform1i(uniforms_.mode, 1);
+    use(kGroundMode);
     draw_mesh(quad_,
               transform(Eigen::Vector3f(0.0f, 0.0f, ground), Eigen::Matrix3f::Identity(),
                         Eigen::Vector3f::Ones()),
               Eigen::Vector4f::Ones(), 2.0f);
     if (spec.shadows) {
       const Eigen::Matrix4f flatten = shadow_matrix(kLight, ground);
-      for (const ScenePose& pose : spec.poses) draw_robot(pose, spec, flatten, 2);
+      for (const ScenePose& pose : spec.poses) draw_robot(pose, spec, flatten, kShadowMode);
     }
   }
-  gl_.UniformMatrix4fv(uniforms_.pre, 1, GL_FALSE, identity.data());
-  gl_.Uniform1i(uniforms_.mode, 3);
+  use(kSkyMode);
   gl_.BindVertexArray(empty_vao_);
   gl_.DrawArrays(GL_TRIANGLES, 0, 3);
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <map>
 #include <memory>
 #include <optional>
@@ -111,12 +112,22 @@ class SceneRenderer {
   void draw_mesh(const Mesh& mesh, const Eigen::Matrix4f& model, const Eigen::Vector4f& colour,
                  float stripe);
 
-  const GlApi& gl_;
-  unsigned program_ = 0;
   struct Uniforms {
     int model = -1, normal = -1, pre = -1, view_projection = -1, inverse_view_projection = -1,
-        colour = -1, stripe = -1, light = -1, eye = -1, mode = -1, ground = -1, fade = -1;
-  } uniforms_;
+        colour = -1, stripe = -1, light = -1, eye = -1, ground = -1, fade = -1;
+  };
+  struct Program {
+    unsigned id = 0;
+    Uniforms uniforms;
+  };
+  // One program per shading mode (lit object, ground, shadow, sky), the mode a constant in each.
+  static constexpr int kModes = 4;
+  Program build_program(int mode);
+  void use(int mode);
+
+  const GlApi& gl_;
+  std::array<Program, kModes> programs_{};
+  const Program* current_ = nullptr;
   Mesh cylinder_, sphere_, cylinder_coarse_, sphere_coarse_, quad_;
   unsigned empty_vao_ = 0;
   int samples_ = 0;
