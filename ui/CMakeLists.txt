@@ -20,6 +20,7 @@ add_library(felis_ui
   src/backend_glfw.cpp
   src/gl_api.cpp
   src/imgui_opengl3.cpp
+  src/layer_textures.cpp
   src/renderer.cpp
   src/scene.cpp
   src/plot.cpp

@@ -2,11 +2,13 @@
 // plot's colours, reproducible bytes, animation frames, and the view model behind the pictures.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <set>
 
 #include "felis/ui/dashboard.hpp"
+#include "felis/ui/plot.hpp"
 #include "felis/ui/renderer.hpp"
 #include "felis/ui/snapshot.hpp"
 #include "test_support.hpp"
@@ -126,6 +128,73 @@ TEST(Snapshot, SameSessionGivesIdenticalBytesTwice) {
   const Image b = render_snapshot(renderer, view, options);
   EXPECT_EQ(a, b);
   EXPECT_EQ(encode_png(a), first);
+}
+
+// One full-screen plot of the torques at instant t, drawn straight or through the renderer's
+// layer cache; the second of two frames (auto-sized items settle on the second).
+Image plot_frame(Renderer& renderer, const PlotSpec& spec, double t, bool cached) {
+  PlotState state;
+  Image image;
+  for (int frame = 0; frame < 2; ++frame) {
+    renderer.new_frame();
+    ImGui::SetNextWindowPos(ImVec2(0, 0));
+    ImGui::SetNextWindowSize(ImGui::GetIO().DisplaySize);
+    ImGui::Begin("plot", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoBackground);
+    double cursor = t;
+    draw_plot("torques", spec, state, ImGui::GetContentRegionAvail(), &cursor,
+              cached ? &renderer.layers() : nullptr);
+    ImGui::End();
+    renderer.render();
+    image = renderer.read_pixels();
+    renderer.end_frame();
+  }
+  return image;
+}
+
+int largest_channel_difference(const Image& a, const Image& b) {
+  int largest = 0;
+  for (std::size_t i = 0; i < a.rgba.size(); ++i) {
+    largest = std::max(largest, std::abs(a.rgba[i] - b.rgba[i]));
+  }
+  return largest;
+}
+
+TEST(PlotLayers, ACachedPlotLooksLikeOneDrawnStraight) {
+  const ViewModel view = paper_view();
+  const PlotSpec spec = torque_figure(view);
+  Renderer renderer = headless(640, 400);
+  const Image straight = plot_frame(renderer, spec, 1.0, false);
+  const Image cached = plot_frame(renderer, spec, 1.0, true);
+  keep(cached, "plot_cached.png");
+  ASSERT_EQ(straight.rgba.size(), cached.rgba.size());
+  // The premultiplied texture rounds every layer drawn into it to 8 bits: a few steps apart at most
+  // (a wrong blend of its edges is tens of steps off).
+  EXPECT_LE(largest_channel_difference(straight, cached), 3);
+  // Not vacuous: the series are there.
+  EXPECT_GT(count_colour(cached, rgb_of(kBendColour), 12), 150);
+}
+
+TEST(PlotLayers, ReusedWhileOnlyTheCursorMovesRedrawnWhenTheDataChange) {
+  const ViewModel view = paper_view();
+  PlotSpec spec = torque_figure(view);
+  Renderer renderer = headless(640, 400);
+  const int before = renderer.layers().renders();
+  plot_frame(renderer, spec, 1.0, true);
+  const int first = renderer.layers().renders();
+  EXPECT_GE(first, before + 1);
+  // The cursor is drawn over the layer: moving it renders no layer, and it is seen to move.
+  const Image at_1 = plot_frame(renderer, spec, 1.0, true);
+  const Image at_2 = plot_frame(renderer, spec, 2.0, true);
+  EXPECT_EQ(renderer.layers().renders(), first);
+  EXPECT_NE(at_1, at_2);
+  EXPECT_LE(largest_channel_difference(at_2, plot_frame(renderer, spec, 2.0, false)), 3);
+  // New data (a knot dragged): the layer is rendered again and shows it, not the old picture.
+  for (double& y : spec.series[0].y) y *= 0.5;
+  const int reused = renderer.layers().renders();
+  const Image changed = plot_frame(renderer, spec, 2.0, true);
+  EXPECT_GT(renderer.layers().renders(), reused);
+  EXPECT_GT(largest_channel_difference(changed, at_2), 40);
+  EXPECT_LE(largest_channel_difference(changed, plot_frame(renderer, spec, 2.0, false)), 3);
 }
 
 TEST(Snapshot, DashboardAtFullSize) {

@@ -491,19 +491,24 @@ void draw_view(Renderer& renderer, const ViewModel& view, DashboardState& state,
       draw_robot(renderer, view, state, size);
       break;
     case View::kTorques:
-      draw_plot("torques", torque_figure(view), state.torques, size, time_cursor);
+      draw_plot("torques", torque_figure(view), state.torques, size, time_cursor,
+                &renderer.layers());
       break;
     case View::kAngles:
-      draw_plot("angles", angle_figure(view, state.angle_unit), state.angles, size, time_cursor);
+      draw_plot("angles", angle_figure(view, state.angle_unit), state.angles, size, time_cursor,
+                &renderer.layers());
       break;
     case View::kEuler:
-      draw_plot("euler", euler_figure(view, state.angle_unit), state.euler, size, time_cursor);
+      draw_plot("euler", euler_figure(view, state.angle_unit), state.euler, size, time_cursor,
+                &renderer.layers());
       break;
     case View::kRates:
-      draw_plot("rates", rate_figure(view, state.angle_unit), state.rates, size, time_cursor);
+      draw_plot("rates", rate_figure(view, state.angle_unit), state.rates, size, time_cursor,
+                &renderer.layers());
       break;
     case View::kConvergence:
-      draw_plot("convergence", convergence_figure(view), state.convergence, size);
+      draw_plot("convergence", convergence_figure(view), state.convergence, size, nullptr,
+                &renderer.layers());
       break;
     case View::kDashboard: {
       const ImVec2 start = ImGui::GetCursorPos();
@@ -542,7 +547,8 @@ void draw_view(Renderer& renderer, const ViewModel& view, DashboardState& state,
           "convergence", ImVec2(start.x + table_w + gap, lower_y),
           ImVec2(left_w - table_w - gap, lower_h),
           [&](ImVec2 avail) {
-            draw_plot("convergence", convergence_figure(view), state.convergence, avail);
+            draw_plot("convergence", convergence_figure(view), state.convergence, avail, nullptr,
+                      &renderer.layers());
           },
           false);
       const float right_x = start.x + left_w + gap;

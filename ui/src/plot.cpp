@@ -222,7 +222,7 @@ ImU32 with_alpha(ImU32 colour, int alpha) {
 }  // namespace
 
 void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 size,
-               double* time_cursor) {
+               double* time_cursor, LayerCache* cache) {
   ImGui::PushID(id);
   const ImVec2 origin = ImGui::GetCursorScreenPos();
   size.x = std::max(size.x, 80.0f);
@@ -230,7 +230,16 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
   ImGui::InvisibleButton("plot", size);
   const bool hovered = ImGui::IsItemHovered();
   const bool active = ImGui::IsItemActive();
-  ImDrawList* draw = ImGui::GetWindowDrawList();
+  const ImGuiID layer_id = ImGui::GetID("layer");
+  ImDrawList* const window = ImGui::GetWindowDrawList();
+  // The still layer: drawn into its own list when cached, straight into the window otherwise.
+  ImDrawList layer(ImGui::GetDrawListSharedData());
+  if (cache != nullptr) {
+    layer._ResetForNewFrame();
+    layer.PushTextureID(ImGui::GetIO().Fonts->TexID);
+    layer.PushClipRect(window->GetClipRectMin(), window->GetClipRectMax());
+  }
+  ImDrawList* draw = cache != nullptr ? &layer : window;
   const float line_h = ImGui::GetTextLineHeight();
 
   if (state.fit) fit(spec, state);
@@ -358,10 +367,6 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
       }
     }
   }
-  if (time_cursor != nullptr) {
-    const float x = px(*time_cursor);
-    draw->AddLine(ImVec2(x, area_min.y), ImVec2(x, area_max.y), IM_COL32(60, 60, 70, 170), 1.5f);
-  }
   draw->PopClipRect();
   if (!any_data && !spec.note.empty()) {
     const ImVec2 ts = ImGui::CalcTextSize(spec.note.c_str());
@@ -387,6 +392,16 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
       draw->AddText(ImVec2(lx + 20.0f, ly), IM_COL32(40, 42, 48, 255), s.label.c_str());
       lx += ImGui::CalcTextSize(s.label.c_str()).x + 30.0f;
     }
+  }
+
+  // What moves from frame to frame goes over the still layer.
+  if (cache != nullptr) cache->draw(*window, layer_id, layer, origin, frame_max);
+  draw = window;
+  if (time_cursor != nullptr) {
+    const float x = px(*time_cursor);
+    draw->PushClipRect(area_min, area_max, true);
+    draw->AddLine(ImVec2(x, area_min.y), ImVec2(x, area_max.y), IM_COL32(60, 60, 70, 170), 1.5f);
+    draw->PopClipRect();
   }
 
   // Hover readout: the samples nearest the mouse's x in every series.

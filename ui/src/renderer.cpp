@@ -12,6 +12,7 @@
 #include "felis/ui/scene.hpp"
 #include "gl_api.hpp"
 #include "imgui_opengl3.hpp"
+#include "layer_textures.hpp"
 
 namespace felis::ui {
 
@@ -66,12 +67,14 @@ Renderer::Renderer(const RendererOptions& options)
     throw std::runtime_error("the ImGui OpenGL3 backend could not start");
   }
   scene_ = std::make_unique<SceneRenderer>(*gl_, options.msaa_samples);
+  layers_ = std::make_unique<LayerTextures>(*gl_);
 }
 
 Renderer::~Renderer() {
   ImGui::SetCurrentContext(imgui_);
   backend_->begin_frame();  // the GL objects below belong to this context
   scene_.reset();
+  layers_.reset();
   ImGui_ImplOpenGL3_Shutdown();
   if (interactive_) ImGui_ImplGlfw_Shutdown();
   ImGui::DestroyContext(imgui_);
@@ -99,13 +102,18 @@ void Renderer::new_frame(const std::function<void(ImGuiIO&)>& feed_input) {
   ImGui::NewFrame();
 }
 
+LayerCache& Renderer::layers() {
+  return *layers_;
+}
+
 void Renderer::render() {
   ImGui::Render();
+  layers_->end_frame();
   gl_->BindFramebuffer(GL_FRAMEBUFFER, 0);
   gl_->Viewport(0, 0, backend_->width(), backend_->height());
   gl_->Disable(GL_SCISSOR_TEST);
   gl_->ClearColor(background_[0], background_[1], background_[2], 1.0f);
-  gl_->Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  gl_->Clear(GL_COLOR_BUFFER_BIT);
   ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
 }
 

@@ -680,7 +680,10 @@ void Workbench::frame(const std::function<void(ImGuiIO&)>& feed_input) {
     child(
         f.id, ImVec2(right_x + static_cast<float>(k) * (cell_w + gap), body.y + row_a + gap),
         ImVec2(k == 2 ? right_w - 2 * (cell_w + gap) : cell_w, row_b),
-        [&](ImVec2 size) { ui::draw_plot(f.id, f.spec, *f.state, size, &time); }, false);
+        [&](ImVec2 size) {
+          ui::draw_plot(f.id, f.spec, *f.state, size, &time, &renderer_.layers());
+        },
+        false);
   }
   const float results_w = std::floor(right_w * 0.56f);
   const float row_c_y = body.y + row_a + row_b + 2 * gap;
@@ -691,7 +694,8 @@ void Workbench::frame(const std::function<void(ImGuiIO&)>& feed_input) {
       "convergence", ImVec2(right_x + results_w + gap, row_c_y),
       ImVec2(right_w - results_w - gap, row_c),
       [&](ImVec2 size) {
-        ui::draw_plot("convergence", ui::convergence_figure(*view_), dashboard_.convergence, size);
+        ui::draw_plot("convergence", ui::convergence_figure(*view_), dashboard_.convergence, size,
+                      nullptr, &renderer_.layers());
       },
       false);
   if (time != time_before) {
@@ -1280,7 +1284,8 @@ void Workbench::draw_torque_panel(ImVec2 size) {
   if (view_dirty_) rebuild_view();
   double time = ui::shown_time(*view_, dashboard_);
   const double before = time;
-  ui::draw_plot("torques", ui::torque_figure(*view_), torque_plot_, size, &time);
+  ui::draw_plot("torques", ui::torque_figure(*view_), torque_plot_, size, &time,
+                &renderer_.layers());
   if (time != before) {
     view_settings_.time = time;
     view_settings_.playing = false;

@@ -66,10 +66,26 @@ std::string format_pi_fraction(double value);
 std::vector<Tick> make_ticks(double low, double high, int target, AxisScale scale,
                              ValueFormat format, AngleUnit unit);
 
+// Keeps the still part of a widget (a plot's frame, grid, ticks, series and legend) as a texture
+// while it is unchanged, so that a frame that only moves a cursor over it draws one quad instead of
+// thousands of small triangles (on llvmpipe a triangle costs far more than its pixels).
+// felis::ui::Renderer implements it.
+class LayerCache {
+ public:
+  virtual ~LayerCache() = default;
+  // Appends `layer` to `into` as it would look drawn there directly: from a texture that holds
+  // `layer` rendered over [min, max] (screen pixels), rendered again only when `layer`'s vertices,
+  // indices or commands differ from what slot `id` holds. A slot not used for a frame is freed.
+  virtual void draw(ImDrawList& into, ImGuiID id, ImDrawList& layer, ImVec2 min, ImVec2 max) = 0;
+  // Layers rendered into a texture so far; every other draw reused one.
+  [[nodiscard]] virtual int renders() const = 0;
+};
+
 // Draws the plot at the cursor in the current window with the given size. time_cursor (optional) is
 // drawn as a vertical line; a click without dragging in the plot moves it. Wheel zooms around the
-// mouse, drag pans, double-click fits.
+// mouse, drag pans, double-click fits. With a cache, everything but the cursor and the hover
+// readout is drawn through it; the picture is the same either way.
 void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 size,
-               double* time_cursor = nullptr);
+               double* time_cursor = nullptr, LayerCache* cache = nullptr);
 
 }  // namespace felis::ui

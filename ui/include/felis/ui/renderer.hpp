@@ -17,6 +17,8 @@ namespace felis::ui {
 
 struct GlApi;
 class SceneRenderer;
+class LayerCache;
+class LayerTextures;
 
 inline constexpr const char* kDefaultFontPath = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
 
@@ -53,6 +55,8 @@ class Renderer {
   [[nodiscard]] SceneRenderer& scene() { return *scene_; }
   [[nodiscard]] const Fonts& fonts() const { return fonts_; }
   [[nodiscard]] const GlApi& gl() const { return *gl_; }
+  // Where plots keep their still layers between frames (see LayerCache).
+  [[nodiscard]] LayerCache& layers();
 
   // Starts a frame: backend, then ImGui (display size = framebuffer size).
   void new_frame();
@@ -75,6 +79,7 @@ class Renderer {
   Fonts fonts_;
   std::array<unsigned short, 17> glyph_ranges_{};
   std::unique_ptr<SceneRenderer> scene_;
+  std::unique_ptr<LayerTextures> layers_;
 };
 
 }  // namespace felis::ui
