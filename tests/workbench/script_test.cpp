@@ -3,6 +3,8 @@
 // exactly and continue exactly; frames keep coming while an iteration runs.
 #include <gtest/gtest.h>
 
+#include <chrono>
+
 #include <cstdlib>
 #include <fstream>
 
@@ -190,6 +192,48 @@ TEST_F(WorkbenchFixture, ScriptKeysUndoAndRedoAndUnknownButtonsFail) {
 
 // No frame waits for an iteration: with one iteration taking long (many particles, dopri5), many
 // frames are drawn while the iteration count stays the same.
+TEST_F(WorkbenchFixture, ARunningOptimisationIsShownTenTimesASecondAndAWaitShowsItsEnd) {
+  const auto out = testing::scratch_dir("live");
+  Session session = load_session(testing::source_dir() / "sessions" / "paper.json");
+  session.optimizer.iterations = 1'000'000;
+  session.optimizer.pso.threads = 1;
+  bench->open(session, {});
+  frames(1);
+  ScriptPlayer player(*bench, *renderer, {out, 600.0, "live.json"});
+  player.run(parse_script(
+      R"([{"click": "Optimise"}, {"wait_iterations": 40}, {"save": "mid.json"}])", "live.json"));
+  // What the wait waited for is what the workbench shows and saves, though the run goes on.
+  const Session mid = load_session(out / "mid.json");
+  ASSERT_TRUE(mid.result.has_value());
+  EXPECT_GE(mid.result->iterations, 40);
+  EXPECT_TRUE(bench->runner().snapshot()->running);
+
+  // Frames back to back: the shown iteration changes at most once per kLiveInterval (100 ms),
+  // and it does change while the run goes on.
+  const auto start = std::chrono::steady_clock::now();
+  int changes = 0;
+  int shown = bench->session_with_run().result->iterations;
+  double elapsed = 0.0;
+  while (elapsed < 0.5) {
+    bench->frame();
+    bench->end_frame();
+    const int now = bench->session_with_run().result->iterations;
+    if (now != shown) ++changes;
+    shown = now;
+    elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  EXPECT_GE(changes, 1);
+  EXPECT_LE(changes, static_cast<int>(elapsed / 0.1) + 1);
+  RunCommand stop;
+  stop.kind = RunCommandKind::kStop;
+  bench->runner().send(stop);
+  EXPECT_TRUE(bench->runner().wait_idle(60.0));
+  frames(1);
+  // Stopped: the end is taken up at once.
+  EXPECT_EQ(bench->session_with_run().result->iterations, bench->runner().snapshot()->iteration());
+  std::filesystem::remove_all(out);
+}
+
 TEST_F(WorkbenchFixture, FramesKeepComingWhileAnIterationRuns) {
   // One iteration of 200 particles under dopri5 at rtol 1e-12 lasts ~40 frames in a release build
   // and about as many under the sanitizers, which slow frames and iterations alike; every

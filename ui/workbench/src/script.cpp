@@ -85,7 +85,9 @@ void ScriptPlayer::wait_until(const ScriptAction& action, const std::function<bo
       fail(action, "still waiting after " + format_value(options_.timeout_seconds) + " s");
     }
   }
-  // The UI takes in the last snapshot, and the plots fitted to it settle.
+  // The UI takes in the latest snapshot (not one up to kLiveInterval older), and the plots fitted
+  // to it settle.
+  workbench_.take_up_run_now();
   step();
   step();
 }

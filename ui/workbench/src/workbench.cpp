@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cfloat>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <numeric>
@@ -180,6 +181,9 @@ Workbench::Workbench(ui::Renderer& renderer, WorkbenchOptions options)
       recent_(options_.recent_file),
       runner_(std::make_unique<OptimiserRunner>(session_)),
       snapshot_(runner_->snapshot()) {
+  // The workbench's grey is the cleared frame itself, not a full-screen window background drawn
+  // over it: on llvmpipe that blend of every pixel is a tenth of a frame.
+  renderer_.set_background({238.0f / 255.0f, 240.0f / 255.0f, 244.0f / 255.0f});
   ImGuiIO& io = ImGui::GetIO();
   // Without ImGui's GLFW backend nobody maps the keys: use GLFW's codes, as that backend does.
   if (io.KeyMap[ImGuiKey_Enter] < 0) {
@@ -500,6 +504,16 @@ void Workbench::send(RunCommandKind kind, int iterations) {
 void Workbench::sync_with_runner() {
   std::shared_ptr<const RunSnapshot> next = runner_->snapshot();
   if (next == snapshot_) return;
+  // While a run goes on, its progress is taken up at most kLiveInterval apart: a fast optimiser
+  // publishes a snapshot for nearly every frame, and each means simulating the best again and
+  // drawing the 3D view and every plot anew. Its start and its end are taken up at once.
+  const auto now = std::chrono::steady_clock::now();
+  if (snapshot_ && snapshot_->running && next->running && !sync_now_ &&
+      now - last_sync_ < kLiveInterval) {
+    return;
+  }
+  last_sync_ = now;
+  sync_now_ = false;
   snapshot_ = std::move(next);
   const RunSnapshot& run = *snapshot_;
   if (run.best_revision != applied_best_revision_) {
@@ -624,12 +638,10 @@ void Workbench::frame(const std::function<void(ImGuiIO&)>& feed_input) {
   ImGui::SetNextWindowPos(viewport->Pos);
   ImGui::SetNextWindowSize(viewport->Size);
   ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(6, 6));
-  ImGui::PushStyleColor(ImGuiCol_WindowBg, IM_COL32(238, 240, 244, 255));
-  const ImGuiWindowFlags flags = ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove |
-                                 ImGuiWindowFlags_NoSavedSettings |
-                                 ImGuiWindowFlags_NoBringToFrontOnFocus;
+  const ImGuiWindowFlags flags =
+      ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
+      ImGuiWindowFlags_NoBringToFrontOnFocus | ImGuiWindowFlags_NoBackground;
   ImGui::Begin("workbench", nullptr, flags);
-  ImGui::PopStyleColor();
   const ImVec2 avail = ImGui::GetContentRegionAvail();
   const float gap = 6.0f;
   const float toolbar_h = ImGui::GetFrameHeight() + 4.0f;

@@ -55,6 +55,8 @@ class Renderer {
   [[nodiscard]] SceneRenderer& scene() { return *scene_; }
   [[nodiscard]] const Fonts& fonts() const { return fonts_; }
   [[nodiscard]] const GlApi& gl() const { return *gl_; }
+  // The colour frames are cleared to from the next render() on.
+  void set_background(const std::array<float, 3>& rgb) { background_ = rgb; }
   // Where plots keep their still layers between frames (see LayerCache).
   [[nodiscard]] LayerCache& layers();
 

@@ -6,6 +6,7 @@
 
 #include <imgui.h>
 
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -93,6 +94,9 @@ class Workbench {
   // read from the renderer until end_frame().
   void frame(const std::function<void(ImGuiIO&)>& feed_input = {});
   void end_frame();
+  // While a run goes on, the next frame shows the optimiser's latest snapshot even if the last one
+  // was taken up less than kLiveInterval ago (a script's wait is over: what it waited for shows).
+  void take_up_run_now() { sync_now_ = true; }
 
   // The edited session (controls follow the optimiser's best while it runs), without its run.
   [[nodiscard]] const Session& session() const { return session_; }
@@ -168,6 +172,10 @@ class Workbench {
   RecentFiles recent_;
   std::unique_ptr<OptimiserRunner> runner_;
   std::shared_ptr<const RunSnapshot> snapshot_;
+  // A running optimisation's best is shown ten times a second (sync_with_runner).
+  static constexpr std::chrono::milliseconds kLiveInterval{100};
+  std::chrono::steady_clock::time_point last_sync_{};
+  bool sync_now_ = false;  // take_up_run_now()
   std::uint64_t applied_best_revision_ = 0;
   std::uint64_t ignore_best_until_ = 0;  // snapshots up to this command count keep the knots
   bool was_running_ = false;
