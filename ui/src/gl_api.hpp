@@ -87,4 +87,14 @@ struct GlApi {
   void load(GlGetProc getproc);
 };
 
+// A width × height RGBA8 texture, clamped at its edges, sampled with `filter` (GL_LINEAR or
+// GL_NEAREST), and a framebuffer drawing into it, both bound to nothing on return. Throws
+// std::runtime_error starting with `what` (after deleting both) when the framebuffer is incomplete.
+struct TextureTarget {
+  unsigned texture = 0;
+  unsigned fbo = 0;
+};
+TextureTarget create_texture_target(const GlApi& gl, int width, int height, int filter,
+                                    const char* what);
+
 }  // namespace felis::ui

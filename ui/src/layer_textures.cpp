@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <stdexcept>
 
 #include "gl_api.hpp"
 
@@ -72,24 +71,10 @@ void LayerTextures::draw(ImDrawList& into, ImGuiID id, ImDrawList& layer, ImVec2
       !same_commands(slot.commands, layer.CmdBuffer)) {
     if (slot.texture == 0 || slot.width != width || slot.height != height) {
       release(slot);
-      gl_.GenTextures(1, &slot.texture);
-      gl_.BindTexture(GL_TEXTURE_2D, slot.texture);
-      gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, width, height, 0, GL_RGBA, GL_UNSIGNED_BYTE,
-                     nullptr);
-      gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-      gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-      gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-      gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-      gl_.GenFramebuffers(1, &slot.fbo);
-      gl_.BindFramebuffer(GL_FRAMEBUFFER, slot.fbo);
-      gl_.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, slot.texture,
-                               0);
-      const bool complete = gl_.CheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
-      gl_.BindFramebuffer(GL_FRAMEBUFFER, 0);
-      if (!complete) {
-        release(slot);
-        throw std::runtime_error("a plot layer's framebuffer is incomplete");
-      }
+      const TextureTarget target =
+          create_texture_target(gl_, width, height, GL_NEAREST, "a plot layer's framebuffer");
+      slot.texture = target.texture;
+      slot.fbo = target.fbo;
     }
     slot.x = x;
     slot.y = y;

@@ -518,19 +518,10 @@ SceneRenderer::Target& SceneRenderer::target(int slot, int width, int height) {
   if (gl_.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
     throw std::runtime_error("the 3D view's multisampled framebuffer is incomplete");
   }
-  gl_.GenTextures(1, &t.texture);
-  gl_.BindTexture(GL_TEXTURE_2D, t.texture);
-  gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, width, height, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
-  gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-  gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-  gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-  gl_.GenFramebuffers(1, &t.resolve_fbo);
-  gl_.BindFramebuffer(GL_FRAMEBUFFER, t.resolve_fbo);
-  gl_.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, t.texture, 0);
-  if (gl_.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
-    throw std::runtime_error("the 3D view's texture framebuffer is incomplete");
-  }
+  const TextureTarget resolved =
+      create_texture_target(gl_, width, height, GL_LINEAR, "the 3D view's texture framebuffer");
+  t.texture = resolved.texture;
+  t.resolve_fbo = resolved.fbo;
   gl_.BindFramebuffer(GL_FRAMEBUFFER, 0);
   return t;
 }
