@@ -368,10 +368,12 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
     }
   }
   draw->PopClipRect();
-  if (!any_data && !spec.note.empty()) {
-    const ImVec2 ts = ImGui::CalcTextSize(spec.note.c_str());
-    draw->AddText(ImVec2(area_min.x + (w - ts.x) * 0.5f, area_min.y + (h - ts.y) * 0.5f), tick_text,
-                  spec.note.c_str());
+  if (!any_data && !spec.note.empty()) {  // centred, wrapped to the plot area
+    const float wrap = std::max(w - 12.0f, 40.0f);
+    const ImVec2 ts = ImGui::CalcTextSize(spec.note.c_str(), nullptr, false, wrap);
+    draw->AddText(ImGui::GetFont(), ImGui::GetFontSize(),
+                  ImVec2(area_min.x + (w - ts.x) * 0.5f, area_min.y + (h - ts.y) * 0.5f), tick_text,
+                  spec.note.c_str(), nullptr, wrap);
   }
 
   // Legend, top left inside the plot area.
