@@ -197,6 +197,34 @@ TEST(PlotLayers, ReusedWhileOnlyTheCursorMovesRedrawnWhenTheDataChange) {
   EXPECT_LE(largest_channel_difference(changed, plot_frame(renderer, spec, 2.0, false)), 3);
 }
 
+TEST(PlotLayers, TwoPlotsUnderOneIdKeepTheirOwnPictures) {
+  const ViewModel view = paper_view();
+  PlotSpec halved = torque_figure(view);
+  for (double& y : halved.series[0].y) y *= 0.5;
+  const PlotSpec specs[2] = {torque_figure(view), halved};
+  Renderer renderer = headless(640, 400);
+  Image images[2][2];  // [cached][frame]
+  for (int cached = 0; cached < 2; ++cached) {
+    PlotState states[2];
+    for (int frame = 0; frame < 2; ++frame) {
+      renderer.new_frame();
+      ImGui::SetNextWindowPos(ImVec2(0, 0));
+      ImGui::SetNextWindowSize(ImGui::GetIO().DisplaySize);
+      ImGui::Begin("plot", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoBackground);
+      for (int k = 0; k < 2; ++k) {  // side by side, the same id
+        ImGui::SetCursorPos(ImVec2(static_cast<float>(k) * 320.0f, 0.0f));
+        draw_plot("same", specs[k], states[k], ImVec2(310.0f, 390.0f), nullptr,
+                  cached == 1 ? &renderer.layers() : nullptr);
+      }
+      ImGui::End();
+      renderer.render();
+      images[cached][frame] = renderer.read_pixels();
+      renderer.end_frame();
+    }
+  }
+  EXPECT_LE(largest_channel_difference(images[0][1], images[1][1]), 3);
+}
+
 TEST(Snapshot, DashboardAtFullSize) {
   const ViewModel view = paper_view({3000.0, 900.0, 400.0, 120.0, 80.0, 70.0});
   SnapshotOptions options;

@@ -62,6 +62,8 @@ void LayerTextures::draw(ImDrawList& into, ImGuiID id, ImDrawList& layer, ImVec2
   const int width = static_cast<int>(std::ceil(max.x + kPad)) - x;
   const int height = static_cast<int>(std::ceil(max.y + kPad)) - y;
   if (width < 1 || height < 1) return;
+  // Two layers drawn under one id in a frame must not share a texture: the second gets its own.
+  while (slots_[id].used) id = id * 0x9E3779B1u + 1u;
   Slot& slot = slots_[id];
   slot.used = true;
   const bool same_place = slot.texture != 0 && slot.x == x && slot.y == y && slot.width == width &&
