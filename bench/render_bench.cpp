@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 #include <imgui.h>
 
+#include <ctime>
 #include <filesystem>
 #include <memory>
 
@@ -27,6 +28,31 @@ felis::ui::ViewModel paper_view() {
   return view;
 }
 
+// CPU time of the whole process (the calling thread and llvmpipe's rasteriser threads) [ms].
+double process_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
+}
+
+// Reports the process's CPU time per iteration as "cpu_all_ms": what llvmpipe's threads work for a
+// frame, steadier than the wall time on a shared machine.
+class ProcessCpu {
+ public:
+  explicit ProcessCpu(benchmark::State& state) : state_(state), start_(process_cpu_ms()) {}
+  ProcessCpu(const ProcessCpu&) = delete;
+  ProcessCpu& operator=(const ProcessCpu&) = delete;
+  ~ProcessCpu() {
+    state_.counters["cpu_all_ms"] =
+        (process_cpu_ms() - start_) /
+        static_cast<double>(std::max<benchmark::IterationCount>(state_.iterations(), 1));
+  }
+
+ private:
+  benchmark::State& state_;
+  double start_;
+};
+
 felis::ui::RendererOptions headless(int width, int height) {
   felis::ui::RendererOptions options;
   options.backend.kind = felis::ui::BackendKind::kHeadless;
@@ -45,6 +71,7 @@ void BM_DashboardFrameHeadless(benchmark::State& state) {
   felis::ui::Renderer renderer(options);
   felis::ui::DashboardState dashboard;
   int frame = 0;
+  const ProcessCpu cpu(state);
   for (auto _ : state) {
     // The instant moves every frame (playback), so the 3D view is drawn anew each time; the strip
     // of poses does not change and is reused from the first frame.
@@ -63,11 +90,14 @@ void BM_DashboardStaticFrameHeadless(benchmark::State& state) {
   const felis::ui::ViewModel view = paper_view();
   felis::ui::Renderer renderer(headless(1280, 800));
   felis::ui::DashboardState dashboard;
-  for (auto _ : state) {
-    renderer.new_frame();
-    felis::ui::draw_frame(renderer, view, felis::ui::View::kDashboard, dashboard);
-    renderer.render();
-    renderer.end_frame();
+  {
+    const ProcessCpu cpu(state);
+    for (auto _ : state) {
+      renderer.new_frame();
+      felis::ui::draw_frame(renderer, view, felis::ui::View::kDashboard, dashboard);
+      renderer.render();
+      renderer.end_frame();
+    }
   }
   const ImDrawData* data = ImGui::GetDrawData();
   int commands = 0;
@@ -84,6 +114,7 @@ void BM_RobotViewFrameHeadless(benchmark::State& state) {
   felis::ui::Renderer renderer(headless(1280, 800));
   felis::ui::DashboardState dashboard;
   int frame = 0;
+  const ProcessCpu cpu(state);
   for (auto _ : state) {
     dashboard.time = 0.01 * (frame++ % 250);
     renderer.new_frame();

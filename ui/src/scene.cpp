@@ -33,7 +33,7 @@ uniform mat4 u_view_projection;
 uniform mat4 u_inverse_view_projection;
 out vec3 v_world;
 out vec3 v_normal;
-out vec3 v_local;
+out vec4 v_local;
 out vec2 v_screen;
 void main() {
   if (kMode == 3) {  // sky: one triangle covering the screen
@@ -42,14 +42,14 @@ void main() {
     vec4 far_point = u_inverse_view_projection * vec4(p * 2.0 - 1.0, 1.0, 1.0);
     v_world = far_point.xyz / far_point.w;  // the sky's direction is v_world − eye
     v_normal = vec3(0.0, 0.0, 1.0);
-    v_local = vec3(0.0);
+    v_local = vec4(0.0);
     gl_Position = vec4(p * 2.0 - 1.0, 0.9999, 1.0);
     return;
   }
   vec4 world = u_pre * (u_model * vec4(a_position, 1.0));
   v_world = world.xyz;
   v_normal = mat3(u_normal) * a_normal;
-  v_local = a_position;
+  v_local = vec4(a_position, a_normal.z);  // w: 0 on a cylinder's side, ±1 on its caps
   v_screen = vec2(0.0);
   gl_Position = u_view_projection * world;
 }
@@ -58,7 +58,7 @@ void main() {
 constexpr const char* kFragmentShader = R"(
 in vec3 v_world;
 in vec3 v_normal;
-in vec3 v_local;
+in vec4 v_local;
 in vec2 v_screen;
 uniform vec4 u_colour;
 uniform float u_stripe;
@@ -99,7 +99,7 @@ void main() {
   vec3 n = normalize(v_normal);
   vec3 base = u_colour.rgb;
   float radial = length(v_local.xy);
-  if (u_stripe < 1.5 && radial > 0.985 && -v_local.x / radial > u_stripe) {
+  if (u_stripe < 1.5 && abs(v_local.w) < 0.5 && radial > 0.985 && -v_local.x / radial > u_stripe) {
     base = base * 0.35;  // the stripe along the back, opposite the legs
   }
   base = mix(base, vec3(1.0), u_fade * 0.65);
@@ -146,7 +146,8 @@ void push_vertex(std::vector<float>& out, const Eigen::Vector3f& p, const Eigen:
   out.insert(out.end(), {p.x(), p.y(), p.z(), n.x(), n.y(), n.z()});
 }
 
-// Radius 1 around z, from z = 0 to z = 1, with both end caps.
+// Radius 1 around z, from z = 0 to z = 1, with both end caps; closed, counter-clockwise seen from
+// outside (the 3D view culls back faces).
 void cylinder_mesh(int segments, std::vector<float>& v, std::vector<unsigned>& idx) {
   for (int ring = 0; ring < 2; ++ring) {
     for (int k = 0; k <= segments; ++k) {
@@ -168,14 +169,19 @@ void cylinder_mesh(int segments, std::vector<float>& v, std::vector<unsigned>& i
     for (int k = 0; k <= segments; ++k) {
       const float a =
           2.0f * static_cast<float>(kPi) * static_cast<float>(k) / static_cast<float>(segments);
-      push_vertex(v, Eigen::Vector3f(0.98f * std::cos(a), 0.98f * std::sin(a), z), n);
+      push_vertex(v, Eigen::Vector3f(std::cos(a), std::sin(a), z), n);
     }
     for (unsigned k = 0; k < static_cast<unsigned>(segments); ++k) {
-      idx.insert(idx.end(), {centre, centre + 1 + k, centre + 2 + k});
+      if (cap == 0) {  // facing −z
+        idx.insert(idx.end(), {centre, centre + 2 + k, centre + 1 + k});
+      } else {
+        idx.insert(idx.end(), {centre, centre + 1 + k, centre + 2 + k});
+      }
     }
   }
 }
 
+// Closed, counter-clockwise seen from outside.
 void sphere_mesh(int slices, int stacks, std::vector<float>& v, std::vector<unsigned>& idx) {
   for (int i = 0; i <= stacks; ++i) {
     const float polar =
@@ -652,7 +658,10 @@ SceneView SceneRenderer::render(int slot, const SceneSpec& spec, int width, int 
   gl_.Viewport(0, 0, width, height);
   gl_.Disable(GL_SCISSOR_TEST);
   gl_.Disable(GL_BLEND);
-  gl_.Disable(GL_CULL_FACE);
+  // Every mesh is closed and the camera is never under the ground it draws: back faces are hidden
+  // and culled (they were half of llvmpipe's triangles).
+  gl_.Enable(GL_CULL_FACE);
+  gl_.CullFace(GL_BACK);
   gl_.DepthMask(GL_TRUE);
   gl_.ClearColor(0.9f, 0.92f, 0.94f, 1.0f);
   gl_.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
@@ -692,9 +701,10 @@ SceneView SceneRenderer::render(int slot, const SceneSpec& spec, int width, int 
                                             Eigen::Vector4f(0.2f, 0.3f, 0.9f, 1.0f)};
     const float length = static_cast<float>(kAxesLength);
     for (int a = 0; a < 3; ++a) {
-      draw_mesh(cylinder_, transform(origin, to_axis[a], Eigen::Vector3f(0.12f, 0.12f, length)),
+      draw_mesh(cylinder_coarse_,
+                transform(origin, to_axis[a], Eigen::Vector3f(0.12f, 0.12f, length)),
                 axis_colour[a], 2.0f);
-      draw_mesh(sphere_,
+      draw_mesh(sphere_coarse_,
                 transform(origin + length * to_axis[a].col(2), Eigen::Matrix3f::Identity(),
                           Eigen::Vector3f::Constant(0.3f)),
                 axis_colour[a], 2.0f);
@@ -725,6 +735,7 @@ SceneView SceneRenderer::render(int slot, const SceneSpec& spec, int width, int 
   gl_.BindVertexArray(0);
   gl_.UseProgram(0);
   gl_.Disable(GL_DEPTH_TEST);
+  gl_.Disable(GL_CULL_FACE);
   return view;
 }
 
