@@ -99,6 +99,36 @@ TEST(Snapshot, OneRendererRedrawsWhenTheInstantChanges) {
   EXPECT_NE(render_snapshot(renderer, view, options), start);
 }
 
+TEST(Snapshot, PlaybackKeepsTheBackgroundAndShowsWhatASingleFrameShows) {
+  // Poses moving in front of a still camera: from the second instant on the sky, ground and axes
+  // are copied, not drawn; every frame must equal the same instant drawn whole by a new renderer.
+  const ViewModel view = paper_view();
+  Renderer renderer = headless(320, 240);
+  SnapshotOptions options;
+  options.width = 320;
+  options.height = 240;
+  options.view = View::kRobot;
+  const auto same_as_single_frame = [&](const char* what) {
+    const Image played = render_snapshot(renderer, view, options);
+    EXPECT_EQ(played, render_snapshot(view, options)) << what;
+  };
+  options.state.time = 0.0;
+  same_as_single_frame("first instant");
+  EXPECT_FALSE(renderer.scene().keeps_background(0));
+  for (const double t : {0.3, 0.5, 1.0}) {
+    options.state.time = t * view.duration();
+    same_as_single_frame("later instant");
+    EXPECT_TRUE(renderer.scene().keeps_background(0));
+  }
+  // A new camera is a new background: drawn whole, kept again once the poses move under it.
+  options.state.camera = camera_preset(CameraPreset::kSide);
+  same_as_single_frame("new camera");
+  EXPECT_FALSE(renderer.scene().keeps_background(0));
+  options.state.time = 0.2 * view.duration();
+  same_as_single_frame("new camera, next instant");
+  EXPECT_TRUE(renderer.scene().keeps_background(0));
+}
+
 TEST(Snapshot, TorquePlotShowsItsThreeSeriesColours) {
   const ViewModel view = paper_view();
   SnapshotOptions options;

@@ -495,41 +495,61 @@ SceneRenderer::Mesh SceneRenderer::upload(const std::vector<float>& vertices,
   return mesh;
 }
 
+SceneRenderer::Buffers SceneRenderer::create_buffers(int width, int height) {
+  Buffers b;
+  gl_.GenRenderbuffers(1, &b.color_rb);
+  gl_.BindRenderbuffer(GL_RENDERBUFFER, b.color_rb);
+  gl_.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_RGBA8, width, height);
+  gl_.GenRenderbuffers(1, &b.depth_rb);
+  gl_.BindRenderbuffer(GL_RENDERBUFFER, b.depth_rb);
+  gl_.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_DEPTH_COMPONENT24, width,
+                                     height);
+  gl_.GenFramebuffers(1, &b.fbo);
+  gl_.BindFramebuffer(GL_FRAMEBUFFER, b.fbo);
+  gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, b.color_rb);
+  gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, b.depth_rb);
+  const bool complete = gl_.CheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+  gl_.BindFramebuffer(GL_FRAMEBUFFER, 0);
+  if (!complete) {
+    release(b);
+    throw std::runtime_error("the 3D view's multisampled framebuffer is incomplete");
+  }
+  return b;
+}
+
+void SceneRenderer::release(Buffers& b) {
+  gl_.DeleteFramebuffers(1, &b.fbo);
+  gl_.DeleteRenderbuffers(1, &b.color_rb);
+  gl_.DeleteRenderbuffers(1, &b.depth_rb);
+  b = Buffers{};
+}
+
 void SceneRenderer::release(Target& t) {
-  gl_.DeleteFramebuffers(1, &t.msaa_fbo);
+  release(t.msaa);
+  release(t.background);
   gl_.DeleteFramebuffers(1, &t.resolve_fbo);
-  gl_.DeleteRenderbuffers(1, &t.color_rb);
-  gl_.DeleteRenderbuffers(1, &t.depth_rb);
   gl_.DeleteTextures(1, &t.texture);
   t = Target{};
 }
 
 SceneRenderer::Target& SceneRenderer::target(int slot, int width, int height) {
   Target& t = targets_[slot];
-  if (t.width == width && t.height == height && t.msaa_fbo != 0) return t;
-  if (t.msaa_fbo != 0) release(t);
-  t.width = width;
-  t.height = height;
-  gl_.GenRenderbuffers(1, &t.color_rb);
-  gl_.BindRenderbuffer(GL_RENDERBUFFER, t.color_rb);
-  gl_.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_RGBA8, width, height);
-  gl_.GenRenderbuffers(1, &t.depth_rb);
-  gl_.BindRenderbuffer(GL_RENDERBUFFER, t.depth_rb);
-  gl_.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_DEPTH_COMPONENT24, width,
-                                     height);
-  gl_.GenFramebuffers(1, &t.msaa_fbo);
-  gl_.BindFramebuffer(GL_FRAMEBUFFER, t.msaa_fbo);
-  gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t.color_rb);
-  gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, t.depth_rb);
-  if (gl_.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
-    throw std::runtime_error("the 3D view's multisampled framebuffer is incomplete");
-  }
+  if (t.width == width && t.height == height && t.msaa.fbo != 0) return t;
+  if (t.msaa.fbo != 0) release(t);
+  t.msaa = create_buffers(width, height);
   const TextureTarget resolved =
       create_texture_target(gl_, width, height, GL_LINEAR, "the 3D view's texture framebuffer");
   t.texture = resolved.texture;
   t.resolve_fbo = resolved.fbo;
+  t.width = width;
+  t.height = height;
   gl_.BindFramebuffer(GL_FRAMEBUFFER, 0);
   return t;
+}
+
+bool SceneRenderer::keeps_background(int slot) const {
+  const auto it = targets_.find(slot);
+  return it != targets_.end() && it->second.kept.has_value();
 }
 
 void SceneRenderer::use(int mode) {
@@ -636,6 +656,76 @@ void SceneRenderer::draw_robot(const ScenePose& pose, const SceneSpec& spec,
   }
 }
 
+void SceneRenderer::set_frame_uniforms(const Eigen::Matrix4f& view_projection,
+                                       const Eigen::Vector3f& eye, float ground) {
+  const Eigen::Matrix4f inverse = view_projection.inverse();
+  const Eigen::Matrix4f identity = Eigen::Matrix4f::Identity();
+  for (const Program& p : programs_) {  // the same in every mode
+    const Uniforms& u = p.uniforms;
+    gl_.UseProgram(p.id);
+    gl_.UniformMatrix4fv(u.view_projection, 1, GL_FALSE, view_projection.data());
+    gl_.UniformMatrix4fv(u.inverse_view_projection, 1, GL_FALSE, inverse.data());
+    gl_.Uniform3fv(u.light, 1, kLight.data());
+    gl_.Uniform3fv(u.eye, 1, eye.data());
+    gl_.Uniform1f(u.ground, ground);
+    gl_.UniformMatrix4fv(u.pre, 1, GL_FALSE, identity.data());
+    gl_.Uniform1f(u.fade, 0.0f);
+  }
+  current_ = nullptr;
+}
+
+// World axes standing on the ground: x red, y green, z (up) blue, 4 m long.
+void SceneRenderer::draw_axes(const SceneSpec& spec) {
+  if (!spec.axes) return;
+  use(kObjectMode);
+  const Eigen::Matrix4f identity = Eigen::Matrix4f::Identity();
+  gl_.UniformMatrix4fv(current_->uniforms.pre, 1, GL_FALSE, identity.data());
+  gl_.Uniform1f(current_->uniforms.fade, 0.0f);
+  const Eigen::Vector3f origin = axes_origin(spec).cast<float>();
+  const Eigen::Matrix3f to_axis[3] = {
+      rotation_y(static_cast<float>(kPi) / 2.0f),
+      Eigen::AngleAxisf(-static_cast<float>(kPi) / 2.0f, Eigen::Vector3f::UnitX())
+          .toRotationMatrix(),
+      Eigen::Matrix3f::Identity()};
+  const Eigen::Vector4f axis_colour[3] = {Eigen::Vector4f(0.85f, 0.2f, 0.2f, 1.0f),
+                                          Eigen::Vector4f(0.2f, 0.65f, 0.25f, 1.0f),
+                                          Eigen::Vector4f(0.2f, 0.3f, 0.9f, 1.0f)};
+  const float length = static_cast<float>(kAxesLength);
+  for (int a = 0; a < 3; ++a) {
+    draw_mesh(cylinder_coarse_,
+              transform(origin, to_axis[a], Eigen::Vector3f(0.12f, 0.12f, length)), axis_colour[a],
+              2.0f);
+    draw_mesh(sphere_coarse_,
+              transform(origin + length * to_axis[a].col(2), Eigen::Matrix3f::Identity(),
+                        Eigen::Vector3f::Constant(0.3f)),
+              axis_colour[a], 2.0f);
+  }
+}
+
+// After everything in front of them, so that the depth test rejects their hidden fragments
+// before they are shaded (llvmpipe shades fragment by fragment).
+void SceneRenderer::draw_ground_and_sky(const SceneSpec& spec, const Eigen::Vector3f& eye) {
+  const float ground = static_cast<float>(spec.ground_height);
+  if (spec.ground && eye.z() > ground) {
+    use(kGroundMode);
+    draw_mesh(quad_,
+              transform(Eigen::Vector3f(0.0f, 0.0f, ground), Eigen::Matrix3f::Identity(),
+                        Eigen::Vector3f::Ones()),
+              Eigen::Vector4f::Ones(), 2.0f);
+  }
+  use(kSkyMode);
+  gl_.BindVertexArray(empty_vao_);
+  gl_.DrawArrays(GL_TRIANGLES, 0, 3);
+}
+
+// Just above the ground (shadow_matrix), so they pass the depth test over it in either order.
+void SceneRenderer::draw_shadows(const SceneSpec& spec, const Eigen::Vector3f& eye) {
+  const float ground = static_cast<float>(spec.ground_height);
+  if (!spec.ground || !spec.shadows || eye.z() <= ground) return;
+  const Eigen::Matrix4f flatten = shadow_matrix(kLight, ground);
+  for (const ScenePose& pose : spec.poses) draw_robot(pose, spec, flatten, kShadowMode);
+}
+
 SceneView SceneRenderer::render(int slot, const SceneSpec& spec, int width, int height) {
   if (width < 1 || height < 1) {
     throw std::invalid_argument("3D view size must be positive, got " + std::to_string(width) +
@@ -652,9 +742,20 @@ SceneView SceneRenderer::render(int slot, const SceneSpec& spec, int width, int 
       perspective(static_cast<float>(spec.camera.field_of_view), aspect, 0.5f, 600.0f) *
       look_at(eye, spec.camera.target.cast<float>(), Eigen::Vector3f::UnitZ());
   if (t.drawn && same_scene(*t.drawn, spec)) return view;
+
+  // The background alone: the scene without its poses.
+  SceneSpec background = spec;
+  background.poses.clear();
+  bool keep = t.kept && same_scene(*t.kept, background);
+  if (!keep) t.kept.reset();
+  bool seen_before = false;  // the last scene drawn had this background
+  if (t.drawn) {
+    SceneSpec last_background = *t.drawn;
+    last_background.poses.clear();
+    seen_before = same_scene(last_background, background);
+  }
   t.drawn = spec;
 
-  gl_.BindFramebuffer(GL_FRAMEBUFFER, t.msaa_fbo);
   gl_.Viewport(0, 0, width, height);
   gl_.Disable(GL_SCISSOR_TEST);
   gl_.Disable(GL_BLEND);
@@ -663,72 +764,46 @@ SceneView SceneRenderer::render(int slot, const SceneSpec& spec, int width, int 
   gl_.Enable(GL_CULL_FACE);
   gl_.CullFace(GL_BACK);
   gl_.DepthMask(GL_TRUE);
-  gl_.ClearColor(0.9f, 0.92f, 0.94f, 1.0f);
-  gl_.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  const Eigen::Matrix4f inverse = view.view_projection.inverse();
-  const float ground = static_cast<float>(spec.ground_height);
-  const Eigen::Matrix4f identity = Eigen::Matrix4f::Identity();
-  for (const Program& p : programs_) {  // the frame's uniforms, the same in every mode
-    const Uniforms& u = p.uniforms;
-    gl_.UseProgram(p.id);
-    gl_.UniformMatrix4fv(u.view_projection, 1, GL_FALSE, view.view_projection.data());
-    gl_.UniformMatrix4fv(u.inverse_view_projection, 1, GL_FALSE, inverse.data());
-    gl_.Uniform3fv(u.light, 1, kLight.data());
-    gl_.Uniform3fv(u.eye, 1, eye.data());
-    gl_.Uniform1f(u.ground, ground);
-    gl_.UniformMatrix4fv(u.pre, 1, GL_FALSE, identity.data());
-    gl_.Uniform1f(u.fade, 0.0f);
-  }
-  current_ = nullptr;
-
-  // Near to far, so that the depth test rejects hidden ground and sky before they are shaded
-  // (llvmpipe shades fragment by fragment): robots and axes, ground, shadows on it, then sky.
   gl_.Enable(GL_DEPTH_TEST);
   gl_.DepthFunc(GL_LEQUAL);
-  use(kObjectMode);
-  gl_.UniformMatrix4fv(current_->uniforms.pre, 1, GL_FALSE, identity.data());
-  gl_.Uniform1f(current_->uniforms.fade, 0.0f);
-  if (spec.axes) {
-    // World axes standing on the ground: x red, y green, z (up) blue, 4 m long.
-    const Eigen::Vector3f origin = axes_origin(spec).cast<float>();
-    const Eigen::Matrix3f to_axis[3] = {
-        rotation_y(static_cast<float>(kPi) / 2.0f),
-        Eigen::AngleAxisf(-static_cast<float>(kPi) / 2.0f, Eigen::Vector3f::UnitX())
-            .toRotationMatrix(),
-        Eigen::Matrix3f::Identity()};
-    const Eigen::Vector4f axis_colour[3] = {Eigen::Vector4f(0.85f, 0.2f, 0.2f, 1.0f),
-                                            Eigen::Vector4f(0.2f, 0.65f, 0.25f, 1.0f),
-                                            Eigen::Vector4f(0.2f, 0.3f, 0.9f, 1.0f)};
-    const float length = static_cast<float>(kAxesLength);
-    for (int a = 0; a < 3; ++a) {
-      draw_mesh(cylinder_coarse_,
-                transform(origin, to_axis[a], Eigen::Vector3f(0.12f, 0.12f, length)),
-                axis_colour[a], 2.0f);
-      draw_mesh(sphere_coarse_,
-                transform(origin + length * to_axis[a].col(2), Eigen::Matrix3f::Identity(),
-                          Eigen::Vector3f::Constant(0.3f)),
-                axis_colour[a], 2.0f);
-    }
-  }
-  for (const ScenePose& pose : spec.poses) draw_robot(pose, spec, identity, kObjectMode);
+  gl_.ClearColor(0.9f, 0.92f, 0.94f, 1.0f);
+  set_frame_uniforms(view.view_projection, eye, static_cast<float>(spec.ground_height));
 
-  const bool above_ground = eye.z() > ground;
-  if (spec.ground && above_ground) {
-    use(kGroundMode);
-    draw_mesh(quad_,
-              transform(Eigen::Vector3f(0.0f, 0.0f, ground), Eigen::Matrix3f::Identity(),
-                        Eigen::Vector3f::Ones()),
-              Eigen::Vector4f::Ones(), 2.0f);
-    if (spec.shadows) {
-      const Eigen::Matrix4f flatten = shadow_matrix(kLight, ground);
-      for (const ScenePose& pose : spec.poses) draw_robot(pose, spec, flatten, kShadowMode);
-    }
+  // The second time in a row that the poses move in front of one background, it is kept.
+  if (!keep && seen_before && !spec.poses.empty()) {
+    if (t.background.fbo == 0) t.background = create_buffers(width, height);
+    gl_.BindFramebuffer(GL_FRAMEBUFFER, t.background.fbo);
+    gl_.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    draw_axes(background);
+    draw_ground_and_sky(background, eye);
+    t.kept = background;
+    keep = true;
   }
-  use(kSkyMode);
-  gl_.BindVertexArray(empty_vao_);
-  gl_.DrawArrays(GL_TRIANGLES, 0, 3);
 
-  gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, t.msaa_fbo);
+  const auto draw_robots = [&] {
+    for (const ScenePose& pose : spec.poses) {
+      draw_robot(pose, spec, Eigen::Matrix4f::Identity(), kObjectMode);
+    }
+  };
+  if (keep) {
+    gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, t.background.fbo);
+    gl_.BindFramebuffer(GL_DRAW_FRAMEBUFFER, t.msaa.fbo);
+    gl_.BlitFramebuffer(0, 0, width, height, 0, 0, width, height,
+                        GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT, GL_NEAREST);
+    gl_.BindFramebuffer(GL_FRAMEBUFFER, t.msaa.fbo);
+    draw_shadows(spec, eye);
+    draw_robots();
+  } else {
+    // Near to far: robots and axes, shadows, then the ground and sky behind them.
+    gl_.BindFramebuffer(GL_FRAMEBUFFER, t.msaa.fbo);
+    gl_.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    draw_robots();
+    draw_axes(spec);
+    draw_shadows(spec, eye);
+    draw_ground_and_sky(spec, eye);
+  }
+
+  gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, t.msaa.fbo);
   gl_.BindFramebuffer(GL_DRAW_FRAMEBUFFER, t.resolve_fbo);
   gl_.BlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
   gl_.BindFramebuffer(GL_FRAMEBUFFER, 0);

@@ -88,25 +88,43 @@ class SceneRenderer {
 
   // Draws the scene into the render target of `slot` (one per on-screen view, resized as needed)
   // and restores the default framebuffer. The texture stays valid until the next render of slot.
-  // A scene equal to the one the slot already holds is not drawn again.
+  // A scene equal to the one the slot already holds is not drawn again. When a slot draws new
+  // poses in front of the background (sky, ground, axes) it drew last time, the background is
+  // kept from then on and copied instead of drawn: playback with a still camera shades only the
+  // robots and their shadows. Same pixels either way.
   SceneView render(int slot, const SceneSpec& spec, int width, int height);
 
   [[nodiscard]] int samples() const { return samples_; }
+  // Whether slot keeps its background (for tests and benchmarks).
+  [[nodiscard]] bool keeps_background(int slot) const;
 
  private:
   struct Mesh {
     unsigned vao = 0, vbo = 0, ebo = 0;
     int count = 0;
   };
+  // A multisampled colour + depth framebuffer.
+  struct Buffers {
+    unsigned fbo = 0, color_rb = 0, depth_rb = 0;
+  };
   struct Target {
-    unsigned msaa_fbo = 0, color_rb = 0, depth_rb = 0;
+    Buffers msaa;
     unsigned resolve_fbo = 0, texture = 0;
     int width = 0, height = 0;
     std::optional<SceneSpec> drawn;  // what the texture holds, to skip redrawing an unchanged scene
+    Buffers background;              // sky, ground and axes alone, once kept
+    std::optional<SceneSpec> kept;   // the scene (without poses) whose background is kept
   };
   Mesh upload(const std::vector<float>& vertices, const std::vector<unsigned>& indices);
   Target& target(int slot, int width, int height);
+  Buffers create_buffers(int width, int height);
+  void release(Buffers& buffers);
   void release(Target& target);
+  void set_frame_uniforms(const Eigen::Matrix4f& view_projection, const Eigen::Vector3f& eye,
+                          float ground);
+  void draw_axes(const SceneSpec& spec);
+  void draw_ground_and_sky(const SceneSpec& spec, const Eigen::Vector3f& eye);
+  void draw_shadows(const SceneSpec& spec, const Eigen::Vector3f& eye);
   void draw_robot(const ScenePose& pose, const SceneSpec& spec, const Eigen::Matrix4f& pre,
                   int mode);
   void draw_mesh(const Mesh& mesh, const Eigen::Matrix4f& model, const Eigen::Vector4f& colour,
