@@ -624,6 +624,35 @@ std::vector<RobotPart> body_parts(int body, double half_length, double radius) {
   return parts;
 }
 
+// One part of a posed robot: the joint's sphere (body −1) or a part of body 0 or 1, in the world.
+struct PlacedPart {
+  RobotPart part;
+  int body;
+  Eigen::Matrix4f world;
+};
+
+std::vector<PlacedPart> placed_parts(const ScenePose& pose, const SceneSpec& spec) {
+  const RobotPose robot = robot_pose(pose.state, spec.half_length);
+  const Eigen::Vector3f joint = robot.joint.cast<float>() + pose.offset.cast<float>();
+  const float r = static_cast<float>(spec.radius);
+  std::vector<PlacedPart> placed;
+  const RobotPart joint_part{
+      RobotPart::kSphere,
+      transform(joint, Eigen::Matrix3f::Identity(), Eigen::Vector3f::Constant(0.97f * r)), 1.0f,
+      2.0f};
+  placed.push_back({joint_part, -1, joint_part.local});
+  for (int i = 0; i < 2; ++i) {
+    const BodyPose& body = robot.bodies[static_cast<std::size_t>(i)];
+    Eigen::Matrix4f frame = Eigen::Matrix4f::Identity();
+    frame.block<3, 3>(0, 0) = body.rotation.cast<float>();
+    frame.block<3, 1>(0, 3) = joint;
+    for (const RobotPart& part : body_parts(i, spec.half_length, spec.radius)) {
+      placed.push_back({part, i, frame * part.local});
+    }
+  }
+  return placed;
+}
+
 }  // namespace
 
 void SceneRenderer::draw_robot(const ScenePose& pose, const SceneSpec& spec,
@@ -631,29 +660,57 @@ void SceneRenderer::draw_robot(const ScenePose& pose, const SceneSpec& spec,
   use(mode);
   gl_.UniformMatrix4fv(current_->uniforms.pre, 1, GL_FALSE, pre.data());
   gl_.Uniform1f(current_->uniforms.fade, pose.fade);
-  const RobotPose robot = robot_pose(pose.state, spec.half_length);
-  const Eigen::Vector3f offset = pose.offset.cast<float>();
-  const Eigen::Vector3f joint = robot.joint.cast<float>() + offset;
-  const float r = static_cast<float>(spec.radius);
   // Shadows and the small poses of a strip use the coarse meshes: they are flat or tiny.
   const bool coarse = mode == kShadowMode || spec.coarse;
-  draw_mesh(coarse ? sphere_coarse_ : sphere_,
-            transform(joint, Eigen::Matrix3f::Identity(), Eigen::Vector3f::Constant(0.97f * r)),
-            Eigen::Vector4f(0.55f, 0.55f, 0.58f, 1.0f), 2.0f);
-  for (int i = 0; i < 2; ++i) {
-    const BodyPose& body = robot.bodies[static_cast<std::size_t>(i)];
-    Eigen::Matrix4f frame = Eigen::Matrix4f::Identity();
-    frame.block<3, 3>(0, 0) = body.rotation.cast<float>();
-    frame.block<3, 1>(0, 3) = joint;
-    for (const RobotPart& part : body_parts(i, spec.half_length, spec.radius)) {
-      if (mode == kShadowMode && !part.casts_shadow) continue;
-      const Eigen::Vector3f c = kBodyColour[i] * part.shade;
-      const bool low = coarse || part.small;
-      const Mesh& mesh = part.shape == RobotPart::kCylinder ? (low ? cylinder_coarse_ : cylinder_)
-                                                            : (low ? sphere_coarse_ : sphere_);
-      draw_mesh(mesh, frame * part.local, Eigen::Vector4f(c.x(), c.y(), c.z(), 1.0f), part.stripe);
+  for (const PlacedPart& placed : placed_parts(pose, spec)) {
+    const RobotPart& part = placed.part;
+    if (mode == kShadowMode && !part.casts_shadow) continue;
+    const Eigen::Vector3f c = placed.body < 0
+                                  ? Eigen::Vector3f(0.55f, 0.55f, 0.58f)
+                                  : Eigen::Vector3f(kBodyColour[placed.body] * part.shade);
+    const bool low = coarse || part.small;
+    const Mesh& mesh = part.shape == RobotPart::kCylinder ? (low ? cylinder_coarse_ : cylinder_)
+                                                          : (low ? sphere_coarse_ : sphere_);
+    draw_mesh(mesh, placed.world, Eigen::Vector4f(c.x(), c.y(), c.z(), 1.0f), part.stripe);
+  }
+}
+
+SceneRenderer::PixelRect SceneRenderer::robots_footprint(const SceneSpec& spec,
+                                                         const Eigen::Matrix4f& view_projection,
+                                                         int width, int height) const {
+  const Eigen::Matrix4f flatten = shadow_matrix(kLight, static_cast<float>(spec.ground_height));
+  const bool shadows =
+      spec.ground && spec.shadows && eye_position(spec.camera).z() > spec.ground_height;
+  float x0 = static_cast<float>(width), y0 = static_cast<float>(height), x1 = 0.0f, y1 = 0.0f;
+  for (const ScenePose& pose : spec.poses) {
+    for (const PlacedPart& placed : placed_parts(pose, spec)) {
+      // The part lies in the image of its mesh's box (cylinder z 0…1, sphere −1…1), and its
+      // shadow in the flattened image: the projected corners bound both.
+      const float z0 = placed.part.shape == RobotPart::kCylinder ? 0.0f : -1.0f;
+      const int corners = shadows && placed.part.casts_shadow ? 16 : 8;
+      for (int corner = 0; corner < corners; ++corner) {
+        Eigen::Vector4f p =
+            placed.world * Eigen::Vector4f((corner & 1) ? 1.0f : -1.0f, (corner & 2) ? 1.0f : -1.0f,
+                                           (corner & 4) ? 1.0f : z0, 1.0f);
+        if (corner >= 8) p = flatten * p;
+        const Eigen::Vector4f clip = view_projection * p;
+        if (clip.w() < 0.5f) return PixelRect{0, 0, width, height};  // near or behind the camera
+        const float x = (clip.x() / clip.w() * 0.5f + 0.5f) * static_cast<float>(width);
+        const float y = (clip.y() / clip.w() * 0.5f + 0.5f) * static_cast<float>(height);
+        x0 = std::min(x0, x);
+        y0 = std::min(y0, y);
+        x1 = std::max(x1, x);
+        y1 = std::max(y1, y);
+      }
     }
   }
+  // Two pixels more for the rasteriser's rounding and the multisample footprint.
+  PixelRect r;
+  r.x0 = std::clamp(static_cast<int>(std::floor(x0)) - 2, 0, width);
+  r.y0 = std::clamp(static_cast<int>(std::floor(y0)) - 2, 0, height);
+  r.x1 = std::clamp(static_cast<int>(std::ceil(x1)) + 2, r.x0, width);
+  r.y1 = std::clamp(static_cast<int>(std::ceil(y1)) + 2, r.y0, height);
+  return r;
 }
 
 void SceneRenderer::set_frame_uniforms(const Eigen::Matrix4f& view_projection,
@@ -785,11 +842,20 @@ SceneView SceneRenderer::render(int slot, const SceneSpec& spec, int width, int 
       draw_robot(pose, spec, Eigen::Matrix4f::Identity(), kObjectMode);
     }
   };
+  const PixelRect robots = robots_footprint(spec, view.view_projection, width, height);
+  PixelRect changed{0, 0, width, height};  // what this render changes in the target
   if (keep) {
+    // The last frame differs from the background only where its robots were: restore that and
+    // draw the new robots; both rectangles together are what changes.
+    if (t.robots) {
+      changed = PixelRect{std::min(robots.x0, t.robots->x0), std::min(robots.y0, t.robots->y0),
+                          std::max(robots.x1, t.robots->x1), std::max(robots.y1, t.robots->y1)};
+    }
     gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, t.background.fbo);
     gl_.BindFramebuffer(GL_DRAW_FRAMEBUFFER, t.msaa.fbo);
-    gl_.BlitFramebuffer(0, 0, width, height, 0, 0, width, height,
-                        GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT, GL_NEAREST);
+    gl_.BlitFramebuffer(changed.x0, changed.y0, changed.x1, changed.y1, changed.x0, changed.y0,
+                        changed.x1, changed.y1, GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT,
+                        GL_NEAREST);
     gl_.BindFramebuffer(GL_FRAMEBUFFER, t.msaa.fbo);
     draw_shadows(spec, eye);
     draw_robots();
@@ -803,9 +869,11 @@ SceneView SceneRenderer::render(int slot, const SceneSpec& spec, int width, int 
     draw_ground_and_sky(spec, eye);
   }
 
+  t.robots = robots;
   gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, t.msaa.fbo);
   gl_.BindFramebuffer(GL_DRAW_FRAMEBUFFER, t.resolve_fbo);
-  gl_.BlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  gl_.BlitFramebuffer(changed.x0, changed.y0, changed.x1, changed.y1, changed.x0, changed.y0,
+                      changed.x1, changed.y1, GL_COLOR_BUFFER_BIT, GL_NEAREST);
   gl_.BindFramebuffer(GL_FRAMEBUFFER, 0);
   gl_.BindVertexArray(0);
   gl_.UseProgram(0);

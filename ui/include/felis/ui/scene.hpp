@@ -90,8 +90,9 @@ class SceneRenderer {
   // and restores the default framebuffer. The texture stays valid until the next render of slot.
   // A scene equal to the one the slot already holds is not drawn again. When a slot draws new
   // poses in front of the background (sky, ground, axes) it drew last time, the background is
-  // kept from then on and copied instead of drawn: playback with a still camera shades only the
-  // robots and their shadows. Same pixels either way.
+  // kept from then on and copied instead of drawn, and only around the robots (where they were
+  // and where they are now) is it copied and resolved: playback with a still camera shades, copies
+  // and resolves only the robots and their shadows. Same pixels either way.
   SceneView render(int slot, const SceneSpec& spec, int width, int height);
 
   [[nodiscard]] int samples() const { return samples_; }
@@ -102,6 +103,10 @@ class SceneRenderer {
   struct Mesh {
     unsigned vao = 0, vbo = 0, ebo = 0;
     int count = 0;
+  };
+  // Pixels [x0, x1) × [y0, y1) of a target, rows bottom-up as in OpenGL.
+  struct PixelRect {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
   };
   // A multisampled colour + depth framebuffer.
   struct Buffers {
@@ -114,7 +119,12 @@ class SceneRenderer {
     std::optional<SceneSpec> drawn;  // what the texture holds, to skip redrawing an unchanged scene
     Buffers background;              // sky, ground and axes alone, once kept
     std::optional<SceneSpec> kept;   // the scene (without poses) whose background is kept
+    std::optional<PixelRect> robots;  // what the robots and shadows drawn last may cover
   };
+  // A rectangle that holds every pixel the poses and their shadows can cover (the whole target when
+  // a pose comes near the camera).
+  PixelRect robots_footprint(const SceneSpec& spec, const Eigen::Matrix4f& view_projection,
+                             int width, int height) const;
   Mesh upload(const std::vector<float>& vertices, const std::vector<unsigned>& indices);
   Target& target(int slot, int width, int height);
   Buffers create_buffers(int width, int height);
