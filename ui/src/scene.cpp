@@ -241,6 +241,11 @@ Eigen::Vector3d eye_position(const Camera& camera) {
 }
 
 // Rays from the light travel along −light; points are flattened onto z = ground along them.
+// Whether the ground, and the robots' shadows on it, are drawn: it is on and the camera above it.
+bool ground_shown(const SceneSpec& spec) {
+  return spec.ground && eye_position(spec.camera).z() > spec.ground_height;
+}
+
 Eigen::Matrix4f shadow_matrix(const Eigen::Vector3f& light, float ground) {
   Eigen::Matrix4f m = Eigen::Matrix4f::Identity();
   m(0, 2) = -light.x() / light.z();
@@ -679,8 +684,7 @@ SceneRenderer::PixelRect SceneRenderer::robots_footprint(const SceneSpec& spec,
                                                          const Eigen::Matrix4f& view_projection,
                                                          int width, int height) const {
   const Eigen::Matrix4f flatten = shadow_matrix(kLight, static_cast<float>(spec.ground_height));
-  const bool shadows =
-      spec.ground && spec.shadows && eye_position(spec.camera).z() > spec.ground_height;
+  const bool shadows = spec.shadows && ground_shown(spec);
   float x0 = static_cast<float>(width), y0 = static_cast<float>(height), x1 = 0.0f, y1 = 0.0f;
   for (const ScenePose& pose : spec.poses) {
     for (const PlacedPart& placed : placed_parts(pose, spec)) {
@@ -761,9 +765,9 @@ void SceneRenderer::draw_axes(const SceneSpec& spec) {
 
 // After everything in front of them, so that the depth test rejects their hidden fragments
 // before they are shaded (llvmpipe shades fragment by fragment).
-void SceneRenderer::draw_ground_and_sky(const SceneSpec& spec, const Eigen::Vector3f& eye) {
+void SceneRenderer::draw_ground_and_sky(const SceneSpec& spec) {
   const float ground = static_cast<float>(spec.ground_height);
-  if (spec.ground && eye.z() > ground) {
+  if (ground_shown(spec)) {
     use(kGroundMode);
     draw_mesh(quad_,
               transform(Eigen::Vector3f(0.0f, 0.0f, ground), Eigen::Matrix3f::Identity(),
@@ -776,9 +780,9 @@ void SceneRenderer::draw_ground_and_sky(const SceneSpec& spec, const Eigen::Vect
 }
 
 // Just above the ground (shadow_matrix), so they pass the depth test over it in either order.
-void SceneRenderer::draw_shadows(const SceneSpec& spec, const Eigen::Vector3f& eye) {
+void SceneRenderer::draw_shadows(const SceneSpec& spec) {
   const float ground = static_cast<float>(spec.ground_height);
-  if (!spec.ground || !spec.shadows || eye.z() <= ground) return;
+  if (!spec.shadows || !ground_shown(spec)) return;
   const Eigen::Matrix4f flatten = shadow_matrix(kLight, ground);
   for (const ScenePose& pose : spec.poses) draw_robot(pose, spec, flatten, kShadowMode);
 }
@@ -832,7 +836,7 @@ SceneView SceneRenderer::render(int slot, const SceneSpec& spec, int width, int 
     gl_.BindFramebuffer(GL_FRAMEBUFFER, t.background.fbo);
     gl_.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     draw_axes(background);
-    draw_ground_and_sky(background, eye);
+    draw_ground_and_sky(background);
     t.kept = background;
     keep = true;
   }
@@ -857,7 +861,7 @@ SceneView SceneRenderer::render(int slot, const SceneSpec& spec, int width, int 
                         changed.x1, changed.y1, GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT,
                         GL_NEAREST);
     gl_.BindFramebuffer(GL_FRAMEBUFFER, t.msaa.fbo);
-    draw_shadows(spec, eye);
+    draw_shadows(spec);
     draw_robots();
   } else {
     // Near to far: robots and axes, shadows, then the ground and sky behind them.
@@ -865,8 +869,8 @@ SceneView SceneRenderer::render(int slot, const SceneSpec& spec, int width, int 
     gl_.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     draw_robots();
     draw_axes(spec);
-    draw_shadows(spec, eye);
-    draw_ground_and_sky(spec, eye);
+    draw_shadows(spec);
+    draw_ground_and_sky(spec);
   }
 
   t.robots = robots;

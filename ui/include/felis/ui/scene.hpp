@@ -133,8 +133,8 @@ class SceneRenderer {
   void set_frame_uniforms(const Eigen::Matrix4f& view_projection, const Eigen::Vector3f& eye,
                           float ground);
   void draw_axes(const SceneSpec& spec);
-  void draw_ground_and_sky(const SceneSpec& spec, const Eigen::Vector3f& eye);
-  void draw_shadows(const SceneSpec& spec, const Eigen::Vector3f& eye);
+  void draw_ground_and_sky(const SceneSpec& spec);
+  void draw_shadows(const SceneSpec& spec);
   void draw_robot(const ScenePose& pose, const SceneSpec& spec, const Eigen::Matrix4f& pre,
                   int mode);
   void draw_mesh(const Mesh& mesh, const Eigen::Matrix4f& model, const Eigen::Vector4f& colour,
