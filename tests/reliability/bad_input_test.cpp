@@ -355,6 +355,12 @@ const std::vector<BadInput>& cases() {
        good_file(),
        {"simulate", "bad.json", "--set", "problem.dt"},
        "felis: error: --set problem.dt: expected key=value, e.g. problem.penalty=100"},
+      // [SECTION] round two: plots of any length
+      // [SECTION] round two: JSON nesting, validation and messages
+      // [SECTION] round two: optimiser divergence, signals and exit codes
+      // [SECTION] round two: memory and time
+      // [SECTION] round two: the workbench's files
+      // [SECTION] round two: outputs and the safe writer
   };
   return table;
 }
