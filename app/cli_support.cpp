@@ -74,22 +74,16 @@ void apply_settings(Session& session, const std::vector<std::string>& assignment
   }
 }
 
-void check_writable(const std::filesystem::path& path) {
-  std::error_code ec;
-  const std::string name = path.string();
-  if (std::filesystem::is_directory(path, ec)) {
-    throw SessionError(name, "", "cannot write: is a directory");
+void check_writable(const std::filesystem::path& path, const io::Inputs& inputs) {
+  io::check_output(path, inputs);
+}
+
+io::Inputs inputs_of(std::initializer_list<std::filesystem::path> paths) {
+  io::Inputs inputs;
+  for (const std::filesystem::path& path : paths) {
+    if (const auto id = io::file_id(path)) inputs.push_back(*id);
   }
-  const std::filesystem::path folder =
-      path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
-  if (!std::filesystem::is_directory(folder, ec)) {
-    throw SessionError(name, "", "cannot write: the folder " + folder.string() + " does not exist");
-  }
-  // A save writes a temporary file in the folder and renames it: say so now, not after the run.
-  if (::access(folder.c_str(), W_OK | X_OK) != 0) {
-    throw SessionError(
-        name, "", "cannot write in the folder " + folder.string() + ": " + std::strerror(errno));
-  }
+  return inputs;
 }
 
 std::string format(const char* pattern, ...) {

@@ -23,9 +23,13 @@ void add_set_option(CLI::App& command, std::vector<std::string>& assignments);
 void apply_settings(Session& session, const std::vector<std::string>& assignments,
                     bool allow_reset);
 
-// Throws SessionError when `path` cannot be written as a file (missing folder, a directory), so a
-// long run does not end in a failed save.
-void check_writable(const std::filesystem::path& path);
+// Throws SessionError when `path` cannot be written by the safe writer (a missing or read-only
+// folder, a directory, a link, a device, one of `inputs`: felis/io/files.hpp), so a long run does
+// not end in a failed save.
+void check_writable(const std::filesystem::path& path, const io::Inputs& inputs = {});
+
+// The identity of each existing file among paths: the inputs an output must not replace.
+io::Inputs inputs_of(std::initializer_list<std::filesystem::path> paths);
 
 // printf-style formatting into a std::string.
 std::string format(const char* pattern, ...) __attribute__((format(printf, 1, 2)));

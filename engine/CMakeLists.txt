@@ -22,5 +22,6 @@ target_include_directories(felis_engine PRIVATE ${SLEEF_INCLUDE_DIR})
 target_link_libraries(felis_engine PUBLIC Eigen3::Eigen PRIVATE ${SLEEF_LIBRARY} Threads::Threads)
 target_compile_options(felis_engine PRIVATE ${FELIS_WARNINGS})
 
+add_subdirectory(io)
 add_subdirectory(session)
 add_subdirectory(polish)

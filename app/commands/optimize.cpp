@@ -22,6 +22,7 @@ struct OptimizeOptions {
   bool json = false;
   std::vector<std::string> settings;
   std::string method;
+  CLI::Option* output_option = nullptr;
   CLI::Option* iterations_option = nullptr;
   CLI::Option* seed_option = nullptr;
   CLI::Option* threads_option = nullptr;
@@ -129,7 +130,21 @@ void print_summary(const Session& session, const OptimizeOptions& options, int i
 }
 
 void run_optimize(const OptimizeOptions& options, Context& context) {
-  Session session = load_session(options.session_path);
+  if (options.output_option->count() > 0 && options.output_path.empty()) {
+    throw SessionError("-o", "", "no file name given (leave -o out to write in place)");
+  }
+  const std::string output =
+      options.output_path.empty() ? options.session_path : options.output_path;
+  // The file this run replaces is locked while it runs, so two runs on one session cannot lose
+  // each other's iterations; when it is the input, the session is read under that lock.
+  std::optional<io::FileLock> lock;
+  if (io::file_id(output)) {
+    check_writable(output);
+    lock.emplace(output, io::kMaxSessionBytes, "a session");
+  }
+  Session session = lock && io::file_id(options.session_path) == lock->content().id
+                        ? parse_session(lock->content().text, options.session_path)
+                        : load_session(options.session_path);
   const bool has_swarm = session.result && session.result->swarm;
   if (options.seed_option->count() > 0 && has_swarm && !options.restart) {
     throw SessionError(options.session_path, "--seed",
@@ -150,8 +165,6 @@ void run_optimize(const OptimizeOptions& options, Context& context) {
   if (!options.method.empty()) apply_setting(session, "optimizer.method=" + options.method);
   const int iterations =
       options.iterations_option->count() > 0 ? options.iterations : session.optimizer.iterations;
-  const std::string output =
-      options.output_path.empty() ? options.session_path : options.output_path;
   check_writable(output);
 
   // Each method of optimizer_methods() has its branch here.
@@ -182,8 +195,8 @@ void add_optimize_command(CLI::App& app, Context& context) {
       "optimize",
       "Run the session's optimiser (or continue its stored swarm) and write the updated session");
   command->add_option("SESSION", options->session_path, "Session file (JSON)")->required();
-  command->add_option("-o,--output", options->output_path,
-                      "Write the updated session here instead of in place");
+  options->output_option = command->add_option(
+      "-o,--output", options->output_path, "Write the updated session here instead of in place");
   options->iterations_option =
       command
           ->add_option("--iterations", options->iterations,

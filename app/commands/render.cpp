@@ -70,7 +70,7 @@ void apply_session_ui(const Session& session, const std::string& source,
   }
 }
 
-void run_render(const RenderOptions& options, const Context& context) {
+void run_render(const RenderOptions& options, Context& context) {
   Session session = load_session(options.session_path);
   apply_settings(session, options.settings, true);  // rendering writes no session
   const auto [width, height] = parse_size(options.size);
@@ -107,12 +107,13 @@ void run_render(const RenderOptions& options, const Context& context) {
   snapshot.state.ghosts = options.ghosts;
 
   const std::filesystem::path out = options.output;
+  const io::Inputs inputs = inputs_of({options.session_path});
   const ui::AnimationFormat format_kind = ui::animation_format(out);
   if (options.animate) {
     if (!(options.fps > 0.0 && options.fps <= 240.0)) {
       throw SessionError("--fps", "", format("must be in (0, 240], got %g", options.fps));
     }
-    if (format_kind != ui::AnimationFormat::kFrames) check_writable(out);
+    ui::check_animation_output(out, inputs);
     if (format_kind != ui::AnimationFormat::kFrames && ui::find_ffmpeg().empty()) {
       throw SessionError(out.string(), "",
                          "a GIF or MP4 needs ffmpeg, which is not on PATH: install it (Debian "
@@ -124,7 +125,7 @@ void run_render(const RenderOptions& options, const Context& context) {
                          "the output of a snapshot is a .png file (use --animate for a GIF, an "
                          "MP4 or a folder of frames)");
     }
-    check_writable(out);
+    check_writable(out, inputs);
   }
 
   const FlipProblem problem = make_problem(session);
@@ -171,7 +172,7 @@ void run_render(const RenderOptions& options, const Context& context) {
   }
 
   if (!options.animate) {
-    ui::write_png(out, ui::render_snapshot(*renderer, view, snapshot));
+    ui::write_png(out, ui::render_snapshot(*renderer, view, snapshot), inputs);
     *context.out << format("wrote %s (%dx%d, %s view)\n", out.c_str(), width, height,
                            ui::to_string(snapshot.view));
     return;
@@ -181,21 +182,26 @@ void run_render(const RenderOptions& options, const Context& context) {
   animation.snapshot = snapshot;
   const int total = ui::animation_frame_count(view.end_time(), options.fps);
   int last_decile = -1;
-  const int frames = [&] {
-    try {
-      return ui::write_animation(*renderer, view, animation, out, [&](int done, int n) {
+  // Ctrl-C or SIGTERM stops between frames: the temporary file or folder is removed, ffmpeg ends
+  // with us, and nothing is written.
+  const InterruptGuard interrupt;
+  const int frames =
+      ui::write_animation(*renderer, view, animation, out, inputs, [&](int done, int n) {
         const int decile = done * 10 / n;
         if (decile != last_decile) {
           *context.err << format("\rfelis render: frame %d/%d", done, n)
                        << (context.err_is_terminal ? "" : "\n") << std::flush;
           last_decile = decile;
         }
+        return !interrupt.requested();
       });
-    } catch (const std::runtime_error& e) {
-      throw SessionError(out.string(), "", e.what());
-    }
-  }();
   if (context.err_is_terminal) *context.err << '\n';
+  if (interrupt.requested()) {
+    *context.err << format("felis render: interrupted after %d of %d frames; nothing written\n",
+                           frames, total);
+    context.exit_code = interrupt.exit_code();
+    return;
+  }
   *context.out << format("wrote %s (%d frames of %d at %g fps, %dx%d, %s view)\n", out.c_str(),
                          frames, total, options.fps, width, height, ui::to_string(snapshot.view));
 }

@@ -48,13 +48,16 @@ void run_simulate(const SimulateOptions& options, const Context& context) {
   if (!options.integrator.empty()) {
     apply_setting(session, "problem.integrator=" + options.integrator);
   }
-  if (!options.csv_path.empty()) check_writable(options.csv_path);
+  const io::Inputs inputs = inputs_of({options.session_path});
+  if (!options.csv_path.empty()) check_writable(options.csv_path, inputs);
 
   const FlipProblem problem = make_problem(session);
   const Eigen::VectorXd decision = decision_vector(session);
   const Evaluation evaluation = problem.evaluate(decision);
   const Trajectory trajectory = problem.simulate(decision);
-  if (!options.csv_path.empty()) write_file_atomic(options.csv_path, trajectory_csv(trajectory));
+  if (!options.csv_path.empty()) {
+    write_file_atomic(options.csv_path, trajectory_csv(trajectory), inputs);
+  }
 
   const double terminal = session.problem.penalty * evaluation.terminal_error.squaredNorm();
   std::ostream& out = *context.out;

@@ -244,12 +244,13 @@ struct CollectedPoint {
 };
 
 Json read_json_file(const std::filesystem::path& path, const std::string& missing) {
-  std::ifstream in(path);
-  if (!in) throw SessionError(path.string(), "", "cannot read: " + missing);
-  std::stringstream text;
-  text << in.rdbuf();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
+    throw SessionError(path.string(), "", "cannot read: " + missing);
+  }
+  const std::string text = io::read_file(path, io::kMaxSessionBytes, "a study file").text;
   try {
-    return Json::parse(text.str());
+    return Json::parse(text);
   } catch (const Json::parse_error& e) {
     throw SessionError(path.string(), "", std::string("not JSON (did its job fail?): ") + e.what());
   }

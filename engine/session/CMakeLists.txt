@@ -6,5 +6,6 @@ add_library(felis_session
   src/polish_session.cpp
 )
 target_include_directories(felis_session PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(felis_session PUBLIC felis_engine felis_polish nlohmann_json::nlohmann_json)
+target_link_libraries(felis_session PUBLIC felis_engine felis_polish felis_io
+                      nlohmann_json::nlohmann_json)
 target_compile_options(felis_session PRIVATE ${FELIS_WARNINGS})

@@ -9,6 +9,7 @@ felis_test(reliability_tests
   bad_input_test.cpp
   versions_test.cpp
   interrupt_test.cpp
+  outputs_test.cpp
 )
 target_link_libraries(reliability_tests PRIVATE felis_session)
 add_dependencies(reliability_tests felis_save_loop felis)

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <string>
@@ -361,6 +362,62 @@ const std::vector<BadInput>& cases() {
       // [SECTION] round two: memory and time
       // [SECTION] round two: the workbench's files
       // [SECTION] round two: outputs and the safe writer
+      {"output-empty-name",
+       good_file(),
+       {"optimize", "bad.json", "--iterations", "1", "-o", ""},
+       "felis: error: -o: no file name given (leave -o out to write in place)"},
+      {"output-is-symlink",
+       [](const fs::path& folder) {
+         write_bytes(folder / "bad.json", preset_text());
+         fs::create_symlink("bad.json", folder / "link.json");
+       },
+       {"optimize", "bad.json", "--iterations", "1", "-o", "link.json"},
+       "felis: error: link.json: cannot write: is a symbolic link (to bad.json); felis replaces "
+       "files, not links: write to the file itself"},
+      {"output-is-fifo",
+       [](const fs::path& folder) {
+         write_bytes(folder / "bad.json", preset_text());
+         ::mkfifo((folder / "out.csv").c_str(), 0644);
+       },
+       {"simulate", "bad.json", "--csv", "out.csv"},
+       "felis: error: out.csv: cannot write: is a FIFO; felis writes only regular files"},
+      {"output-is-device",
+       good_file(),
+       {"simulate", "bad.json", "--csv", "/dev/null"},
+       "felis: error: /dev/null: cannot write: is a character device; felis writes only regular "
+       "files"},
+      {"output-is-input",
+       good_file(),
+       {"simulate", "bad.json", "--csv", "bad.json"},
+       "felis: error: bad.json: cannot write: is this command's input; choose another name"},
+      {"output-is-input-by-another-name",
+       [](const fs::path& folder) {
+         write_bytes(folder / "bad.png", preset_text());
+         fs::create_directory(folder / "sub");
+       },
+       {"render", "bad.png", "-o", "sub/../bad.png", "--backend", "headless"},
+       "felis: error: sub/../bad.png: cannot write: is this command's input; choose another name"},
+      {"frames-into-a-foreign-folder",
+       [](const fs::path& folder) {
+         write_bytes(folder / "bad.json", preset_text());
+         fs::create_directory(folder / "frames");
+         write_bytes(folder / "frames" / "notes.txt", "mine");
+       },
+       {"render", "bad.json", "--animate", "-o", "frames", "--backend", "headless"},
+       "felis: error: frames: cannot write frames: the folder holds \"notes.txt\", which is not a "
+       "frame of an earlier run; give an empty or new folder"},
+      {"input-is-device",
+       [](const fs::path&) {},
+       {"validate", "/dev/zero"},
+       "felis: error: /dev/zero: cannot read: is a character device, not a session"},
+      {"input-too-large",
+       [](const fs::path& folder) {
+         { std::ofstream(folder / "bad.json"); }
+         fs::resize_file(folder / "bad.json", std::size_t{65} << 20);  // sparse: no disk used
+       },
+       {"validate", "bad.json"},
+       "felis: error: bad.json: cannot read: 65 MiB is larger than 64 MiB, the most a session "
+       "may hold"},
   };
   return table;
 }

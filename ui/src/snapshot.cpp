@@ -1,16 +1,24 @@
 // Snapshots, PNG files and animations.
 #include "felis/ui/snapshot.hpp"
 
+#include <fcntl.h>
+#include <signal.h>
 #include <stb_image_write.h>
+#include <sys/mman.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
+#include "felis/io/files.hpp"
 #include "felis/ui/renderer.hpp"
 
 namespace felis::ui {
@@ -60,51 +68,113 @@ void append_bytes(void* context, void* data, int size) {
   out->insert(out->end(), bytes, bytes + size);
 }
 
-std::filesystem::path temporary_beside(const std::filesystem::path& path) {
-  std::filesystem::path tmp = path;
-  std::string name = ".";
-  name += path.filename().string();
-  name += ".tmp";
-  name += std::to_string(getpid());
-  name += path.extension().string();
-  tmp.replace_filename(name);
-  return tmp;
+// An animation's frames are "frame_00000.png" …: what an earlier run left in a frame folder.
+bool is_frame_name(const std::string& name) {
+  return name.size() == 15 && name.rfind("frame_", 0) == 0 && name.compare(11, 4, ".png") == 0 &&
+         std::all_of(name.begin() + 6, name.begin() + 11,
+                     [](char c) { return c >= '0' && c <= '9'; });
 }
 
-void write_atomically(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes) {
-  const std::filesystem::path tmp = temporary_beside(path);
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out)
-      throw std::runtime_error("cannot write " + path.string() + ": cannot create " + tmp.string());
-    out.write(reinterpret_cast<const char*>(bytes.data()),
-              static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw std::runtime_error("cannot write " + path.string() + ": write failed (disk full?)");
+// ffmpeg as a child process: raw frames on its standard input, the file on descriptor 3 (the
+// safe writer's temporary file, opened by ffmpeg as /dev/fd/3). No shell. The child dies with us
+// (PR_SET_PDEATHSIG), so a killed render leaves no ffmpeg running.
+class Encoder {
+ public:
+  Encoder(const std::string& ffmpeg, std::vector<std::string> arguments, int output_fd) {
+    // ffmpeg's messages go to a memory file, so the one line felis prints can quote them.
+    messages_ = ::memfd_create("ffmpeg-messages", MFD_CLOEXEC);
+    int pipe_fds[2];
+    if (::pipe2(pipe_fds, O_CLOEXEC) != 0) throw std::runtime_error("cannot start ffmpeg: no pipe");
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(ffmpeg.c_str()));
+    for (std::string& a : arguments) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const pid_t parent = ::getpid();
+    pid_ = ::fork();
+    if (pid_ < 0) {
+      ::close(pipe_fds[0]);
+      ::close(pipe_fds[1]);
+      throw std::runtime_error("cannot start ffmpeg: fork failed");
     }
+    if (pid_ == 0) {
+      // Only async-signal-safe calls between fork and exec.
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (::getppid() != parent) ::_exit(127);
+      ::dup2(pipe_fds[0], 0);
+      ::dup2(output_fd, 3);  // dup2 clears close-on-exec on the copy
+      if (messages_ >= 0) ::dup2(messages_, 2);
+      ::execv(ffmpeg.c_str(), argv.data());
+      ::_exit(127);
+    }
+    ::close(pipe_fds[0]);
+    input_ = pipe_fds[1];
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error("cannot write " + path.string() + ": " + ec.message());
+  ~Encoder() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      finish();
+    }
+    if (messages_ >= 0) ::close(messages_);
   }
-}
+  Encoder(const Encoder&) = delete;
+  Encoder& operator=(const Encoder&) = delete;
 
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) {
-    if (c == '\'') {
-      q += "'\\''";
-    } else {
-      q += c;
+  bool write(const std::uint8_t* data, std::size_t size) {
+    while (size > 0) {
+      const ssize_t n = ::write(input_, data, size);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        return false;  // EPIPE: ffmpeg gave up; its exit status says why
+      }
+      data += n;
+      size -= static_cast<std::size_t>(n);
     }
+    return true;
   }
-  return q + "'";
-}
+  // Closes its input and waits: "" when ffmpeg succeeded, else what happened.
+  std::string finish() {
+    if (input_ >= 0) ::close(input_);
+    input_ = -1;
+    if (pid_ <= 0) return {};
+    int status = 0;
+    while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+    }
+    pid_ = -1;
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return {};
+    std::string what = "ffmpeg failed";
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 127) {
+      what = "ffmpeg could not be started";
+    } else if (WIFEXITED(status)) {
+      what = "ffmpeg exited with status " + std::to_string(WEXITSTATUS(status));
+    } else if (WIFSIGNALED(status)) {
+      what = "ffmpeg was killed by signal " + std::to_string(WTERMSIG(status));
+    }
+    const std::string said = last_message();
+    return said.empty() ? what : what + " (" + said + ")";
+  }
+
+ private:
+  // The last non-empty line ffmpeg printed, at most 160 characters.
+  std::string last_message() const {
+    if (messages_ < 0) return {};
+    std::string text;
+    char buffer[4096];
+    ssize_t n = 0;
+    ::lseek(messages_, 0, SEEK_SET);
+    while ((n = ::read(messages_, buffer, sizeof buffer)) > 0 && text.size() < (1 << 16)) {
+      text.append(buffer, static_cast<std::size_t>(n));
+    }
+    while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.pop_back();
+    const std::size_t start = text.find_last_of('\n');
+    std::string line = start == std::string::npos ? text : text.substr(start + 1);
+    if (line.size() > 160) line = line.substr(0, 160) + "…";
+    return line;
+  }
+
+  pid_t pid_ = -1;
+  int input_ = -1;
+  int messages_ = -1;
+};
 
 }  // namespace
 
@@ -121,8 +191,10 @@ std::vector<std::uint8_t> encode_png(const Image& image) {
   return bytes;
 }
 
-void write_png(const std::filesystem::path& path, const Image& image) {
-  write_atomically(path, encode_png(image));
+void write_png(const std::filesystem::path& path, const Image& image, const io::Inputs& inputs) {
+  const std::vector<std::uint8_t> bytes = encode_png(image);
+  io::write_file(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()),
+                 inputs);
 }
 
 AnimationFormat animation_format(const std::filesystem::path& out) {
@@ -152,9 +224,17 @@ int animation_frame_count(double duration, double fps) {
   return static_cast<int>(std::floor(duration * fps + 1e-9)) + 1;
 }
 
+void check_animation_output(const std::filesystem::path& out, const io::Inputs& inputs) {
+  if (animation_format(out) == AnimationFormat::kFrames) {
+    io::AtomicFolder::check(out, &is_frame_name);
+  } else {
+    io::check_output(out, inputs);
+  }
+}
+
 int write_animation(Renderer& renderer, const ViewModel& view, const AnimationOptions& options,
-                    const std::filesystem::path& out,
-                    const std::function<void(int, int)>& progress) {
+                    const std::filesystem::path& out, const io::Inputs& inputs,
+                    const std::function<bool(int, int)>& progress) {
   const int frames = animation_frame_count(view.end_time(), options.fps);
   const AnimationFormat format = animation_format(out);
   auto frame_at = [&](int k) {
@@ -165,65 +245,78 @@ int write_animation(Renderer& renderer, const ViewModel& view, const AnimationOp
   };
 
   if (format == AnimationFormat::kFrames) {
-    std::error_code ec;
-    std::filesystem::create_directories(out, ec);
-    if (!std::filesystem::is_directory(out)) {
-      throw std::runtime_error("cannot create the frame directory " + out.string() +
-                               (ec ? ": " + ec.message() : std::string()));
-    }
+    // Written into a new folder that replaces the old one whole at the end.
+    io::AtomicFolder folder(out, &is_frame_name);
     for (int k = 0; k < frames; ++k) {
       char name[32];
       std::snprintf(name, sizeof(name), "frame_%05d.png", k);
-      write_png(out / name, frame_at(k));
-      if (progress) progress(k + 1, frames);
+      try {
+        write_png(folder.temporary_path() / name, frame_at(k));
+      } catch (const SessionError& e) {
+        throw SessionError(out.string(), "", e.message());  // the folder the user named
+      }
+      if (progress && !progress(k + 1, frames)) return k + 1;
     }
+    folder.commit();
     return frames;
   }
 
   const std::string ffmpeg = find_ffmpeg();
   if (ffmpeg.empty()) {
-    throw std::runtime_error("writing " + out.string() +
-                             " needs ffmpeg, which is not on PATH: install it (Debian package "
-                             "ffmpeg), or give a directory to -o to get PNG frames");
+    throw SessionError(out.string(), "",
+                       "writing it needs ffmpeg, which is not on PATH: install it (Debian package "
+                       "ffmpeg), or give a directory to -o to get PNG frames");
   }
-  const std::filesystem::path tmp = temporary_beside(out);
+  io::AtomicFile file(out, inputs);
   const int w = renderer.backend().width();
   const int h = renderer.backend().height();
   char fps_text[32];
   std::snprintf(fps_text, sizeof(fps_text), "%.6g", options.fps);
-  std::string command = shell_quote(ffmpeg) + " -hide_banner -loglevel error -y -f rawvideo" +
-                        " -pix_fmt rgba -s " + std::to_string(w) + "x" + std::to_string(h) +
-                        " -r " + fps_text + " -i -";
+  std::vector<std::string> arguments = {"-nostdin",
+                                        "-hide_banner",
+                                        "-loglevel",
+                                        "error",
+                                        "-y",
+                                        "-f",
+                                        "rawvideo",
+                                        "-pix_fmt",
+                                        "rgba",
+                                        "-s",
+                                        std::to_string(w) + "x" + std::to_string(h),
+                                        "-r",
+                                        fps_text,
+                                        "-i",
+                                        "pipe:0"};
   if (format == AnimationFormat::kGif) {
-    command +=
-        " -vf 'split[a][b];[a]palettegen=stats_mode=full[p];[b][p]paletteuse=dither=sierra2_4a'"
-        " -loop 0 -f gif ";
+    for (const char* a :
+         {"-vf", "split[a][b];[a]palettegen=stats_mode=full[p];[b][p]paletteuse=dither=sierra2_4a",
+          "-loop", "0", "-f", "gif"}) {
+      arguments.emplace_back(a);
+    }
   } else {
-    command +=
-        " -vf 'scale=trunc(iw/2)*2:trunc(ih/2)*2' -c:v libx264 -pix_fmt yuv420p -crf 20"
-        " -movflags +faststart -f mp4 ";
+    for (const char* a : {"-vf", "scale=trunc(iw/2)*2:trunc(ih/2)*2", "-c:v", "libx264", "-pix_fmt",
+                          "yuv420p", "-crf", "20", "-movflags", "+faststart", "-f", "mp4"}) {
+      arguments.emplace_back(a);
+    }
   }
-  command += shell_quote(tmp.string());
-  FILE* pipe = popen(command.c_str(), "w");
-  if (pipe == nullptr) throw std::runtime_error("cannot start ffmpeg (" + ffmpeg + ")");
+  arguments.emplace_back("file:/dev/fd/3");
+  // -nostdin keeps ffmpeg from reading keys; raw frames arrive through pipe:0 all the same.
+  Encoder encoder(ffmpeg, std::move(arguments), file.fd());
   bool written = true;
   for (int k = 0; k < frames && written; ++k) {
     const Image image = frame_at(k);
-    written = std::fwrite(image.rgba.data(), 1, image.rgba.size(), pipe) == image.rgba.size();
-    if (progress) progress(k + 1, frames);
+    written = encoder.write(image.rgba.data(), image.rgba.size());
+    if (progress && !progress(k + 1, frames)) return k + 1;
   }
-  const int status = pclose(pipe);
-  std::error_code ec;
-  if (!written || status != 0) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error("ffmpeg failed to write " + out.string() + " (exit status " +
-                             std::to_string(status) + ")");
+  const std::string failure = encoder.finish();
+  if (!failure.empty() || !written) {
+    throw SessionError(
+        out.string(), "",
+        "cannot write: " +
+            (failure.empty() ? std::string("ffmpeg stopped reading frames") : failure) +
+            "; nothing written");
   }
-  std::filesystem::rename(tmp, out, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error("cannot write " + out.string() + ": " + ec.message());
-  }
+  file.commit();
   return frames;
 }
 

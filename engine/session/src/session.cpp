@@ -20,6 +20,7 @@
 #include <sstream>
 #include <utility>
 
+#include "felis/io/files.hpp"
 #include "felis/parameters.hpp"
 #include "felis/polish_session.hpp"
 
@@ -27,14 +28,6 @@ namespace felis {
 
 // [SECTION] errors and small helpers
 namespace {
-
-std::string join_error(const std::string& source, const std::string& path,
-                       const std::string& message) {
-  std::string text;
-  if (!source.empty()) text += source + ": ";
-  if (!path.empty()) text += path + ": ";
-  return text + message;
-}
 
 // A JSON value as a short quote for an error message.
 std::string quote(const Json& value) {
@@ -75,37 +68,6 @@ std::string json_pointer_token(std::string_view token) {
   }
   return out;
 }
-
-std::string printable(std::string_view text) {
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    const auto byte = static_cast<unsigned char>(c);
-    if (c == '\n') {
-      out += "\\n";
-    } else if (c == '\t') {
-      out += "\\t";
-    } else if (c == '\r') {
-      out += "\\r";
-    } else if (byte < 0x20 || byte == 0x7f) {
-      out += "\\u00";
-      out += kHex[byte >> 4];
-      out += kHex[byte & 0xf];
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
-
-// What the user reads is one line whatever the input held: control characters of a key, a value
-// or a file name are shown escaped. path() stays the exact pointer.
-SessionError::SessionError(std::string source, std::string path, std::string message)
-    : std::runtime_error(join_error(printable(source), printable(path), printable(message))),
-      source_(std::move(source)),
-      path_(std::move(path)),
-      message_(printable(message)) {}
 
 int ControlsConfig::values_per_input() const {
   return basis == BasisKind::kFourier ? 2 * harmonics + 1 : intervals + 1;
@@ -754,34 +716,7 @@ Session parse_session(std::string_view text, std::string source_name) {
 }
 
 Session load_session(const std::filesystem::path& path) {
-  const std::string name = path.string();
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw SessionError(name, "", "cannot read: is a directory");
-  }
-  auto fail = [&] {
-    throw SessionError(name, "", std::string("cannot read: ") + std::strerror(errno));
-  };
-  // Opened without blocking so that a FIFO with no writer reads as empty instead of waiting for
-  // one; reads block again below, so a pipe with a writer (e.g. `<(…)`) is read to its end.
-  const int fd = ::open(name.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) fail();
-  std::string text;
-  char buffer[1 << 16];
-  for (::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);;) {
-    const ssize_t n = ::read(fd, buffer, sizeof buffer);
-    if (n == 0) break;
-    if (n > 0) {
-      text.append(buffer, static_cast<std::size_t>(n));
-    } else if (errno != EINTR) {
-      const int saved = errno;
-      ::close(fd);
-      errno = saved;
-      fail();
-    }
-  }
-  ::close(fd);
-  return parse_session(text, name);
+  return parse_session(io::read_file(path, io::kMaxSessionBytes, "a session").text, path.string());
 }
 
 // [SECTION] writing
@@ -905,59 +840,14 @@ std::string dump_session(const Session& session) {
 }
 
 // [SECTION] files
-void write_file_atomic(const std::filesystem::path& path, std::string_view content) {
-  const std::string name = path.string();
-  auto fail = [&](const std::string& what) {
-    throw SessionError(name, "", what + ": " + std::strerror(errno));
-  };
-  const std::filesystem::path folder =
-      path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
-  std::string temp = (folder / ("." + path.filename().string() + ".tmp-XXXXXX")).string();
-  const int fd = ::mkstemp(temp.data());
-  if (fd < 0) fail("cannot create a temporary file in " + folder.string());
-  auto abandon = [&](const std::string& what) {
-    const int saved = errno;
-    ::close(fd);
-    ::unlink(temp.c_str());
-    errno = saved;
-    fail(what);
-  };
-  // Keep the permissions of the file being replaced; a new file gets rw-r--r--.
-  struct stat existing {};
-  const mode_t mode = ::stat(name.c_str(), &existing) == 0 ? (existing.st_mode & 07777) : 0644;
-  if (::fchmod(fd, mode) != 0) abandon("cannot set permissions of " + temp);
-  std::size_t written = 0;
-  while (written < content.size()) {
-    const ssize_t n = ::write(fd, content.data() + written, content.size() - written);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      abandon("cannot write " + temp);
-    }
-    written += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0) abandon("cannot flush " + temp);
-  if (::close(fd) != 0) {
-    const int saved = errno;
-    ::unlink(temp.c_str());
-    errno = saved;
-    fail("cannot close " + temp);
-  }
-  if (::rename(temp.c_str(), name.c_str()) != 0) {
-    const int saved = errno;
-    ::unlink(temp.c_str());
-    errno = saved;
-    fail("cannot replace the file");
-  }
-  // Make the rename itself durable; a failure here leaves a complete file, so it is not an error.
-  const int dir = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY);
-  if (dir >= 0) {
-    ::fsync(dir);
-    ::close(dir);
-  }
+void write_file_atomic(const std::filesystem::path& path, std::string_view content,
+                       const io::Inputs& inputs) {
+  io::write_file(path, content, inputs);
 }
 
-void save_session_atomic(const Session& session, const std::filesystem::path& path) {
-  write_file_atomic(path, dump_session(session));
+void save_session_atomic(const Session& session, const std::filesystem::path& path,
+                         const io::Inputs& inputs) {
+  io::write_file(path, dump_session(session), inputs);
 }
 
 // [SECTION] validation

@@ -213,11 +213,7 @@ std::vector<ScriptAction> parse_script(std::string_view text, const std::string&
 }
 
 std::vector<ScriptAction> load_script(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) script_error(path.string(), "", "cannot read the script file");
-  std::stringstream content;
-  content << in.rdbuf();
-  return parse_script(content.str(), path.string());
+  return parse_script(io::read_file(path, io::kMaxSmallFileBytes, "a script").text, path.string());
 }
 
 }  // namespace felis::workbench

@@ -36,6 +36,8 @@
 #include <vector>
 
 #include "felis/controls.hpp"
+#include "felis/io/error.hpp"
+#include "felis/io/files.hpp"
 #include "felis/model.hpp"
 #include "felis/problem.hpp"
 #include "felis/pso.hpp"
@@ -48,23 +50,6 @@ using Json = nlohmann::ordered_json;
 // The version this build writes; older versions are migrated on load, newer ones are rejected.
 inline constexpr int kSessionFormatVersion = 1;
 inline constexpr const char* kSessionFormatName = "felis-session";
-
-// A bad session: where (the JSON pointer, e.g. "/problem/x0/3", empty for the whole document) and
-// what. what() reads "<source>: <path>: <message>" with the empty parts left out, on one line:
-// control characters from the input are escaped (printable() below) in what() and message().
-class SessionError : public std::runtime_error {
- public:
-  SessionError(std::string source, std::string path, std::string message);
-
-  [[nodiscard]] const std::string& source() const { return source_; }
-  [[nodiscard]] const std::string& path() const { return path_; }
-  [[nodiscard]] const std::string& message() const { return message_; }
-
- private:
-  std::string source_;
-  std::string path_;
-  std::string message_;
-};
 
 // The control parametrisation and its current coefficients.
 struct ControlsConfig {
@@ -138,10 +123,6 @@ const std::vector<std::string>& optimizer_methods();
 // "0.5π". Returns nullopt when the text is not one of these.
 std::optional<double> parse_angle(std::string_view text);
 
-// text with its control characters escaped as JSON escapes them ("\n", "\u001f"): a key, value
-// or file name quoted in a message keeps the message on one line.
-std::string printable(std::string_view text);
-
 // A key as one token of a JSON pointer (RFC 6901): '~' becomes "~0" and '/' becomes "~1".
 std::string json_pointer_token(std::string_view key);
 
@@ -160,10 +141,14 @@ Session load_session(const std::filesystem::path& path);
 std::string dump_session(const Session& session);
 Json session_to_json(const Session& session);
 
-// Writes a temporary file in the same folder, flushes and fsyncs it, then renames it over path.
-// On any failure the old file is untouched, the temporary file removed, and a SessionError thrown.
-void save_session_atomic(const Session& session, const std::filesystem::path& path);
-void write_file_atomic(const std::filesystem::path& path, std::string_view content);
+// Writes the session through the one safe writer (felis/io/files.hpp): a temporary file in the
+// same folder, fsync, rename over path — never over a link, a device, a FIFO, a folder or one of
+// `inputs`. On any failure the old file is untouched, the temporary file removed, and a
+// SessionError thrown. Reads cap a session at io::kMaxSessionBytes.
+void save_session_atomic(const Session& session, const std::filesystem::path& path,
+                         const io::Inputs& inputs = {});
+void write_file_atomic(const std::filesystem::path& path, std::string_view content,
+                       const io::Inputs& inputs = {});
 
 // The cross-field checks of a session (T/dt an integer, coefficient counts, initial box, swarm
 // fit, …). parse_session runs them; call again after editing a session in code.

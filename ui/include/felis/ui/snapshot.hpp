@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "felis/io/files.hpp"
+
 #include "felis/ui/backend.hpp"
 #include "felis/ui/dashboard.hpp"
 #include "felis/ui/view_model.hpp"
@@ -32,10 +34,12 @@ Image render_snapshot(Renderer& renderer, const ViewModel& view, const SnapshotO
 // The same with a headless renderer of options.width × options.height made for the call.
 Image render_snapshot(const ViewModel& view, const SnapshotOptions& options);
 
-// PNG bytes of an image (stb_image_write), and an atomic write (temporary file + rename). Throw
-// std::runtime_error naming the path on failure.
+// PNG bytes of an image (stb_image_write), and a PNG written through the one safe writer
+// (felis/io/files.hpp: never over a link, a device, a folder or one of `inputs`; a SessionError
+// naming the path on failure).
 std::vector<std::uint8_t> encode_png(const Image& image);
-void write_png(const std::filesystem::path& path, const Image& image);
+void write_png(const std::filesystem::path& path, const Image& image,
+               const io::Inputs& inputs = {});
 
 enum class AnimationFormat { kFrames, kGif, kMp4 };
 // .gif and .mp4 by extension; anything else is a directory of PNG frames.
@@ -51,12 +55,19 @@ struct AnimationOptions {
 // Number of frames for a motion of `duration` seconds: one every 1/fps s, both ends included.
 int animation_frame_count(double duration, double fps);
 
-// Renders the motion from t = 0 to its end and writes it: frame_00000.png … into the directory
-// (created if needed), or pipes raw frames to ffmpeg for a GIF or MP4 (std::runtime_error with a
-// clear message when ffmpeg is missing or fails; nothing is left at `out` then). progress(k, n)
-// is called after each frame. Returns the number of frames.
+// Checks, before anything is rendered, that write_animation could write `out` (felis/io/files.hpp's
+// rules for a file or a frame folder). Throws SessionError.
+void check_animation_output(const std::filesystem::path& out, const io::Inputs& inputs = {});
+
+// Renders the motion from t = 0 to its end and writes it: frame_00000.png … into a folder that
+// replaces `out` whole (which must be absent, empty or hold only an earlier run's frames), or
+// raw frames piped to ffmpeg for a GIF or MP4 written through the safe writer (never over one of
+// `inputs`). Failures are SessionErrors naming `out` (ffmpeg missing, its exit status); nothing
+// is left at `out` then. progress(k, n) is called after each frame; when it returns false the
+// animation stops, nothing is written, and the frames done so far are returned. Returns the
+// number of frames.
 int write_animation(Renderer& renderer, const ViewModel& view, const AnimationOptions& options,
-                    const std::filesystem::path& out,
-                    const std::function<void(int, int)>& progress = {});
+                    const std::filesystem::path& out, const io::Inputs& inputs = {},
+                    const std::function<bool(int, int)>& progress = {});
 
 }  // namespace felis::ui
