@@ -255,6 +255,169 @@ TEST(PlotLayers, TwoPlotsUnderOneIdKeepTheirOwnPictures) {
   EXPECT_LE(largest_channel_difference(images[0][1], images[1][1]), 3);
 }
 
+// [SECTION] Plots of any length
+
+// A best-J history of n iterations falling from 3060 towards 60, with a single-iteration spike
+// (×4) every 20011 iterations: what a per-column envelope must keep and a stride would lose.
+std::vector<double> long_history(std::size_t n) {
+  std::vector<double> history(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    history[i] = 60.0 + 3000.0 / (1.0 + static_cast<double>(i) / 50.0);
+    if (i % 20011 == 5000) history[i] *= 4.0;
+  }
+  return history;
+}
+
+bool is_curve(const Image& image, int x, int y) {
+  const std::size_t p = (static_cast<std::size_t>(y) * static_cast<std::size_t>(image.width) +
+                         static_cast<std::size_t>(x)) *
+                        4;
+  const std::uint32_t rgb = rgb_of(kCostColour);
+  const int want[3] = {static_cast<int>(rgb >> 16), static_cast<int>((rgb >> 8) & 0xFF),
+                       static_cast<int>(rgb & 0xFF)};
+  for (int c = 0; c < 3; ++c) {
+    if (std::abs(image.rgba[p + static_cast<std::size_t>(c)] - want[c]) > 60) return false;
+  }
+  return true;
+}
+
+// The convergence figure alone, full screen; the second of two frames, and the state it left.
+Image convergence_frame(Renderer& renderer, const PlotSpec& spec, PlotState& state, bool cached) {
+  Image image;
+  for (int frame = 0; frame < 2; ++frame) {
+    renderer.new_frame();
+    ImGui::SetNextWindowPos(ImVec2(0, 0));
+    ImGui::SetNextWindowSize(ImGui::GetIO().DisplaySize);
+    ImGui::Begin("plot", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoBackground);
+    draw_plot("convergence", spec, state, ImGui::GetContentRegionAvail(), nullptr,
+              cached ? &renderer.layers() : nullptr);
+    ImGui::End();
+    renderer.render();
+    image = renderer.read_pixels();
+    renderer.end_frame();
+  }
+  return image;
+}
+
+// Checks the picture column by column against the data: every column of the plot area has curve
+// pixels, none lie outside the rows the data of that column and its neighbours span (so no line
+// runs back to iteration 0), and a column with a spike reaches the spike's row.
+void expect_the_curve_is_the_data(const Image& image, const PlotState& state,
+                                  const std::vector<double>& history) {
+  const double xr = state.x_max - state.x_min;
+  const double yr = state.y_max - state.y_min;
+  const float w = state.area_max.x - state.area_min.x;
+  const float h = state.area_max.y - state.area_min.y;
+  auto px = [&](double x) {
+    return state.area_min.x + static_cast<float>((x - state.x_min) / xr) * w;
+  };
+  auto py = [&](double j) {
+    return state.area_max.y - static_cast<float>((std::log10(j) - state.y_min) / yr) * h;
+  };
+  const int x0 = static_cast<int>(std::ceil(state.area_min.x)) + 1;
+  const int x1 = static_cast<int>(std::floor(state.area_max.x)) - 1;
+  const int y0 = static_cast<int>(std::ceil(state.area_min.y)) + 1;
+  const int y1 = static_cast<int>(std::floor(state.area_max.y)) - 1;
+  // Rows the data of each pixel column reach: top (smallest row) and bottom.
+  std::vector<float> top(static_cast<std::size_t>(image.width), 1e9f);
+  std::vector<float> bottom(static_cast<std::size_t>(image.width), -1e9f);
+  std::vector<float> spike(static_cast<std::size_t>(image.width), 1e9f);
+  for (std::size_t i = 0; i < history.size(); ++i) {
+    const int c = static_cast<int>(std::floor(px(static_cast<double>(i))));
+    if (c < 0 || c >= image.width) continue;
+    const auto k = static_cast<std::size_t>(c);
+    const float row = py(history[i]);
+    top[k] = std::min(top[k], row);
+    bottom[k] = std::max(bottom[k], row);
+    if (i % 20011 == 5000) spike[k] = std::min(spike[k], row);
+  }
+  // The legend's box sits over the top left corner of the area.
+  const float legend_right = state.area_min.x + 100.0f;
+  const float legend_bottom = state.area_min.y + 26.0f;
+  int columns_without_curve = 0, stray_pixels = 0, spikes_missing = 0, spikes = 0;
+  for (int x = x0; x <= x1; ++x) {
+    float lo = 1e9f, hi = -1e9f;
+    for (int c = std::max(x - 1, 0); c <= std::min(x + 1, image.width - 1); ++c) {
+      lo = std::min(lo, top[static_cast<std::size_t>(c)]);
+      hi = std::max(hi, bottom[static_cast<std::size_t>(c)]);
+    }
+    bool any = false;
+    for (int y = y0; y <= y1; ++y) {
+      if (static_cast<float>(x) < legend_right && static_cast<float>(y) < legend_bottom) continue;
+      if (!is_curve(image, x, y)) continue;
+      any = true;
+      const auto row = static_cast<float>(y);
+      if (row < lo - 3.0f || row > hi + 3.0f) ++stray_pixels;
+    }
+    if (!any) ++columns_without_curve;
+    // A spike's tip: curve pixels within a pixel or two of its row, in its column or beside it.
+    const float spike_row = spike[static_cast<std::size_t>(x)];
+    if (spike_row > 1e8f) continue;
+    ++spikes;
+    bool tip = false;
+    for (int c = x - 1; c <= x + 1; ++c) {
+      for (int y = static_cast<int>(std::floor(spike_row - 2.0f));
+           y <= static_cast<int>(std::ceil(spike_row + 2.0f)); ++y) {
+        tip = tip || (y >= y0 && y <= y1 && is_curve(image, c, y));
+      }
+    }
+    if (!tip) ++spikes_missing;
+  }
+  EXPECT_EQ(columns_without_curve, 0);
+  EXPECT_EQ(stray_pixels, 0);
+  EXPECT_GT(spikes, 0);  // not vacuous: spikes are in the picture's columns
+  EXPECT_EQ(spikes_missing, 0);
+  // The right-hand end: the last column holds the final J's row.
+  bool final_j = false;
+  const float final_row = py(history.back());
+  for (int y = y0; y <= y1; ++y) {
+    final_j =
+        final_j || (is_curve(image, x1, y) && std::abs(static_cast<float>(y) - final_row) <= 2.5f);
+  }
+  EXPECT_TRUE(final_j) << "no curve at the final J's height in the last column";
+}
+
+TEST(LongPlots, A40000IterationHistoryIsDrawnToTheEnd) {
+  // Past 32,768 points one polyline's vertices outran ImGui's 16-bit indices: the curve stopped
+  // there and a line ran back to iteration 0.
+  const std::vector<double> history = long_history(40000);
+  const PlotSpec spec = convergence_figure(paper_view(history));
+  Renderer renderer = headless(800, 500);
+  PlotState state;
+  const Image image = convergence_frame(renderer, spec, state, false);
+  keep(image, "convergence_40k.png");
+  expect_the_curve_is_the_data(image, state, history);
+}
+
+TEST(LongPlots, A400000IterationHistoryIsDrawnStraightAndThroughTheLayerCache) {
+  // 400,000 points overflowed the stack inside ImGui's AddPolyline (SIGSEGV).
+  const std::vector<double> history = long_history(400000);
+  const PlotSpec spec = convergence_figure(paper_view(history));
+  Renderer renderer = headless(800, 500);
+  PlotState straight_state;
+  const Image straight = convergence_frame(renderer, spec, straight_state, false);
+  keep(straight, "convergence_400k.png");
+  expect_the_curve_is_the_data(straight, straight_state, history);
+  PlotState cached_state;
+  const Image cached = convergence_frame(renderer, spec, cached_state, true);
+  EXPECT_LE(largest_channel_difference(straight, cached), 3);
+  // Unchanged data: the next frames reuse the layer.
+  const int renders = renderer.layers().renders();
+  convergence_frame(renderer, spec, cached_state, true);
+  EXPECT_EQ(renderer.layers().renders(), renders);
+}
+
+TEST(LongPlots, EveryViewOfA400000IterationSessionRenders) {
+  const ViewModel view = paper_view(long_history(400000));
+  Renderer renderer = headless(640, 400);
+  for (View which : {View::kDashboard, View::kConvergence}) {
+    SnapshotOptions options;
+    options.view = which;
+    const Image image = render_snapshot(renderer, view, options);
+    EXPECT_GT(count_colour(image, rgb_of(kCostColour), 12), 100) << to_string(which);
+  }
+}
+
 TEST(Snapshot, DashboardAtFullSize) {
   const ViewModel view = paper_view({3000.0, 900.0, 400.0, 120.0, 80.0, 70.0});
   SnapshotOptions options;

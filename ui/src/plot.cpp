@@ -1,12 +1,14 @@
 // The plot widget: ticks, fitting, drawing and interaction.
 //
 // [SECTION] Ticks and labels
+// [SECTION] Samples to draw
 // [SECTION] Fit
 // [SECTION] Drawing
 #include "felis/ui/plot.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
 #include <numeric>
@@ -39,9 +41,16 @@ std::string format_decade(double exponent) {
   return text;
 }
 
-// Plotted value of a data value.
+constexpr double kDegreesPerRadian = 180.0 / kPi;
+
+// The factor of a data value to its plotted value before any log (SampleMap::y_factor).
+double y_factor(ValueFormat format, AngleUnit unit) {
+  return format == ValueFormat::kAngle && unit == AngleUnit::kDegrees ? kDegreesPerRadian : 1.0;
+}
+
+// Plotted value of a data value: finite exactly when display_samples calls the sample drawable.
 double to_plot(double y, AxisScale scale, ValueFormat format, AngleUnit unit) {
-  if (format == ValueFormat::kAngle && unit == AngleUnit::kDegrees) y = y * 180.0 / kPi;
+  y *= y_factor(format, unit);
   if (scale == AxisScale::kLog)
     return y > 0.0 ? std::log10(y) : std::numeric_limits<double>::quiet_NaN();
   return y;
@@ -157,21 +166,90 @@ std::vector<Tick> make_ticks(double low, double high, int target, AxisScale scal
   return ticks;
 }
 
+// [SECTION] Samples to draw
+
+std::vector<std::size_t> display_samples(const std::vector<double>& x, const std::vector<double>& y,
+                                         const SampleMap& map) {
+  const std::size_t n = std::min(x.size(), y.size());
+  auto drawable = [&](std::size_t i) {
+    const double v = y[i] * map.y_factor;
+    return std::isfinite(x[i]) && std::isfinite(v) && (!map.y_log || v > 0.0);
+  };
+  std::vector<std::size_t> kept;
+  // Columns beyond the plot's reach are one column each side; the count is bounded by the number
+  // of columns (clamped so that a degenerate map cannot overflow it).
+  const double columns =
+      map.right >= map.left ? std::min(std::floor(map.right) - std::floor(map.left), 1e7) : 0.0;
+  const auto budget = static_cast<std::size_t>(4.0 * (columns + 3.0));
+  if (n <= budget) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (drawable(i)) kept.push_back(i);
+    }
+    return kept;
+  }
+  constexpr auto kBeforeLeft = std::numeric_limits<std::int64_t>::min();
+  constexpr auto kAfterRight = std::numeric_limits<std::int64_t>::max();
+  auto column = [&](double xi) {
+    const double sx = map.x_origin + map.x_scale * xi;
+    if (!(sx >= map.left)) return kBeforeLeft;
+    if (sx > map.right) return kAfterRight;
+    return static_cast<std::int64_t>(std::floor(sx));
+  };
+  // The run of consecutive samples in one column: its first, lowest, highest and last sample.
+  // y_factor > 0 and log10 keep the order of y, so the raw values are compared (no log per sample).
+  std::int64_t run_column = 0;
+  std::size_t first = 0, lowest = 0, highest = 0, last = 0;
+  bool in_run = false;
+  auto keep = [&](std::size_t i) {
+    if (kept.empty() || kept.back() != i) kept.push_back(i);
+  };
+  auto close_run = [&] {
+    keep(first);
+    keep(std::min(lowest, highest));
+    keep(std::max(lowest, highest));
+    keep(last);
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!drawable(i)) continue;
+    const std::int64_t c = column(x[i]);
+    if (!in_run || c != run_column) {
+      if (in_run) close_run();
+      in_run = true;
+      run_column = c;
+      first = lowest = highest = last = i;
+      continue;
+    }
+    if (y[i] < y[lowest]) lowest = i;
+    if (y[i] > y[highest]) highest = i;
+    last = i;
+  }
+  if (in_run) close_run();
+  return kept;
+}
+
 namespace {
 
 // [SECTION] Fit
 
 void fit(const PlotSpec& spec, PlotState& state) {
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  const double factor = y_factor(spec.y_format, spec.angle_unit);
+  const bool log = spec.y_scale == AxisScale::kLog;
   for (const PlotSeries& s : spec.series) {
+    // The plotted value rises with the data value: the lowest and highest drawable data values
+    // give the range, one log10 each instead of one per sample of a long series.
+    double lowest = std::numeric_limits<double>::infinity(), highest = -lowest;
     for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
-      const double y = to_plot(s.y[i], spec.y_scale, spec.y_format, spec.angle_unit);
-      if (!std::isfinite(s.x[i]) || !std::isfinite(y)) continue;
+      const double v = s.y[i] * factor;
+      if (!std::isfinite(s.x[i]) || !std::isfinite(v) || (log && !(v > 0.0))) continue;
       x0 = std::min(x0, s.x[i]);
       x1 = std::max(x1, s.x[i]);
-      y0 = std::min(y0, y);
-      y1 = std::max(y1, y);
+      lowest = std::min(lowest, s.y[i]);
+      highest = std::max(highest, s.y[i]);
     }
+    if (lowest > highest) continue;
+    y0 = std::min(y0, to_plot(lowest, spec.y_scale, spec.y_format, spec.angle_unit));
+    y1 = std::max(y1, to_plot(highest, spec.y_scale, spec.y_format, spec.angle_unit));
   }
   for (const PlotTarget& t : spec.targets) {
     const double y = to_plot(t.value, spec.y_scale, spec.y_format, spec.angle_unit);
@@ -212,6 +290,31 @@ void dashed_line(ImDrawList* draw, ImVec2 a, ImVec2 b, ImU32 colour, float thick
     draw->AddLine(ImVec2(a.x + (b.x - a.x) * s / length, a.y + (b.y - a.y) * s / length),
                   ImVec2(a.x + (b.x - a.x) * e / length, a.y + (b.y - a.y) * e / length), colour,
                   thickness);
+  }
+}
+
+// Whether the line turns back at b by more than 120°: ImGui mitres every join, and the mitre of a
+// join that turns back shrinks to nothing (a one-sample spike, a column's low and high, lose their
+// tips) or overshoots.
+bool turns_back(ImVec2 a, ImVec2 b, ImVec2 c) {
+  const float ux = b.x - a.x, uy = b.y - a.y, vx = c.x - b.x, vy = c.y - b.y;
+  const float dot = ux * vx + uy * vy;
+  return dot < 0.0f && dot * dot > 0.25f * (ux * ux + uy * uy) * (vx * vx + vy * vy);
+}
+
+// A polyline drawn in pieces that share their end points: a piece ends where the line turns back
+// (two butt ends cover the tip) and after at most kPiece points, should a series whose x does not
+// increase still bring many (each piece stays far below ImGui's limits).
+void draw_line(ImDrawList* draw, const std::vector<ImVec2>& points, ImU32 colour, float thickness) {
+  constexpr std::size_t kPiece = 4096;
+  std::size_t start = 0;
+  for (std::size_t k = 1; k < points.size(); ++k) {
+    const bool last = k + 1 == points.size();
+    if (last || k - start + 1 == kPiece || turns_back(points[k - 1], points[k], points[k + 1])) {
+      draw->AddPolyline(points.data() + start, static_cast<int>(k - start + 1), colour,
+                        ImDrawFlags_None, thickness);
+      start = k;
+    }
   }
 }
 
@@ -346,20 +449,27 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
   }
   bool any_data = false;
   std::vector<ImVec2> points;
+  SampleMap map;
+  map.x_scale = static_cast<double>(w) / xr;
+  map.x_origin = static_cast<double>(area_min.x) - state.x_min * map.x_scale;
+  map.y_factor = y_factor(spec.y_format, spec.angle_unit);
+  map.y_log = spec.y_scale == AxisScale::kLog;
   for (const PlotSeries& s : spec.series) {
+    // A long series is drawn at a few samples per pixel column, the same picture: ImGui's
+    // AddPolyline puts 3–5 normals per point on the stack (alloca; 400k points overflow it) and
+    // writes a polyline's vertices under one 16-bit index base (past 32,768 points they wrap).
+    const double reach = 6.0 + static_cast<double>(s.thickness);  // a line's width, a marker
+    map.left = static_cast<double>(area_min.x) - reach;
+    map.right = static_cast<double>(area_max.x) + reach;
     points.clear();
-    const std::size_t n = std::min(s.x.size(), s.y.size());
-    for (std::size_t i = 0; i < n; ++i) {
+    for (const std::size_t i : display_samples(s.x, s.y, map)) {
       const double y = to_plot(s.y[i], spec.y_scale, spec.y_format, spec.angle_unit);
-      if (!std::isfinite(y) || !std::isfinite(s.x[i])) continue;
+      if (!std::isfinite(y)) continue;
       points.emplace_back(px(s.x[i]), py(y));
     }
     if (points.empty()) continue;
     any_data = true;
-    if (s.line && points.size() > 1) {
-      draw->AddPolyline(points.data(), static_cast<int>(points.size()), s.colour, ImDrawFlags_None,
-                        s.thickness);
-    }
+    if (s.line && points.size() > 1) draw_line(draw, points, s.colour, s.thickness);
     if (s.markers) {
       for (const ImVec2& p : points) {
         draw->AddCircleFilled(p, 4.5f, IM_COL32(255, 255, 255, 255), 16);
@@ -414,10 +524,12 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
     ImGui::BeginTooltip();
     ImGui::Text("%s  x = %.3f", spec.title.c_str(), mx);
     for (const PlotSeries& s : spec.series) {
-      if (s.x.empty() || s.label.empty()) continue;
-      const auto it = std::lower_bound(s.x.begin(), s.x.end(), mx);
+      const std::size_t n = std::min(s.x.size(), s.y.size());
+      if (n == 0 || s.label.empty()) continue;
+      const auto end = s.x.begin() + static_cast<std::ptrdiff_t>(n);
+      const auto it = std::lower_bound(s.x.begin(), end, mx);
       std::size_t i = static_cast<std::size_t>(std::distance(s.x.begin(), it));
-      if (i == s.x.size() || (i > 0 && mx - s.x[i - 1] < s.x[i] - mx)) i = i == 0 ? 0 : i - 1;
+      if (i == n || (i > 0 && mx - s.x[i - 1] < s.x[i] - mx)) i = i == 0 ? 0 : i - 1;
       const std::string value = format_value(s.y[i], spec.y_format, spec.angle_unit);
       ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(s.colour), "%s(%.3f) = %s", s.label.c_str(),
                          s.x[i], value.c_str());

@@ -5,6 +5,7 @@
 
 #include <imgui.h>
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@ enum class AxisScale { kLinear, kLog };
 enum class ValueFormat { kNumber, kAngle };   // how y values are labelled
 enum class AngleUnit { kRadians, kDegrees };  // radians are labelled as fractions of π
 
+// Any length draws: draw_plot draws at most four samples per pixel column (display_samples).
 struct PlotSeries {
   std::string label;
   std::vector<double> x;  // increasing
@@ -21,7 +23,7 @@ struct PlotSeries {
   ImU32 colour = IM_COL32(0, 0, 0, 255);
   float thickness = 2.0f;
   bool line = true;
-  bool markers = false;  // a ring at every sample (e.g. spline knots)
+  bool markers = false;  // a ring at every drawn sample (e.g. spline knots; see display_samples)
   bool in_legend = true;
 };
 
@@ -65,6 +67,30 @@ std::string format_pi_fraction(double value);
 // decades on a log axis, whose values are log10 of the data). About `target` ticks.
 std::vector<Tick> make_ticks(double low, double high, int target, AxisScale scale,
                              ValueFormat format, AngleUnit unit);
+
+// How draw_plot places a series' samples on the screen, for display_samples: screen x =
+// x_origin + x_scale · x, plotted y = y_factor · y (then log10 on a log axis, where y ≤ 0 is not
+// drawn). Only the columns in [left, right] can show anything (the plot area with room for a line's
+// width and a marker's radius).
+struct SampleMap {
+  double x_origin = 0.0;
+  double x_scale = 1.0;
+  double y_factor = 1.0;  // > 0 (180/π for degrees), so the lowest sample stays the lowest
+  bool y_log = false;
+  double left = 0.0;
+  double right = 0.0;
+};
+
+// The samples (indices, increasing) that draw the same polyline as all of x, y at one pixel column
+// each: of every run of consecutive drawable samples in one screen column, the first, the lowest,
+// the highest and the last, in their order, so that each column's lowest and highest drawn point
+// and the segments between columns are exactly the data's. Runs beyond left or right count as one
+// column each side. Samples whose x or plotted y is not finite are skipped (draw_plot joins across
+// them). For increasing x, at most 4 · (⌊right⌋ − ⌊left⌋ + 3) samples; a series of no more samples
+// than that comes back whole (less the skipped ones). x and y may differ in length: the shorter
+// one counts.
+std::vector<std::size_t> display_samples(const std::vector<double>& x, const std::vector<double>& y,
+                                         const SampleMap& map);
 
 // Keeps the still part of a widget (a plot's frame, grid, ticks, series and legend) as a texture
 // while it is unchanged, so that a frame that only moves a cursor over it draws one quad instead of
