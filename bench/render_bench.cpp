@@ -1,5 +1,6 @@
 // Rendering speed: one 1280×800 dashboard frame headless (target ≤ 10 ms on a 2-core llvmpipe
-// machine), the 3D view alone, a PNG snapshot end to end, and building the view model.
+// machine), the 3D view alone, long convergence plots, a PNG snapshot end to end, and building the
+// view model.
 #include <benchmark/benchmark.h>
 #include <imgui.h>
 
@@ -19,9 +20,10 @@ felis::FlipProblem paper_problem() {
                             std::make_shared<felis::CubicSplineBasis>(2.5, 5, true));
 }
 
-felis::ui::ViewModel paper_view() {
+// The paper's replay with a best-J history of `iterations` iterations.
+felis::ui::ViewModel paper_view(int iterations = 500) {
   std::vector<double> history;
-  for (int i = 0; i <= 500; ++i) history.push_back(60.0 + 3000.0 / (1.0 + i));
+  for (int i = 0; i <= iterations; ++i) history.push_back(60.0 + 3000.0 / (1.0 + i));
   felis::ui::ViewModel view = felis::ui::make_view_model(
       paper_problem(), felis::paper_printed_optimum(), history, "paper replay");
   view.reference_cost = 64.81;
@@ -149,6 +151,48 @@ void BM_PlotViewFrameHeadless(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_PlotViewFrameHeadless)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// The convergence view of a history of state.range(0) iterations, full screen: the figure built
+// from the view model (a copy of the history, as every workbench frame does), the series reduced
+// to four samples per pixel column, the still layer compared with last frame's and reused.
+void BM_ConvergenceViewFrameHeadless(benchmark::State& state) {
+  const felis::ui::ViewModel view = paper_view(static_cast<int>(state.range(0)));
+  felis::ui::Renderer renderer(headless(1280, 800));
+  felis::ui::DashboardState dashboard;
+  for (auto _ : state) {
+    renderer.new_frame();
+    felis::ui::draw_frame(renderer, view, felis::ui::View::kConvergence, dashboard);
+    renderer.render();
+    renderer.end_frame();
+  }
+  state.counters["layer_renders"] = renderer.layers().renders();
+}
+BENCHMARK(BM_ConvergenceViewFrameHeadless)
+    ->Arg(500)
+    ->Arg(40000)
+    ->Arg(400000)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+
+// draw_plot alone on a 400,000-point series (the figure built once): what the plot costs.
+void BM_LongPlotDrawOnly(benchmark::State& state) {
+  const felis::ui::ViewModel view = paper_view(static_cast<int>(state.range(0)));
+  const felis::ui::PlotSpec spec = felis::ui::convergence_figure(view);
+  felis::ui::Renderer renderer(headless(1280, 800));
+  felis::ui::PlotState plot;
+  for (auto _ : state) {
+    renderer.new_frame();
+    ImGui::SetNextWindowPos(ImVec2(0, 0));
+    ImGui::SetNextWindowSize(ImGui::GetIO().DisplaySize);
+    ImGui::Begin("plot", nullptr, ImGuiWindowFlags_NoDecoration);
+    felis::ui::draw_plot("convergence", spec, plot, ImGui::GetContentRegionAvail(), nullptr,
+                         &renderer.layers());
+    ImGui::End();
+    renderer.render();
+    renderer.end_frame();
+  }
+}
+BENCHMARK(BM_LongPlotDrawOnly)->Arg(400000)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 // `felis render` minus start-up: two frames, read back, PNG encoding and the atomic write.
 void BM_PngSnapshotEndToEnd(benchmark::State& state) {

@@ -66,5 +66,27 @@ printf '{"format": "felis-session", "version": 1, "problem": {"T": -1}}' >"$out/
 expect_bad "invalid session" "$out/bad.json" -o "$out/x.png"
 [ -e "$out/x.png" ] && fail "a failed render left $out/x.png"
 
+# A 400,000-iteration history (issue 16): the plots crashed (SIGSEGV) past ~300,000 samples and
+# drew wrong past 32,768. Every view that draws it renders, animated too, and the workbench opens
+# it headless. The session is this one with a result whose history falls from 3060 towards 60.
+long="$out/long.json"
+{
+  sed '$ d' "$s"  # all but the closing brace
+  printf ',\n  "result": {"J": 64.8, "energy": 70.0, "terminal_error": [0, 0, 0, 0, 0, 0, 0, 0, 0],\n'
+  printf '    "xT": [0, 0, 0, 0, 0, 0, 0, 0, 0], "iterations": 400000, "history": ['
+  LC_ALL=C awk 'BEGIN { for (i = 0; i <= 400000; ++i) printf "%s%.6f", (i ? ", " : ""), 60 + 3000 / (1 + i / 50) }'
+  printf ']}\n}\n'
+} >"$long"
+for view in convergence dashboard; do
+  "$felis" render "$long" -o "$out/long-$view.png" --view "$view" --size 640x400 --backend headless \
+    >/dev/null 2>"$out/err" || fail "400,000 iterations, $view view: exit $?: $(cat "$out/err")"
+  [ "$(png_size "$out/long-$view.png")" = "640x400" ] || fail "400,000 iterations, $view: no PNG"
+done
+"$felis" render "$long" -o "$out/long-frames" --animate --fps 1 --size 320x200 --backend headless \
+  >/dev/null 2>"$out/err" || fail "400,000 iterations, animation: exit $?: $(cat "$out/err")"
+printf '[{"frames": 2}]' >"$out/frames.json"
+"$felis" gui --headless "$long" --script "$out/frames.json" --out "$out/gui" --size 800x600 \
+  >/dev/null 2>"$out/err" || fail "400,000 iterations, workbench: exit $?: $(cat "$out/err")"
+
 [ $failures -eq 0 ] && echo "all render CLI checks passed"
 exit $failures
