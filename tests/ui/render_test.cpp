@@ -407,6 +407,44 @@ TEST(LongPlots, A400000IterationHistoryIsDrawnStraightAndThroughTheLayerCache) {
   EXPECT_EQ(renderer.layers().renders(), renders);
 }
 
+TEST(LongPlots, ALongTrajectoryWithMarkersDrawsABoundedPicture) {
+  // A dopri5 trajectory can bring hundreds of thousands of samples to Figs. 2-5, and a series
+  // with markers drew two circles per sample (over 10^8 vertices here).
+  PlotSpec spec;
+  spec.title = "long";
+  spec.y_format = ValueFormat::kAngle;
+  spec.angle_unit = AngleUnit::kDegrees;
+  PlotSeries s;
+  s.label = "ψ";
+  s.colour = kBendColour;
+  s.markers = true;
+  const std::size_t n = 400000;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = 2.5 * static_cast<double>(i) / static_cast<double>(n - 1);
+    s.x.push_back(t);
+    s.y.push_back(std::sin(7.0 * t) + (i % 9973 == 0 ? 1.5 : 0.0));
+  }
+  spec.series.push_back(std::move(s));
+  Renderer renderer = headless(800, 500);
+  PlotState state;
+  int vertices = 0;
+  for (int frame = 0; frame < 2; ++frame) {
+    renderer.new_frame();
+    ImGui::SetNextWindowPos(ImVec2(0, 0));
+    ImGui::SetNextWindowSize(ImGui::GetIO().DisplaySize);
+    ImGui::Begin("plot", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoBackground);
+    draw_plot("long", spec, state, ImGui::GetContentRegionAvail());
+    ImGui::End();
+    renderer.render();
+    vertices = ImGui::GetDrawData()->TotalVtxCount;
+    renderer.end_frame();
+  }
+  // At most four samples per column of an 800-pixel plot, some 35 vertices for a sample's two
+  // circles and line (98k here): far under a million, and at least a sample per column.
+  EXPECT_LT(vertices, 1000000);
+  EXPECT_GT(vertices, 700 * 30);
+}
+
 TEST(LongPlots, EveryViewOfA400000IterationSessionRenders) {
   const ViewModel view = paper_view(long_history(400000));
   Renderer renderer = headless(640, 400);
