@@ -22,6 +22,10 @@ std::string trajectory_csv(const Trajectory& trajectory) {
   for (const char* name : kStateNames) csv += std::string(",") + name;
   for (const char* name : kInputNames) csv += std::string(",") + name;
   csv += '\n';
+  // A row is at most 13 numbers of 24 characters ("%.17g"), 12 commas and a newline: reserving that
+  // keeps a million-sample CSV (at most 325 MB) from doubling its buffer on the way.
+  constexpr std::size_t kMaxRowBytes = (1 + kStateDim + kInputDim) * 25;
+  csv.reserve(csv.size() + trajectory.time.size() * kMaxRowBytes);
   for (std::size_t k = 0; k < trajectory.time.size(); ++k) {
     csv += format("%.17g", trajectory.time[k]);
     for (int i = 0; i < kStateDim; ++i) csv += format(",%.17g", trajectory.states[k][i]);

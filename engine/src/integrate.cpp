@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
+#include <string>
 
 namespace felis {
 
@@ -26,6 +27,20 @@ bool Trajectory::record(double t, const State& x, const Input& u) {
   violation = check_domain(x, t);
   return !violation;
 }
+
+namespace {
+
+// Trajectory::record that keeps only the first and the latest sample when asked to.
+bool keep_sample(Trajectory& out, Samples keep, double t, const State& x, const Input& u) {
+  if (keep == Samples::kEnds && out.time.size() == 2) {
+    out.time.pop_back();
+    out.states.pop_back();
+    out.inputs.pop_back();
+  }
+  return out.record(t, x, u);
+}
+
+}  // namespace
 
 int rk4_step_count(double duration, double dt) {
   char buffer[200];
@@ -69,22 +84,23 @@ State rk4_step(const ModelParams& p, const State& x, double h, const Input& u0, 
 }
 
 Trajectory integrate_rk4(const ModelParams& p, const State& x0, double duration, double dt,
-                         const InputFunction& u) {
+                         const InputFunction& u, Samples keep) {
   const int steps = rk4_step_count(duration, dt);
   const double h = duration / steps;
   Trajectory out;
-  out.time.reserve(steps + 1);
-  out.states.reserve(steps + 1);
-  out.inputs.reserve(steps + 1);
+  const int samples = keep == Samples::kEvery ? steps + 1 : 2;
+  out.time.reserve(samples);
+  out.states.reserve(samples);
+  out.inputs.reserve(samples);
   State x = x0;
   Input u_start = u(0.0);
-  if (!out.record(0.0, x, u_start)) return out;
+  if (!keep_sample(out, keep, 0.0, x, u_start)) return out;
   for (int k = 0; k < steps; ++k) {
     const double t = k * h;
     const double t_next = (k + 1) * h;
     const Input u_end = u(t_next);
     x = rk4_step(p, x, h, u_start, u(t + 0.5 * h), u_end);
-    if (!out.record(t_next, x, u_end)) return out;
+    if (!keep_sample(out, keep, t_next, x, u_end)) return out;
     u_start = u_end;
   }
   return out;
@@ -114,7 +130,7 @@ constexpr double kE[7] = {35.0 / 384 - 5179.0 / 57600,
 }  // namespace
 
 Trajectory integrate_dopri5(const ModelParams& p, const State& x0, double duration,
-                            const Dopri5Settings& settings, const InputFunction& u) {
+                            const Dopri5Settings& settings, const InputFunction& u, Samples keep) {
   if (!std::isfinite(duration) || duration <= 0.0) {
     throw std::invalid_argument("duration T must be a finite number > 0");
   }
@@ -122,10 +138,15 @@ Trajectory integrate_dopri5(const ModelParams& p, const State& x0, double durati
       !(settings.initial_step > 0.0)) {
     throw std::invalid_argument("dopri5 rtol, atol, initial_step and min_step must be > 0");
   }
+  if (settings.max_steps < 1 || settings.max_steps > kMaxDopri5Steps) {
+    throw std::invalid_argument("dopri5 max_steps must be in [1, " +
+                                std::to_string(kMaxDopri5Steps) + "], got " +
+                                std::to_string(settings.max_steps));
+  }
   Trajectory out;
   State x = x0;
   double t = 0.0;
-  if (!out.record(t, x, u(t))) return out;
+  if (!keep_sample(out, keep, t, x, u(t))) return out;
   std::array<State, 7> k;
   {
     const Input u0 = u(t);
@@ -162,7 +183,7 @@ Trajectory integrate_dopri5(const ModelParams& p, const State& x0, double durati
       t = last ? duration : t + h;
       x = x_new;
       k[0] = k[6];
-      if (!out.record(t, x, u(t))) return out;
+      if (!keep_sample(out, keep, t, x, u(t))) return out;
     } else {
       ++out.rejected_steps;
     }

@@ -218,7 +218,7 @@ Evaluation FlipProblem::finish(double energy, const State& x_end,
 }
 
 Trajectory FlipProblem::simulate(const Eigen::VectorXd& decision,
-                                 std::optional<Integrator> integrator) const {
+                                 std::optional<Integrator> integrator, Samples keep) const {
   if (decision.size() != dimension()) {
     throw std::invalid_argument("decision vector has " + std::to_string(decision.size()) +
                                 " values, the problem needs " + std::to_string(dimension()));
@@ -235,13 +235,14 @@ Trajectory FlipProblem::simulate(const Eigen::VectorXd& decision,
       const long j = std::lround(t / (0.5 * h));
       return stage_inputs.col(std::clamp<long>(j, 0, 2 * steps_));
     };
-    return integrate_rk4(model_, settings_.initial, settings_.duration, h, table);
+    return integrate_rk4(model_, settings_.initial, settings_.duration, h, table, keep);
   }
-  return integrate_dopri5(model_, settings_.initial, settings_.duration, settings_.dopri5, u);
+  return integrate_dopri5(model_, settings_.initial, settings_.duration, settings_.dopri5, u, keep);
 }
 
 Evaluation FlipProblem::evaluate(const Eigen::VectorXd& decision) const {
-  const Trajectory trajectory = simulate(decision);
+  // Only x(T) counts: a dopri5 candidate in the swarm stores two samples, not up to a million.
+  const Trajectory trajectory = simulate(decision, std::nullopt, Samples::kEnds);
   return finish(basis_->energy(decision), trajectory.final_state(), trajectory.violation,
                 trajectory.step_underflow);
 }

@@ -69,6 +69,53 @@ TEST(Integrators, StopAtTheDomainAndSayWhen) {
   ASSERT_FALSE(dopri.completed());
 }
 
+// A run's memory is bounded by its step limit: dopri5 refuses max_steps beyond kMaxDopri5Steps
+// (1e9 was accepted, and T = 1000 s at rtol 1e-14 then stored gigabytes of samples), and a run cut
+// short by max_steps stores at most max_steps + 1 samples.
+TEST(Dopri5, MaxStepsIsBoundedAndBoundsTheSamples) {
+  Dopri5Settings huge{1e-14, 1e-14};
+  huge.max_steps = 1'000'000'000;
+  EXPECT_THROW(integrate_dopri5(kPaper, paper_initial_state(), 2.5, huge, smooth_input),
+               std::invalid_argument);
+  huge.max_steps = 0;
+  EXPECT_THROW(integrate_dopri5(kPaper, paper_initial_state(), 2.5, huge, smooth_input),
+               std::invalid_argument);
+  Dopri5Settings short_run{1e-14, 1e-14};
+  short_run.max_steps = 50;
+  const Trajectory cut =
+      integrate_dopri5(kPaper, paper_initial_state(), 2.5, short_run, smooth_input);
+  EXPECT_TRUE(cut.step_underflow);
+  EXPECT_LE(cut.time.size(), 51u);
+  EXPECT_LT(cut.time.back(), 2.5);
+}
+
+// Samples::kEnds keeps x(0) and the last state only, and ends exactly where kEvery does: a cost
+// needs no more, whatever the run's length.
+TEST(Integrators, KeepingTheEndsGivesTheSameEnd) {
+  const InputFunction push = [](double) { return Input(40.0, 0.0, 0.0); };
+  for (const InputFunction& u : {InputFunction(smooth_input), push}) {
+    const Trajectory rk4 = integrate_rk4(kPaper, paper_initial_state(), 2.5, 0.001, u);
+    const Trajectory rk4_ends =
+        integrate_rk4(kPaper, paper_initial_state(), 2.5, 0.001, u, Samples::kEnds);
+    ASSERT_EQ(rk4_ends.time.size(), 2u);
+    EXPECT_EQ(rk4_ends.states.front(), rk4.states.front());
+    EXPECT_EQ(rk4_ends.final_state(), rk4.final_state());
+    EXPECT_EQ(rk4_ends.time.back(), rk4.time.back());
+    EXPECT_EQ(rk4_ends.violation.has_value(), rk4.violation.has_value());
+    const Trajectory dopri =
+        integrate_dopri5(kPaper, paper_initial_state(), 2.5, Dopri5Settings{}, u);
+    const Trajectory dopri_ends =
+        integrate_dopri5(kPaper, paper_initial_state(), 2.5, Dopri5Settings{}, u, Samples::kEnds);
+    ASSERT_GT(dopri.time.size(), 2u);
+    ASSERT_EQ(dopri_ends.time.size(), 2u);
+    EXPECT_EQ(dopri_ends.final_state(), dopri.final_state());
+    EXPECT_EQ(dopri_ends.inputs.back(), dopri.inputs.back());
+    EXPECT_EQ(dopri_ends.time.back(), dopri.time.back());
+    EXPECT_EQ(dopri_ends.rejected_steps, dopri.rejected_steps);
+    EXPECT_EQ(dopri_ends.completed(), dopri.completed());
+  }
+}
+
 TEST(Integrators, ParseNames) {
   EXPECT_EQ(parse_integrator("rk4"), Integrator::kRk4);
   EXPECT_EQ(parse_integrator("dopri5"), Integrator::kDopri5);

@@ -22,9 +22,13 @@ struct Dopri5Settings {
   double atol = 1e-12;
   double initial_step = 1e-3;  // [s]
   double min_step = 1e-12;     // [s]; a smaller step is a step-size underflow and ends the run
-  int max_steps = 1'000'000;
+  int max_steps = 1'000'000;   // accepted and rejected steps; 1 … kMaxDopri5Steps
   bool operator==(const Dopri5Settings&) const = default;
 };
+
+// The most steps a dopri5 run may take. Every accepted step is a sample of the trajectory, so this
+// bounds what one run stores, as kMaxRk4Steps does for RK4 (see Trajectory).
+inline constexpr int kMaxDopri5Steps = 1'000'000;
 
 // Number of RK4 steps for duration T and step dt. T/dt must be an integer (to 1e-9 relative):
 // Felis rejects other combinations rather than shortening the last step, so every step of a run is
@@ -35,7 +39,9 @@ int rk4_step_count(double duration, double dt);
 
 using InputFunction = std::function<Input(double)>;
 
-// Samples (t, x, u) of a simulated motion. RK4 stores every step; Dopri5 every accepted step.
+// Samples (t, x, u) of a simulated motion. RK4 stores every step; Dopri5 every accepted step. A
+// sample is 13 doubles (104 bytes), so a trajectory holds at most 1,000,001 samples (about 104 MB)
+// by kMaxRk4Steps and kMaxDopri5Steps.
 struct Trajectory {
   std::vector<double> time;
   std::vector<State> states;
@@ -56,10 +62,18 @@ struct Trajectory {
 State rk4_step(const ModelParams& p, const State& x, double h, const Input& u0, const Input& u_mid,
                const Input& u1);
 
-Trajectory integrate_rk4(const ModelParams& p, const State& x0, double duration, double dt,
-                         const InputFunction& u);
+// Which samples an integrator keeps: all of them (for plots and CSV), or only the first and the
+// last (a cost needs x(T) alone, and then a run's memory does not grow with its length).
+enum class Samples { kEvery, kEnds };
 
+Trajectory integrate_rk4(const ModelParams& p, const State& x0, double duration, double dt,
+                         const InputFunction& u, Samples keep = Samples::kEvery);
+
+// Throws std::invalid_argument when T is not finite and > 0, a tolerance or step is not > 0, or
+// max_steps is outside 1 … kMaxDopri5Steps. More steps than max_steps end the run as a step
+// underflow.
 Trajectory integrate_dopri5(const ModelParams& p, const State& x0, double duration,
-                            const Dopri5Settings& settings, const InputFunction& u);
+                            const Dopri5Settings& settings, const InputFunction& u,
+                            Samples keep = Samples::kEvery);
 
 }  // namespace felis

@@ -88,9 +88,11 @@ class FlipProblem {
   // The full report: J, energy, x(T), error per component, violation.
   [[nodiscard]] Evaluation evaluate(const Eigen::VectorXd& decision) const;
 
-  // Samples of the motion for plots and CSV, with the problem's integrator unless one is given.
+  // Samples of the motion for plots and CSV, with the problem's integrator unless one is given;
+  // Samples::kEnds keeps x(0) and the last state only (what evaluate() needs).
   [[nodiscard]] Trajectory simulate(const Eigen::VectorXd& decision,
-                                    std::optional<Integrator> integrator = std::nullopt) const;
+                                    std::optional<Integrator> integrator = std::nullopt,
+                                    Samples keep = Samples::kEvery) const;
 
   // u at the RK4 stage times t = j·dt/2, j = 0 … 2·steps: row j = W.row(j) · C.
   [[nodiscard]] const Eigen::MatrixXd& stage_weights() const { return stage_weights_; }

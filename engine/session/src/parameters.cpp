@@ -258,8 +258,8 @@ std::vector<Parameter> build_table() {
       [](const Session& s) -> ParameterValue { return s.problem.dopri5.atol; },
       [](Session& s, const ParameterValue& v) { s.problem.dopri5.atol = as_real(v); }));
   rows.push_back(integer_parameter(
-      "problem.dopri5.max_steps", problem.dopri5.max_steps, 1, 1'000'000'000,
-      "Most steps the dopri5 integrator may take", true,
+      "problem.dopri5.max_steps", problem.dopri5.max_steps, 1, kMaxDopri5Steps,
+      "Most steps the dopri5 integrator may take (each accepted one is a stored sample)", true,
       [](const Session& s) -> ParameterValue { return integer(s.problem.dopri5.max_steps); },
       [](Session& s, const ParameterValue& v) { s.problem.dopri5.max_steps = as_int(v); }));
 
