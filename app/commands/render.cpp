@@ -17,6 +17,10 @@ namespace felis::app {
 
 namespace {
 
+// The most RGBA frame bytes a GIF may make ffmpeg hold (its palette is computed from all frames):
+// 2 GB are 488 frames of 1280x800.
+constexpr double kMaxGifFrameBytes = 2e9;
+
 struct RenderOptions {
   std::string session_path;
   std::string output;
@@ -111,6 +115,23 @@ void run_render(const RenderOptions& options, const Context& context) {
   if (options.animate) {
     if (!(options.fps > 0.0 && options.fps <= 240.0)) {
       throw SessionError("--fps", "", format("must be in (0, 240], got %g", options.fps));
+    }
+    // The animation's size is checked before anything is simulated, rendered or written; T bounds
+    // the motion's end (a motion leaving the domain ends sooner).
+    int planned = 0;  // frames of a motion that lasts until T
+    try {
+      planned = ui::animation_frame_count(duration, options.fps);
+    } catch (const std::invalid_argument& e) {
+      throw SessionError("--fps", "", std::string(e.what()) + " (lower --fps or problem.T)");
+    }
+    // ffmpeg's palettegen keeps every RGBA frame of a GIF until the last one has arrived.
+    const double gif_bytes = 4.0 * width * height * planned;
+    if (format_kind == ui::AnimationFormat::kGif && gif_bytes > kMaxGifFrameBytes) {
+      throw SessionError(
+          out.string(), "",
+          format("a GIF of %d frames of %dx%d holds %.1f GB of frames in ffmpeg, more than the "
+                 "limit of %.0f GB: write an MP4, or lower --fps or --size",
+                 planned, width, height, gif_bytes / 1e9, kMaxGifFrameBytes / 1e9));
     }
     if (format_kind != ui::AnimationFormat::kFrames) check_writable(out);
     if (format_kind != ui::AnimationFormat::kFrames && ui::find_ffmpeg().empty()) {

@@ -315,6 +315,16 @@ TEST(Animation, WritesOneFramePerStepBothEndsIncluded) {
   EXPECT_EQ(animation_frame_count(2.5, 25.0), 63);
   EXPECT_THROW(animation_frame_count(2.5, 0.0), std::invalid_argument);
   EXPECT_THROW(animation_frame_count(2.5, -3.0), std::invalid_argument);
+  // At most kMaxAnimationFrames: T = 1000 s at 240 fps planned 240,001 frames.
+  EXPECT_EQ(animation_frame_count(9999.0, 1.0), kMaxAnimationFrames);
+  EXPECT_THROW(animation_frame_count(10000.0, 1.0), std::invalid_argument);
+  try {
+    (void)animation_frame_count(1000.0, 240.0);
+    ADD_FAILURE() << "240001 frames accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(),
+                 "1000 s of motion at 240 fps is 240001 frames, more than the limit of 10000");
+  }
   EXPECT_EQ(animation_format("a.gif"), AnimationFormat::kGif);
   EXPECT_EQ(animation_format("a.mp4"), AnimationFormat::kMp4);
   EXPECT_EQ(animation_format("frames"), AnimationFormat::kFrames);

@@ -149,7 +149,16 @@ int animation_frame_count(double duration, double fps) {
   if (!(fps > 0.0) || !std::isfinite(fps) || fps > 1000.0) {
     throw std::invalid_argument("fps must be in (0, 1000], got " + std::to_string(fps));
   }
-  return static_cast<int>(std::floor(duration * fps + 1e-9)) + 1;
+  // Counted in double first: T·fps of a long motion does not fit an int.
+  const double frames = std::floor(duration * fps + 1e-9) + 1.0;
+  if (!(frames <= kMaxAnimationFrames)) {
+    char message[160];
+    std::snprintf(message, sizeof(message),
+                  "%g s of motion at %g fps is %.0f frames, more than the limit of %d", duration,
+                  fps, frames, kMaxAnimationFrames);
+    throw std::invalid_argument(message);
+  }
+  return static_cast<int>(frames);
 }
 
 int write_animation(Renderer& renderer, const ViewModel& view, const AnimationOptions& options,

@@ -48,7 +48,13 @@ struct AnimationOptions {
   SnapshotOptions snapshot;
 };
 
+// The most frames an animation may have: 10,000 frames are 400 s of motion at 25 fps, and hours of
+// rendering or gigabytes of PNG frames beyond that.
+inline constexpr int kMaxAnimationFrames = 10'000;
+
 // Number of frames for a motion of `duration` seconds: one every 1/fps s, both ends included.
+// Throws std::invalid_argument when fps is outside (0, 1000] or the count exceeds
+// kMaxAnimationFrames (the message names the limit).
 int animation_frame_count(double duration, double fps);
 
 // Renders the motion from t = 0 to its end and writes it: frame_00000.png … into the directory
