@@ -84,11 +84,12 @@ std::optional<std::string> action_defect(const ScriptAction& a) {
     case ActionKind::kWaitIdle:
       return std::nullopt;
     case ActionKind::kWaitIterations:
-    case ActionKind::kFrames:
-      if (a.count < 1 || a.count > workbench::kMaxScriptCount) {
-        return "count " + std::to_string(a.count) + " accepted";
-      }
+    case ActionKind::kFrames: {
+      const int most = a.kind == ActionKind::kFrames ? workbench::kMaxScriptFrames
+                                                     : workbench::kMaxScriptIterations;
+      if (a.count < 1 || a.count > most) return "count " + std::to_string(a.count) + " accepted";
       return std::nullopt;
+    }
     case ActionKind::kSnapshot:
       if (!inside_out_dir(a.name, ".png")) return "snapshot: \"" + a.name + "\" accepted";
       return std::nullopt;

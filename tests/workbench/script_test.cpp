@@ -64,6 +64,14 @@ TEST(ScriptParse, EveryErrorNamesTheAction) {
   // A key's '/' and '~' are escaped in the path (RFC 6901), so the path leads to it.
   EXPECT_EQ(script_error(R"([{"click": "Optimise", "a/b~": 1}])"),
             "s.json: /0/a~1b~0: unexpected field in a \"click\" action");
+  // Counts are capped at parse time: 10^7 frames played for about 16 h.
+  EXPECT_EQ(script_error(R"([{"frames": 1}, {"frames": 10000000}])"),
+            "s.json: /1/frames: expected an integer in [1, 10000]");
+  EXPECT_EQ(script_error(R"([{"frames": 10001}])"),
+            "s.json: /0/frames: expected an integer in [1, 10000]");
+  EXPECT_EQ(script_error(R"([{"wait_iterations": 10000001}])"),
+            "s.json: /0/wait_iterations: expected an integer in [1, 10000000]");
+  EXPECT_EQ(parse_script(R"([{"frames": 10000}])", "s.json").at(0).count, 10000);
   // Valid values of every kind parse.
   const auto ok = parse_script(
       R"([{"set": "problem.xf.4", "value": "pi"}, {"set": "controls.zero_ends", "value": false},
@@ -187,6 +195,30 @@ TEST_F(WorkbenchFixture, ScriptKeysUndoAndRedoAndUnknownButtonsFail) {
     EXPECT_EQ(e.path(), "/0/set");
     EXPECT_NE(e.message().find("did not take problem.dt"), std::string::npos) << e.message();
   }
+  std::filesystem::remove_all(out);
+}
+
+// The time limit bounds the whole script, not only its waits: with no time left, the first frame of
+// any action fails, naming it (frames used to play to the end, 10^7 of them for about 16 h).
+TEST_F(WorkbenchFixture, TheTimeLimitBoundsEveryAction) {
+  const auto out = testing::scratch_dir("timeout");
+  ScriptPlayer player(*bench, *renderer, {out, 0.0, "slow.json"});
+  const std::pair<const char*, const char*> scripts[] = {
+      {R"([{"frames": 3}])", "/0/frames"},
+      {R"([{"key": "ctrl+z"}])", "/0/key"},
+      {R"([{"click": "Optimise"}])", "/0/click"},
+      {R"([{"snapshot": "x.png"}])", "/0/snapshot"}};
+  for (const auto& [script, where] : scripts) {
+    try {
+      player.run(parse_script(script, "slow.json"));
+      ADD_FAILURE() << script << " ran past the time limit";
+    } catch (const SessionError& e) {
+      EXPECT_EQ(e.path(), where);
+      EXPECT_EQ(e.message(), "still running after 0 s, the script's time limit") << script;
+    }
+  }
+  EXPECT_FALSE(std::filesystem::exists(out / "x.png"));
+  EXPECT_TRUE(bench->runner().idle()) << "the click went through";
   std::filesystem::remove_all(out);
 }
 

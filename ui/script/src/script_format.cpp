@@ -151,9 +151,9 @@ ScriptAction parse_action(const Json& node, std::size_t index, const std::string
     if (arg != "idle") script_error(source, a.where, "expected \"idle\"");
   } else if (verb == "wait_iterations" || verb == "frames") {
     a.kind = verb == "frames" ? ActionKind::kFrames : ActionKind::kWaitIterations;
-    if (!arg.is_number_integer() || arg < 1 || arg > kMaxScriptCount) {
-      script_error(source, a.where,
-                   "expected an integer in [1, " + std::to_string(kMaxScriptCount) + "]");
+    const int most = verb == "frames" ? kMaxScriptFrames : kMaxScriptIterations;
+    if (!arg.is_number_integer() || arg < 1 || arg > most) {
+      script_error(source, a.where, "expected an integer in [1, " + std::to_string(most) + "]");
     }
     a.count = arg.get<int>();
   } else if (verb == "snapshot") {

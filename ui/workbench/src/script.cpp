@@ -37,6 +37,13 @@ void ScriptPlayer::step(bool capture) {
   });
   if (capture) captured_ = renderer_.read_pixels();
   workbench_.end_frame();
+  if (playing_ == nullptr) return;
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  if (elapsed >= options_.timeout_seconds) {
+    fail(*playing_, "still running after " + format_value(options_.timeout_seconds) +
+                        " s, the script's time limit");
+  }
 }
 
 const WidgetRegistry::Rect& ScriptPlayer::reveal(const ScriptAction& action,
@@ -75,16 +82,8 @@ void ScriptPlayer::click(const ScriptAction& action, const std::string& widget) 
   mouse_ = ImVec2(-FLT_MAX, -FLT_MAX);
 }
 
-void ScriptPlayer::wait_until(const ScriptAction& action, const std::function<bool()>& done) {
-  const auto start = std::chrono::steady_clock::now();
-  while (!done()) {
-    step();
-    const double waited =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (waited > options_.timeout_seconds) {
-      fail(action, "still waiting after " + format_value(options_.timeout_seconds) + " s");
-    }
-  }
+void ScriptPlayer::wait_until(const std::function<bool()>& done) {
+  while (!done()) step();  // step() ends the wait at the script's time limit
   // The UI takes in the latest snapshot (not one up to kLiveInterval older), and the plots fitted
   // to it settle.
   workbench_.take_up_run_now();
@@ -199,10 +198,10 @@ void ScriptPlayer::play(const ScriptAction& action) {
       play_drag(action);
       return;
     case ActionKind::kWaitIdle:
-      wait_until(action, [&] { return runner.idle(); });
+      wait_until([&] { return runner.idle(); });
       return;
     case ActionKind::kWaitIterations:
-      wait_until(action, [&] {
+      wait_until([&] {
         const auto run = runner.snapshot();
         return run->commands_done == runner.commands_sent() &&
                (run->done >= action.count || !run->running);
@@ -257,10 +256,16 @@ void ScriptPlayer::run(const std::vector<ScriptAction>& actions) {
                        "cannot create the directory " + options_.out_dir.string() +
                            (ec ? ": " + ec.message() : std::string()));
   }
+  started_ = std::chrono::steady_clock::now();
+  playing_ = nullptr;  // an earlier run() may have ended in a failed action
   // Two frames first: the widgets have their places once the layout has settled.
   step();
   step();
-  for (const ScriptAction& action : actions) play(action);
+  for (const ScriptAction& action : actions) {
+    playing_ = &action;
+    play(action);
+  }
+  playing_ = nullptr;
 }
 
 }  // namespace felis::workbench

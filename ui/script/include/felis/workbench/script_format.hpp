@@ -63,12 +63,16 @@ struct ScriptAction {
   int input = 0;         // drag_knot: 1..3
   int knot = 0;          // drag_knot: 0..N
   double number = 0.0;   // drag_knot: the value [N·m]
-  int count = 0;         // frames, wait_iterations: 1..kMaxScriptCount
+  int count = 0;         // frames: 1..kMaxScriptFrames; wait_iterations: 1..kMaxScriptIterations
   int key = 0;           // key: index in ImGuiIO::KeysDown (keys above)
   bool ctrl = false, shift = false, alt = false;
 };
 
-inline constexpr int kMaxScriptCount = 10'000'000;  // frames and wait_iterations
+// "frames" lets the UI settle for a few frames: 10,000 are a minute or more of drawing headless,
+// and a run is waited for with "wait" or "wait_iterations". 10^7 frames played for about 16 h.
+inline constexpr int kMaxScriptFrames = 10'000;
+// A run has at most 10,000,000 iterations (optimizer.iterations); more could never be waited for.
+inline constexpr int kMaxScriptIterations = 10'000'000;
 
 // Reads and checks a script; errors are SessionError(source, "/3/set", "unknown parameter …").
 std::vector<ScriptAction> parse_script(std::string_view text, const std::string& source);

@@ -3,7 +3,9 @@
 // (mouse position and button, keys, typed characters), producing PNGs and sessions in DIR.
 #pragma once
 
+#include <chrono>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,7 +22,7 @@ namespace felis::workbench {
 
 struct ScriptOptions {
   std::filesystem::path out_dir;   // created when missing
-  double timeout_seconds = 600.0;  // a wait that takes longer fails
+  double timeout_seconds = 600.0;  // a run() that takes longer fails, whatever its actions
   std::string source;              // the script's name in messages
 };
 
@@ -28,7 +30,8 @@ class ScriptPlayer {
  public:
   ScriptPlayer(Workbench& workbench, ui::Renderer& renderer, ScriptOptions options);
 
-  // Plays the actions in order; throws SessionError naming the action on the first failure.
+  // Plays the actions in order; throws SessionError naming the action on the first failure, and
+  // on the first frame of an action after timeout_seconds from the start of the run.
   void run(const std::vector<ScriptAction>& actions);
   [[nodiscard]] const std::vector<std::filesystem::path>& written() const { return written_; }
 
@@ -40,12 +43,16 @@ class ScriptPlayer {
   void play(const ScriptAction& action);
   void play_set(const ScriptAction& action);
   void play_drag(const ScriptAction& action);
-  void wait_until(const ScriptAction& action, const std::function<bool()>& done);
+  void wait_until(const std::function<bool()>& done);
 
   Workbench& workbench_;
   ui::Renderer& renderer_;
   ScriptOptions options_;
   std::vector<std::filesystem::path> written_;
+  // The action being played (null between actions) and when the run began: every frame of an
+  // action counts against the script's time limit, so no action outlasts it.
+  const ScriptAction* playing_ = nullptr;
+  std::chrono::steady_clock::time_point started_;
 
   // The input of the next frame.
   ImVec2 mouse_;
