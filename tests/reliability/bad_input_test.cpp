@@ -359,6 +359,33 @@ const std::vector<BadInput>& cases() {
       // [SECTION] round two: JSON nesting, validation and messages
       // [SECTION] round two: optimiser divergence, signals and exit codes
       // [SECTION] round two: memory and time
+      // dopri5 at rtol = atol = 1e-14 over T = 1000 s stored samples past 3.7 GB with 1e9 steps.
+      {"dopri5-max-steps",
+       good_file(),
+       {"simulate", "bad.json", "--set", "problem.dopri5.max_steps=1000000000"},
+       "felis: error: --set problem.dopri5.max_steps: expected an integer in [1, 1000000], got "
+       "\"1000000000\""},
+      // 240,001 frames were planned and rendered, one after another, for hours.
+      {"animation-frames",
+       good_file(),
+       {"render", "bad.json", "--animate", "--fps", "240", "--set", "problem.T=1000", "-o",
+        "frames"},
+       "felis: error: --fps: 1000 s of motion at 240 fps is 240001 frames, more than the limit of "
+       "10000 (lower --fps or problem.T)"},
+      // ffmpeg keeps every frame of a GIF until its palette is made: 601 frames of 4 MB.
+      {"gif-frame-memory",
+       good_file(),
+       {"render", "bad.json", "--animate", "--fps", "240", "-o", "flip.gif"},
+       "felis: error: flip.gif: a GIF of 601 frames of 1280x800 holds 2.5 GB of frames in ffmpeg, "
+       "more than the limit of 2 GB: write an MP4, or lower --fps or --size"},
+      // 10^7 frames played for about 16 h, past the script's 600 s.
+      {"script-frames",
+       [](const fs::path& folder) {
+         write_bytes(folder / "bad.json", preset_text());
+         write_bytes(folder / "script.json", "[{\"frames\": 10000000}]\n");
+       },
+       {"gui", "bad.json", "--headless", "--script", "script.json", "--out", "out"},
+       "felis: error: script.json: /0/frames: expected an integer in [1, 10000]"},
       // [SECTION] round two: the workbench's files
       // [SECTION] round two: outputs and the safe writer
   };
