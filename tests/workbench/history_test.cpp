@@ -2,6 +2,9 @@
 // recent-files list, and the view settings kept in the session's ui object.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
+#include <climits>
 #include <fstream>
 
 #include "felis/parameters.hpp"
@@ -84,6 +87,69 @@ TEST(RecentFiles, NewestFirstWithoutDuplicatesAndPersistent) {
   RecentFiles reloaded(storage, 3);
   ASSERT_EQ(reloaded.paths().size(), 3u);
   EXPECT_EQ(reloaded.paths()[0], (dir / "d.json").string());
+  std::filesystem::remove_all(dir);
+}
+
+std::string bytes_of(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+// /dev/zero is an endless line: read unbounded it grew to 8 GB. Not a regular file: not read, and
+// never written either (as root, replacing it would replace a device node).
+TEST(RecentFiles, ADeviceIsNeitherReadNorWritten) {
+  RecentFiles recent("/dev/zero");
+  EXPECT_TRUE(recent.paths().empty());
+  EXPECT_EQ(recent.warning(), "recent files: /dev/zero is not a regular file; it is not used");
+  EXPECT_TRUE(recent.storage().empty());
+  EXPECT_EQ(recent.add("/tmp/a.json"), "");
+  EXPECT_TRUE(std::filesystem::is_character_file("/dev/zero"));
+}
+
+// A FIFO with no writer would block the start for ever; it is ignored like a device.
+TEST(RecentFiles, AFifoDoesNotBlockTheStart) {
+  const auto dir = testing::scratch_dir("recent-fifo");
+  ASSERT_EQ(::mkfifo((dir / "fifo").c_str(), 0644), 0);
+  RecentFiles recent(dir / "fifo");
+  EXPECT_TRUE(recent.paths().empty());
+  EXPECT_NE(recent.warning().find("is not a regular file"), std::string::npos) << recent.warning();
+  std::filesystem::remove_all(dir);
+}
+
+// Files that are not a recent list are left alone: too big, too many lines, too long a line, or
+// not absolute paths (such as a session given as --recent by mistake, which add() replaced).
+TEST(RecentFiles, AFileThatIsNoListIsIgnoredAndKept) {
+  const auto dir = testing::scratch_dir("recent-big");
+  const std::string long_line(RecentFiles::kMaxRecentFileBytes + 10, '/');
+  std::string many_lines;
+  for (std::size_t i = 0; i <= RecentFiles::kMaxRecentLines; ++i) many_lines += "/a.json\n";
+  const std::pair<std::string, std::string> cases[] = {
+      {long_line, "is larger than 1 MiB"},
+      {many_lines, "has more than 256 lines"},
+      {"/a.json\n" + std::string(PATH_MAX, 'a') + "\n", "has a line longer than PATH_MAX (line 2)"},
+      {bytes_of(testing::source_dir() / "sessions" / "paper.json"),
+       "is not a list of absolute paths (line 1)"}};
+  for (const auto& [content, why] : cases) {
+    const auto storage = dir / "recent.txt";
+    { std::ofstream(storage, std::ios::binary) << content; }
+    RecentFiles recent(storage);
+    EXPECT_TRUE(recent.paths().empty()) << why;
+    EXPECT_EQ(recent.warning(),
+              "recent files: " + storage.string() + " " + why + "; it is not used");
+    recent.add(dir / "b.json");
+    EXPECT_EQ(bytes_of(storage), content) << why;
+  }
+  // Up to the caps, with empty lines, a list is read.
+  std::string list;
+  for (std::size_t i = 2; i < RecentFiles::kMaxRecentLines; ++i) list += "\n";
+  list += "/x/a.json\n/x/b.json";
+  { std::ofstream(dir / "recent.txt", std::ios::binary) << list; }
+  RecentFiles recent(dir / "recent.txt");
+  EXPECT_EQ(recent.warning(), "");
+  EXPECT_EQ(recent.paths(), (std::vector<std::string>{"/x/a.json", "/x/b.json"}));
+  // A name with a line break is not remembered: it would read back as two lines that are no paths.
+  recent.add(dir / "new\nline.json");
+  EXPECT_EQ(RecentFiles(dir / "recent.txt").warning(), "");
   std::filesystem::remove_all(dir);
 }
 
