@@ -5,10 +5,12 @@
 #include <memory>
 #include <optional>
 #include <stdexcept>
+#include <system_error>
 
 #include "cli_support.hpp"
 #include "commands/commands.hpp"
 #include "felis/ui/renderer.hpp"
+#include "felis/workbench/out_dir.hpp"
 #include "felis/workbench/script.hpp"
 #include "felis/workbench/workbench.hpp"
 
@@ -51,6 +53,21 @@ std::filesystem::path default_recent_file() {
   return {};
 }
 
+// A script writes only inside --out: the folder must be one (or not exist yet), and the recent
+// list, which each save rewrites, must be inside it.
+void check_out_dir(const GuiOptions& options) {
+  const std::filesystem::path out = options.out_dir;
+  std::error_code ec;
+  if (std::filesystem::exists(out, ec) && !std::filesystem::is_directory(out, ec)) {
+    throw SessionError("", "--out", out.string() + " is not a folder");
+  }
+  if (options.recent_option->count() > 0 && !options.recent_file.empty()) {
+    if (std::string why = workbench::OutDir(out).outside(options.recent_file); !why.empty()) {
+      throw SessionError("", "--recent", why + ": a script writes only inside --out");
+    }
+  }
+}
+
 void run_gui(const GuiOptions& options, const Context& context) {
   ui::BackendKind kind;
   try {
@@ -86,7 +103,14 @@ void run_gui(const GuiOptions& options, const Context& context) {
     session = load_session(session_path);
   }
   std::vector<workbench::ScriptAction> actions;
-  if (scripted) actions = workbench::load_script(options.script_path);
+  workbench::ScriptOptions script_options;
+  if (scripted) {
+    actions = workbench::load_script(options.script_path);
+    script_options.out_dir = options.out_dir;
+    script_options.source = options.script_path;
+    check_out_dir(options);
+    workbench::check_script_outputs(actions, script_options, options.script_path);
+  }
 
   ui::RendererOptions renderer_options;
   renderer_options.backend.kind = kind;
@@ -121,13 +145,27 @@ void run_gui(const GuiOptions& options, const Context& context) {
   workbench::Workbench bench(*renderer, wb_options);
   bench.open(std::move(session), session_path);
 
+  if (!bench.recent_files().warning().empty()) {
+    *context.err << "felis gui: warning: " << bench.recent_files().warning() << '\n';
+  }
+
   if (scripted) {
-    workbench::ScriptOptions script_options;
-    script_options.out_dir = options.out_dir;
-    script_options.source = options.script_path;
     workbench::ScriptPlayer player(bench, *renderer, script_options);
-    player.run(actions);
-    for (const auto& path : player.written()) *context.out << "wrote " << path.string() << '\n';
+    if (!session_path.empty() && bench.path() != session_path) {
+      *context.err << "felis gui: the script's Save writes " << bench.path().string()
+                   << " (a script writes only inside --out; " << session_path.string()
+                   << " is left as it is)\n";
+    }
+    auto report = [&] {
+      for (const auto& path : player.written()) *context.out << "wrote " << path.string() << '\n';
+    };
+    try {
+      player.run(actions);
+    } catch (...) {
+      report();  // the files written before the failure are there: say which
+      throw;
+    }
+    report();
     return;
   }
   while (!bench.quit_confirmed()) {

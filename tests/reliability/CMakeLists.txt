@@ -16,7 +16,9 @@ target_compile_definitions(reliability_tests PRIVATE
   FELIS_SAVE_LOOP="$<TARGET_FILE:felis_save_loop>"
   FELIS_BINARY="$<TARGET_FILE:felis>"
   FELIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  FELIS_VERSIONS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/versions")
+  FELIS_VERSIONS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/versions"
+  # The rows of `felis gui` need the workbench, built with the UI.
+  FELIS_HAS_GUI=$<BOOL:${FELIS_BUILD_UI}>)
 
 # The optimiser thread against a UI thread (needs the workbench, built with the UI).
 if(TARGET felis_workbench)

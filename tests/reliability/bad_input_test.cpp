@@ -360,6 +360,48 @@ const std::vector<BadInput>& cases() {
       // [SECTION] round two: optimiser divergence, signals and exit codes
       // [SECTION] round two: memory and time
       // [SECTION] round two: the workbench's files
+#if FELIS_HAS_GUI
+      {"script-save-through-symlink",
+       [](const fs::path& folder) {
+         write_bytes(folder / "s.json", R"([{"save": "link/x.json"}])");
+         fs::create_directory(folder / "out");
+         fs::create_directory(folder / "elsewhere");
+         fs::create_directory_symlink("../elsewhere", folder / "out" / "link");
+       },
+       {"gui", "--headless", "--script", "s.json", "--out", "out"},
+       "felis: error: s.json: /0/save: out/link/x.json leaves --out out: out/link is a symlink "
+       "to ../elsewhere"},
+      {"script-same-output-twice",
+       [](const fs::path& folder) {
+         write_bytes(folder / "s.json", R"([{"snapshot": "a.png"}, {"snapshot": "a.png"}])");
+       },
+       {"gui", "--headless", "--script", "s.json", "--out", "out"},
+       "felis: error: s.json: /1/snapshot: out/a.png is also written by /0/snapshot: give each "
+       "output its own name"},
+      {"script-output-is-the-script",
+       [](const fs::path& folder) { write_bytes(folder / "s.json", R"([{"save": "s.json"}])"); },
+       {"gui", "--headless", "--script", "s.json", "--out", "."},
+       "felis: error: s.json: /0/save: ./s.json is the script itself"},
+      {"script-output-control-character",
+       [](const fs::path& folder) {
+         write_bytes(folder / "s.json", R"([{"snapshot": "a\nb.png"}])");
+       },
+       {"gui", "--headless", "--script", "s.json", "--out", "out"},
+       "felis: error: s.json: /0/snapshot: a file name may not hold control characters (line "
+       "breaks, tabs)"},
+      {"script-out-not-a-folder",
+       [](const fs::path& folder) {
+         write_bytes(folder / "s.json", R"([{"frames": 1}])");
+         write_bytes(folder / "out.png", "not a folder");
+       },
+       {"gui", "--headless", "--script", "s.json", "--out", "out.png"},
+       "felis: error: --out: out.png is not a folder"},
+      {"script-recent-outside-out",
+       [](const fs::path& folder) { write_bytes(folder / "s.json", R"([{"frames": 1}])"); },
+       {"gui", "--headless", "--script", "s.json", "--out", "out", "--recent", "recent.txt"},
+       "felis: error: --recent: recent.txt is outside --out out: a script writes only inside "
+       "--out"},
+#endif
       // [SECTION] round two: outputs and the safe writer
   };
   return table;

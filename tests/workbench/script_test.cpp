@@ -190,6 +190,141 @@ TEST_F(WorkbenchFixture, ScriptKeysUndoAndRedoAndUnknownButtonsFail) {
   std::filesystem::remove_all(out);
 }
 
+std::string bytes_of(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+// The SessionError a script fails with ("" path and message when it does not fail).
+std::pair<std::string, std::string> script_failure(ScriptPlayer& player, const std::string& text) {
+  try {
+    player.run(parse_script(text, "s.json"));
+  } catch (const SessionError& e) {
+    return {e.path(), e.message()};
+  }
+  return {};
+}
+
+// In a script every save stays inside --out. Save of a session read from elsewhere writes
+// out/<its name> and leaves the file it was read from alone (it wrote that file in place, and
+// the run did not list it); Save as starts from there; a path edited in the Save as box to lead
+// outside is refused, naming the key that pressed Enter.
+TEST_F(WorkbenchFixture, ScriptSavesThroughTheWidgetsStayInsideOut) {
+  const auto dir = testing::scratch_dir("confined");
+  const auto source = dir / "paper.json";
+  std::filesystem::copy_file(testing::source_dir() / "sessions" / "paper.json", source);
+  const std::string original = bytes_of(source);
+  const auto out = dir / "out";
+  bench->open(load_session(source), source);
+  ScriptPlayer player(*bench, *renderer, {out, 60.0, "s.json"});
+  EXPECT_EQ(bench->path(), out / "paper.json");
+  player.run(parse_script(R"([{"set": "problem.penalty", "value": 7}, {"click": "Save"},
+                              {"set": "problem.penalty", "value": 8}, {"key": "ctrl+s"}])",
+                          "s.json"));
+  EXPECT_EQ(bytes_of(source), original);
+  EXPECT_EQ(load_session(out / "paper.json").problem.penalty, 8.0);
+  EXPECT_EQ(player.written(), std::vector<std::filesystem::path>{out / "paper.json"});
+
+  player.run(parse_script(R"([{"set": "problem.penalty", "value": 9}, {"click": "Save as"},
+                              {"frames": 2}, {"key": "enter"}, {"frames": 1}])",
+                          "s.json"));
+  EXPECT_EQ(load_session(out / "paper.json").problem.penalty, 9.0);
+  EXPECT_EQ(player.written().size(), 1u);  // the same file, listed once
+
+  // The box holds DIR/out/paper.json: End, ten times Left (before "paper.json") and four
+  // Backspaces ("out/") make it DIR/paper.json, the session's own file.
+  std::string edit = R"([{"set": "problem.penalty", "value": 10}, {"click": "Save as"},
+                         {"frames": 2}, {"key": "end"})";
+  for (int i = 0; i < 10; ++i) edit += R"(, {"key": "left"})";
+  for (int i = 0; i < 4; ++i) edit += R"(, {"key": "backspace"})";
+  edit += R"(, {"key": "enter"}, {"frames": 1}])";
+  const auto [where, message] = script_failure(player, edit);
+  EXPECT_EQ(where, "/18/key");
+  EXPECT_EQ(message, source.string() + " is outside --out " + out.string());
+  EXPECT_EQ(bytes_of(source), original);
+  EXPECT_EQ(load_session(out / "paper.json").problem.penalty, 9.0);
+
+  // A save through the widgets that fails fails the script (it only showed in the status line).
+  std::filesystem::remove(out / "paper.json");
+  std::filesystem::create_directory(out / "paper.json");
+  const auto [failed_where, failed_message] = script_failure(player, R"([{"click": "Save"}])");
+  EXPECT_EQ(failed_where, "/0/click");
+  // (what the writer says after the path is the writer's)
+  EXPECT_EQ(failed_message.rfind((out / "paper.json").string() + ": cannot ", 0), 0u)
+      << failed_message;
+  std::filesystem::remove_all(dir);
+}
+
+// The files that snapshot and save name resolve inside --out through symlinks (also dangling
+// ones), are refused before anything is written when they lead out, and are never the same file
+// twice.
+TEST_F(WorkbenchFixture, ScriptOutputsStayInsideOutThroughSymlinksAndDoNotRepeat) {
+  namespace fs = std::filesystem;
+  const auto dir = testing::scratch_dir("symlinks");
+  const auto out = dir / "out";
+  fs::create_directories(out / "sub");
+  fs::create_directories(dir / "elsewhere");
+  fs::create_directory_symlink("../elsewhere", out / "link");
+  fs::create_directory_symlink("sub", out / "inner");
+  fs::create_symlink(dir / "missing.json", out / "dangling.json");
+  ScriptPlayer player(*bench, *renderer, {out, 60.0, "s.json"});
+
+  auto failure = script_failure(player, R"([{"snapshot": "a.png"}, {"save": "link/x.json"}])");
+  EXPECT_EQ(failure.first, "/1/save");
+  EXPECT_EQ(failure.second, (out / "link/x.json").string() + " leaves --out " + out.string() +
+                                ": " + (out / "link").string() + " is a symlink to ../elsewhere");
+  EXPECT_TRUE(fs::is_empty(dir / "elsewhere"));
+  EXPECT_FALSE(fs::exists(out / "a.png"));  // refused before the first action
+  failure = script_failure(player, R"([{"save": "link/deeper/x.json"}])");
+  EXPECT_EQ(failure.first, "/0/save");
+  EXPECT_TRUE(fs::is_empty(dir / "elsewhere"));  // no folder made out there either
+  failure = script_failure(player, R"([{"save": "dangling.json"}])");
+  EXPECT_EQ(failure.second, (out / "dangling.json").string() + " leaves --out " + out.string() +
+                                ": " + (out / "dangling.json").string() + " is a symlink to " +
+                                (dir / "missing.json").string());
+  EXPECT_FALSE(fs::exists(dir / "missing.json"));
+
+  // A symlink that stays inside is fine, and the same file under two names is found.
+  failure = script_failure(player, R"([{"snapshot": "sub/b.png"}, {"snapshot": "inner/b.png"}])");
+  EXPECT_EQ(failure.first, "/1/snapshot");
+  EXPECT_EQ(failure.second, (out / "inner/b.png").string() +
+                                " is also written by /0/snapshot: give each output its own name");
+  player.run(parse_script(R"([{"snapshot": "inner/c.png"}, {"save": "new/d.json"}])", "s.json"));
+  EXPECT_TRUE(fs::exists(out / "sub" / "c.png"));
+  EXPECT_TRUE(fs::exists(out / "new" / "d.json"));
+  EXPECT_EQ(player.written(), (std::vector<fs::path>{out / "inner/c.png", out / "new/d.json"}));
+  fs::remove_all(dir);
+}
+
+// A recent list inside --out is written by a save and listed; one outside is refused before the
+// save writes anything.
+TEST_F(WorkbenchFixture, ScriptListsTheRecentListAndRefusesOneOutsideOut) {
+  const auto dir = testing::scratch_dir("recent-out");
+  const auto out = dir / "out";
+  WorkbenchOptions options;
+  options.recent_file = out / "recent.txt";
+  bench.reset();
+  bench = std::make_unique<Workbench>(*renderer, options);
+  {
+    ScriptPlayer player(*bench, *renderer, {out, 60.0, "s.json"});
+    player.run(parse_script(R"([{"save": "a.json"}])", "s.json"));
+    EXPECT_EQ(player.written(),
+              (std::vector<std::filesystem::path>{out / "a.json", out / "recent.txt"}));
+  }
+  options.recent_file = dir / "recent.txt";
+  bench.reset();
+  bench = std::make_unique<Workbench>(*renderer, options);
+  ScriptPlayer player(*bench, *renderer, {out, 60.0, "s.json"});
+  const auto [where, message] = script_failure(player, R"([{"save": "b.json"}])");
+  EXPECT_EQ(where, "/0/save");
+  EXPECT_EQ(message, "the recent list " + (dir / "recent.txt").string() + " is outside --out " +
+                         out.string());
+  EXPECT_FALSE(std::filesystem::exists(dir / "recent.txt"));
+  EXPECT_FALSE(std::filesystem::exists(out / "b.json"));
+  EXPECT_TRUE(player.written().empty());
+  std::filesystem::remove_all(dir);
+}
+
 // No frame waits for an iteration: with one iteration taking long (many particles, dopri5), many
 // frames are drawn while the iteration count stays the same.
 TEST_F(WorkbenchFixture, ARunningOptimisationIsShownTenTimesASecondAndAWaitShowsItsEnd) {

@@ -1,6 +1,7 @@
 // The felis gui command: a window under Xvfb renders, takes a screenshot and quits cleanly; bad
 // input exits with 2 and a message naming what is wrong.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cstdlib>
 #include <fstream>
@@ -63,6 +64,53 @@ TEST(GuiCommand, HeadlessScriptWritesItsFiles) {
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(std::filesystem::exists(dir / "a.png"));
   EXPECT_EQ(load_session(dir / "a.json").problem.penalty, 50.0);
+  std::filesystem::remove_all(dir);
+}
+
+// A script's Save writes DIR/<the session's name>, says so, and lists it; the session it was read
+// from stays as it was (it was saved in place and not listed).
+TEST(GuiCommand, HeadlessSaveWritesInsideOutAndSaysSo) {
+  const auto dir = testing::scratch_dir("headless-save");
+  std::filesystem::copy_file(paper(), dir / "paper.json");
+  std::ifstream original_in(dir / "paper.json", std::ios::binary);
+  const std::string original((std::istreambuf_iterator<char>(original_in)), {});
+  {
+    std::ofstream(dir / "s.json")
+        << R"([{"set": "problem.penalty", "value": 5}, {"click": "Save"}])";
+  }
+  const auto out = dir / "out";
+  const Result r =
+      run(std::string(FELIS_BINARY) + " gui " + (dir / "paper.json").string() +
+          " --headless --script " + (dir / "s.json").string() + " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("felis gui: the script's Save writes " + (out / "paper.json").string() +
+                          " (a script writes only inside --out; " + (dir / "paper.json").string() +
+                          " is left as it is)\n"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("wrote " + (out / "paper.json").string() + "\n"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(load_session(out / "paper.json").problem.penalty, 5.0);
+  std::ifstream now_in(dir / "paper.json", std::ios::binary);
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(now_in)), {}), original);
+  std::filesystem::remove_all(dir);
+}
+
+// A FIFO as the recent list blocked the start for ever (and a device grew without bound): it is
+// ignored with a warning, and the workbench starts.
+TEST(GuiCommand, ARecentListThatIsNoFileDoesNotStopTheStart) {
+  const auto dir = testing::scratch_dir("recent-fifo");
+  ASSERT_EQ(::mkfifo((dir / "fifo").c_str(), 0644), 0);
+  { std::ofstream(dir / "s.json") << R"([{"save": "a.json"}])"; }
+  const Result r = run("timeout 120 " + std::string(FELIS_BINARY) + " gui " + paper() +
+                       " --headless --script " + (dir / "s.json").string() + " --out " +
+                       dir.string() + " --recent " + (dir / "fifo").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("felis gui: warning: recent files: " + (dir / "fifo").string() +
+                          " is not a regular file; it is not used\n"),
+            std::string::npos)
+      << r.output;
+  EXPECT_TRUE(std::filesystem::is_fifo(dir / "fifo"));
   std::filesystem::remove_all(dir);
 }
 

@@ -3,6 +3,7 @@
 add_library(felis_workbench
   src/runner.cpp
   src/history.cpp
+  src/out_dir.cpp
   src/workbench.cpp
   src/script.cpp
 )

@@ -37,6 +37,11 @@ std::string output_name(const Json& node, const std::string& extension, const st
     script_error(source, where, "expected a file name ending in " + extension);
   }
   const std::string name = node.get<std::string>();
+  // The run lists what it wrote one file a line, and messages are one line.
+  if (std::any_of(name.begin(), name.end(),
+                  [](unsigned char c) { return c < 0x20 || c == 0x7f; })) {
+    script_error(source, where, "a file name may not hold control characters (line breaks, tabs)");
+  }
   const std::filesystem::path path(name);
   if (path.is_absolute() ||
       std::any_of(path.begin(), path.end(), [](const auto& part) { return part == ".."; })) {

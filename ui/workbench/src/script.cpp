@@ -6,17 +6,61 @@
 #include <cfloat>
 #include <chrono>
 #include <cmath>
+#include <map>
 
 #include "felis/ui/renderer.hpp"
 #include "felis/ui/snapshot.hpp"
 
 namespace felis::workbench {
 
+void check_script_outputs(const std::vector<ScriptAction>& actions, const ScriptOptions& options,
+                          const std::filesystem::path& script_file) {
+  const OutDir out(options.out_dir);
+  const std::filesystem::path script =
+      script_file.empty() ? std::filesystem::path() : OutDir::resolved(script_file);
+  std::map<std::filesystem::path, const ScriptAction*> outputs;  // resolved file → first writer
+  for (const ScriptAction& action : actions) {
+    if (action.kind != ActionKind::kSnapshot && action.kind != ActionKind::kSave) continue;
+    const std::filesystem::path path = options.out_dir / action.name;
+    if (std::string why = out.outside(path); !why.empty()) {
+      throw SessionError(options.source, action.where, why);
+    }
+    const std::filesystem::path file = OutDir::resolved(path);
+    if (file == script) {
+      throw SessionError(options.source, action.where, path.string() + " is the script itself");
+    }
+    const auto [first, inserted] = outputs.emplace(file, &action);
+    if (!inserted) {
+      throw SessionError(options.source, action.where,
+                         path.string() + " is also written by " + first->second->where +
+                             ": give each output its own name");
+    }
+  }
+}
+
 ScriptPlayer::ScriptPlayer(Workbench& workbench, ui::Renderer& renderer, ScriptOptions options)
     : workbench_(workbench),
       renderer_(renderer),
       options_(std::move(options)),
-      mouse_(-FLT_MAX, -FLT_MAX) {}
+      out_(options_.out_dir),
+      mouse_(-FLT_MAX, -FLT_MAX) {
+  workbench_.confine_writes(out_);
+}
+
+void ScriptPlayer::note_written(const std::filesystem::path& path) {
+  std::filesystem::path file = OutDir::resolved(path);
+  if (std::find(written_resolved_.begin(), written_resolved_.end(), file) !=
+      written_resolved_.end()) {
+    return;
+  }
+  written_.push_back(path);
+  written_resolved_.push_back(std::move(file));
+}
+
+void ScriptPlayer::collect_writes(const ScriptAction& action) {
+  for (const std::filesystem::path& path : workbench_.take_written()) note_written(path);
+  if (std::string error = workbench_.take_write_error(); !error.empty()) fail(action, error);
+}
 
 void ScriptPlayer::fail(const ScriptAction& action, const std::string& message) const {
   throw SessionError(options_.source, action.where, message);
@@ -226,23 +270,22 @@ void ScriptPlayer::play(const ScriptAction& action) {
       step(true);
       const std::filesystem::path path = options_.out_dir / action.name;
       try {
-        if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+        out_.prepare(path);
         ui::write_png(path, captured_);
       } catch (const std::exception& e) {
         fail(action, e.what());
       }
-      written_.push_back(path);
+      note_written(path);
       return;
     }
     case ActionKind::kSave: {
       const std::filesystem::path path = options_.out_dir / action.name;
       try {
-        if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
-        workbench_.save_as(path);
+        out_.prepare(path);
+        workbench_.save_as(path);  // lists path (and the recent list) in take_written()
       } catch (const std::exception& e) {
         fail(action, e.what());
       }
-      written_.push_back(path);
       step();
       return;
     }
@@ -250,6 +293,7 @@ void ScriptPlayer::play(const ScriptAction& action) {
 }
 
 void ScriptPlayer::run(const std::vector<ScriptAction>& actions) {
+  check_script_outputs(actions, options_);
   std::error_code ec;
   std::filesystem::create_directories(options_.out_dir, ec);
   if (!std::filesystem::is_directory(options_.out_dir)) {
@@ -260,7 +304,16 @@ void ScriptPlayer::run(const std::vector<ScriptAction>& actions) {
   // Two frames first: the widgets have their places once the layout has settled.
   step();
   step();
-  for (const ScriptAction& action : actions) play(action);
+  for (const ScriptAction& action : actions) {
+    try {
+      play(action);
+    } catch (...) {
+      // What was written before the failure is still reported.
+      for (const std::filesystem::path& path : workbench_.take_written()) note_written(path);
+      throw;
+    }
+    collect_writes(action);
+  }
 }
 
 }  // namespace felis::workbench

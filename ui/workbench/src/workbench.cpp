@@ -20,6 +20,7 @@
 #include <numeric>
 #include <stdexcept>
 #include <system_error>
+#include <utility>
 
 #include "felis/polish_session.hpp"
 #include "felis/ui/plot.hpp"
@@ -211,6 +212,7 @@ Workbench::Workbench(ui::Renderer& renderer, WorkbenchOptions options)
                                             {ImGuiKey_Z, 'Z'}};
     for (const auto& [key, index] : map) io.KeyMap[key] = index;
   }
+  if (!recent_.warning().empty()) status_ = recent_.warning();
   rebuild_view();
 }
 
@@ -228,7 +230,7 @@ void Workbench::open(Session session, std::filesystem::path path) {
   view_settings_ = view_settings_from_json(session.ui);
   select_tab_ = true;
   session_ = std::move(session);
-  path_ = std::move(path);
+  path_ = file_for(path);
   history_.reset(session_);
   loaded_history_ = result ? result->history : std::vector<double>{};
   runner_->update_session(session_);
@@ -269,20 +271,73 @@ Session Workbench::session_with_run() const {
 }
 
 void Workbench::save_as(const std::filesystem::path& path) {
+  if (std::string why = out_.outside(path); !why.empty()) throw SessionError("", "", why);
+  // Saving rewrites the recent list too: refused before anything is written.
+  if (!recent_.storage().empty()) {
+    if (std::string why = out_.outside(recent_.storage()); !why.empty()) {
+      throw SessionError("", "", "the recent list " + why);
+    }
+  }
   const Session out = session_with_run();
   save_session_atomic(out, path);
+  if (out_.confined()) written_.push_back(path);
   path_ = path;
   view_dirty_ = true;  // the title names the file
   history_.mark_saved();
   saved_run_ = {snapshot_->iteration(), snapshot_->best_revision};
   run_saved_ = true;
   status_ = "saved " + path.string();
-  if (std::string warning = recent_.add(path); !warning.empty()) status_ += " (" + warning + ")";
+  remember(path);
 }
 
 void Workbench::save() {
   if (path_.empty()) throw SessionError("", "", "the session has no file yet: use Save as");
   save_as(path_);
+}
+
+bool Workbench::save_from_ui(const std::filesystem::path& path) {
+  try {
+    save_as(path);
+    return true;
+  } catch (const SessionError& e) {
+    status_ = std::string("could not save: ") + e.what();
+    if (out_.confined()) write_error_ = e.what();
+    return false;
+  }
+}
+
+void Workbench::remember(const std::filesystem::path& path) {
+  const std::filesystem::path& storage = recent_.storage();
+  if (out_.confined() && !storage.empty()) {
+    if (std::string why = out_.outside(storage); !why.empty()) {
+      write_error_ = "the recent list " + why;
+      return;
+    }
+  }
+  if (std::string warning = recent_.add(path); !warning.empty()) {
+    status_ += " (" + warning + ")";
+  } else if (out_.confined() && !storage.empty()) {
+    written_.push_back(storage);
+  }
+}
+
+std::filesystem::path Workbench::file_for(const std::filesystem::path& path) const {
+  if (path.empty() || out_.outside(path).empty()) return path;
+  return out_.root() / path.filename();
+}
+
+void Workbench::confine_writes(OutDir out) {
+  out_ = std::move(out);
+  path_ = file_for(path_);
+  view_dirty_ = true;
+}
+
+std::vector<std::filesystem::path> Workbench::take_written() {
+  return std::exchange(written_, {});
+}
+
+std::string Workbench::take_write_error() {
+  return std::exchange(write_error_, {});
 }
 
 bool Workbench::modified() const {
@@ -295,7 +350,7 @@ void Workbench::open_path(const std::filesystem::path& path) {
     Session loaded = load_session(path);
     open(std::move(loaded), path);
     status_ = "opened " + path.string();
-    if (std::string warning = recent_.add(path); !warning.empty()) status_ += " (" + warning + ")";
+    remember(path);
   } catch (const SessionError& e) {
     status_ = std::string("could not open: ") + e.what();
   }
@@ -568,11 +623,7 @@ void Workbench::handle_shortcuts() {
       open_path_prompt_ = true;
       path_prompt_saves_ = true;
     } else {
-      try {
-        save();
-      } catch (const SessionError& e) {
-        status_ = std::string("could not save: ") + e.what();
-      }
+      save_from_ui(path_);
     }
   }
   if (ctrl && ImGui::IsKeyPressed('O', false)) {
@@ -736,13 +787,7 @@ void Workbench::draw_toolbar(float height) {
   }
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("Open a session file (Ctrl+O)");
   ImGui::SameLine();
-  if (button("Save", ImVec2(0, 0), !path_.empty())) {
-    try {
-      save();
-    } catch (const SessionError& e) {
-      status_ = std::string("could not save: ") + e.what();
-    }
-  }
+  if (button("Save", ImVec2(0, 0), !path_.empty())) save_from_ui(path_);
   if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) {
     ImGui::SetTooltip("Save to the session's file (Ctrl+S)");
   }
@@ -1387,11 +1432,7 @@ void Workbench::draw_popups() {
     if (ok && !path_buffer_.empty()) {
       ImGui::CloseCurrentPopup();
       if (saves) {
-        try {
-          save_as(path_buffer_);
-        } catch (const SessionError& e) {
-          status_ = std::string("could not save: ") + e.what();
-        }
+        save_from_ui(path_buffer_);
       } else {
         start_pending(Pending::kOpen, path_buffer_);
       }
@@ -1410,14 +1451,9 @@ void Workbench::draw_popups() {
     ImGui::TextUnformatted(pending_ == Pending::kQuit ? "Save them before quitting?"
                                                       : "Save them before they are replaced?");
     const bool can_save = !path_.empty();
-    if (button("Save", ImVec2(110, 0), can_save)) {
-      try {
-        save();
-        ImGui::CloseCurrentPopup();
-        finish_pending();
-      } catch (const SessionError& e) {
-        status_ = std::string("could not save: ") + e.what();
-      }
+    if (button("Save", ImVec2(110, 0), can_save) && save_from_ui(path_)) {
+      ImGui::CloseCurrentPopup();
+      finish_pending();
     }
     ImGui::SameLine();
     if (button("Discard", ImVec2(110, 0))) {

@@ -24,12 +24,22 @@ struct ScriptOptions {
   std::string source;              // the script's name in messages
 };
 
+// The files the snapshot and save actions name, before anything is written: each must resolve
+// inside out_dir (after `..` and symlinks), none may be the script's file (when given), and no two
+// may be the same file (the first would be lost). Throws SessionError naming the action.
+void check_script_outputs(const std::vector<ScriptAction>& actions, const ScriptOptions& options,
+                          const std::filesystem::path& script = {});
+
 class ScriptPlayer {
  public:
+  // Confines the workbench's writes to options.out_dir (Workbench::confine_writes): every file a
+  // script writes, through an action or through the widgets, stays inside it.
   ScriptPlayer(Workbench& workbench, ui::Renderer& renderer, ScriptOptions options);
 
-  // Plays the actions in order; throws SessionError naming the action on the first failure.
+  // Plays the actions in order; throws SessionError naming the action on the first failure,
+  // including a save through the widgets that failed or would have left out_dir.
   void run(const std::vector<ScriptAction>& actions);
+  // Every file written so far (snapshots, sessions, the recent list), each once, first write first.
   [[nodiscard]] const std::vector<std::filesystem::path>& written() const { return written_; }
 
  private:
@@ -41,11 +51,16 @@ class ScriptPlayer {
   void play_set(const ScriptAction& action);
   void play_drag(const ScriptAction& action);
   void wait_until(const ScriptAction& action, const std::function<bool()>& done);
+  // Takes up what the workbench wrote during the action, and fails it on a failed write.
+  void collect_writes(const ScriptAction& action);
+  void note_written(const std::filesystem::path& path);
 
   Workbench& workbench_;
   ui::Renderer& renderer_;
   ScriptOptions options_;
+  OutDir out_;
   std::vector<std::filesystem::path> written_;
+  std::vector<std::filesystem::path> written_resolved_;  // the same files, resolved
 
   // The input of the next frame.
   ImVec2 mouse_;

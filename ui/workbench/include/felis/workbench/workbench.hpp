@@ -21,6 +21,7 @@
 #include "felis/ui/dashboard.hpp"
 #include "felis/ui/view_model.hpp"
 #include "felis/workbench/history.hpp"
+#include "felis/workbench/out_dir.hpp"
 #include "felis/workbench/runner.hpp"
 #include "felis/workbench/script_format.hpp"
 
@@ -90,6 +91,17 @@ class Workbench {
   void save_as(const std::filesystem::path& path);
   void save();  // to the current path (throws when there is none)
 
+  // Headless scripts: from now on every file the workbench writes (sessions, the recent list)
+  // must stay inside out; a write that would leave is refused. A session whose file is outside
+  // (the one given on the command line, or opened later) has out/<its file name> as its file, so
+  // Save writes there and Save as starts from there.
+  void confine_writes(OutDir out);
+  // While confined: the files written since the last call, oldest first.
+  [[nodiscard]] std::vector<std::filesystem::path> take_written();
+  // While confined: why the last save made through the widgets (buttons, keys, the Save as box)
+  // or the last recent-list write failed or was refused since the last call; "" when none.
+  [[nodiscard]] std::string take_write_error();
+
   // Draws one frame (ImGui frame, panels, render). feed_input sets scripted input. Pixels can be
   // read from the renderer until end_frame().
   void frame(const std::function<void(ImGuiIO&)>& feed_input = {});
@@ -108,6 +120,7 @@ class Workbench {
   [[nodiscard]] const ViewSettings& view_settings() const { return view_settings_; }
   [[nodiscard]] OptimiserRunner& runner() { return *runner_; }
   [[nodiscard]] const EditHistory& history() const { return history_; }
+  [[nodiscard]] const RecentFiles& recent_files() const { return recent_; }
   [[nodiscard]] const WidgetRegistry& widgets() const { return widgets_; }
   // The last edit that was refused, and why ("" when the last edit was accepted).
   [[nodiscard]] const std::string& edit_error() const { return edit_error_; }
@@ -161,6 +174,12 @@ class Workbench {
   void draw_popups();
   bool button(const char* label, ImVec2 size = ImVec2(0, 0), bool enabled = true);
   void open_path(const std::filesystem::path& path);
+  // save_as for the widgets: a failure goes to the status line (and to take_write_error()).
+  bool save_from_ui(const std::filesystem::path& path);
+  // Puts path first in the recent list and writes the list (inside out_ while confined).
+  void remember(const std::filesystem::path& path);
+  // The file a session read from path is saved to (path itself unless confined elsewhere).
+  [[nodiscard]] std::filesystem::path file_for(const std::filesystem::path& path) const;
   void start_pending(Pending pending, std::filesystem::path path);
   void finish_pending();
 
@@ -196,6 +215,9 @@ class Workbench {
   WidgetRegistry widgets_;
   std::string edit_error_;
   std::string status_;  // the last file operation's result
+  OutDir out_;          // confine_writes()
+  std::vector<std::filesystem::path> written_;
+  std::string write_error_;
   std::uint64_t frames_ = 0;
 
   Pending pending_ = Pending::kNone;
