@@ -61,6 +61,13 @@ void check_out_dir(const GuiOptions& options) {
   if (std::filesystem::exists(out, ec) && !std::filesystem::is_directory(out, ec)) {
     throw SessionError("", "--out", out.string() + " is not a folder");
   }
+  if (std::filesystem::is_symlink(std::filesystem::symlink_status(out, ec)) &&
+      !std::filesystem::exists(out, ec)) {
+    throw SessionError("", "--out",
+                       out.string() + " is a symlink to " +
+                           std::filesystem::read_symlink(out, ec).string() +
+                           ", which does not exist");
+  }
   if (options.recent_option->count() > 0 && !options.recent_file.empty()) {
     if (std::string why = workbench::OutDir(out).outside(options.recent_file); !why.empty()) {
       throw SessionError("", "--recent", why + ": a script writes only inside --out");
@@ -188,7 +195,9 @@ void add_gui_command(CLI::App& app, Context& context) {
   command->add_option("--script", options->script_path,
                       "JSON list of UI actions to replay (set, click, drag_knot, wait, "
                       "wait_iterations, snapshot, save, frames, key)");
-  command->add_option("--out", options->out_dir, "Directory for the script's snapshots and saves");
+  command->add_option(
+      "--out", options->out_dir,
+      "Directory for the script's snapshots and saves: every file it writes stays inside");
   command->add_option("--size", options->size, "Window or frame size WIDTHxHEIGHT")
       ->capture_default_str();
   command->add_option("--presets", options->presets_dir, "Folder of preset sessions for New")

@@ -396,6 +396,13 @@ const std::vector<BadInput>& cases() {
        },
        {"gui", "--headless", "--script", "s.json", "--out", "out.png"},
        "felis: error: --out: out.png is not a folder"},
+      {"script-out-dangling-symlink",
+       [](const fs::path& folder) {
+         write_bytes(folder / "s.json", R"([{"frames": 1}])");
+         fs::create_directory_symlink("nowhere", folder / "out");
+       },
+       {"gui", "--headless", "--script", "s.json", "--out", "out"},
+       "felis: error: --out: out is a symlink to nowhere, which does not exist"},
       {"script-recent-outside-out",
        [](const fs::path& folder) { write_bytes(folder / "s.json", R"([{"frames": 1}])"); },
        {"gui", "--headless", "--script", "s.json", "--out", "out", "--recent", "recent.txt"},
