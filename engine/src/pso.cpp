@@ -30,7 +30,27 @@ void check_size(int dimension, int particles) {
               " values per matrix, more than the limit of " + format_number(kMaxSwarmValues));
 }
 
+// A velocity component past kCoefficientLimit is held at it; NaN (∞ − ∞, possible only with
+// huge coefficients ω, c1, c2 outside the parameter table's ranges) becomes 0. Never changes a
+// velocity within the limit, so a convergent run is untouched.
+double held_velocity(double v) {
+  if (std::abs(v) <= kCoefficientLimit) return v;
+  return std::isnan(v) ? 0.0 : std::copysign(kCoefficientLimit, v);
+}
+
+// Candidates one thread evaluates between two looks at the stop flag: one AVX batch for RK4, one
+// candidate for the adaptive integrator (whose single evaluation can take long).
+int stop_batch(const FlipProblem& problem) {
+  return problem.settings().integrator == Integrator::kRk4 ? 4 : 1;
+}
+
 }  // namespace
+
+bool in_stability_region(const PsoSettings& s) {
+  const double omega = s.inertia;
+  const double pull = s.cognitive + s.social;
+  return omega < 1.0 && pull < 24.0 * (1.0 - omega * omega) / (7.0 - 5.0 * omega);
+}
 
 double counter_uniform(std::uint64_t seed, std::uint64_t a, std::uint64_t b, std::uint64_t c,
                        std::uint64_t d) {
@@ -52,6 +72,9 @@ void validate(const PsoSettings& s) {
   require(std::isfinite(s.init_low) && std::isfinite(s.init_high) && s.init_low < s.init_high,
           "initial box must have finite init_low < init_high, got [" + format_number(s.init_low) +
               ", " + format_number(s.init_high) + "]");
+  require(std::abs(s.init_low) <= kCoefficientLimit && std::abs(s.init_high) <= kCoefficientLimit,
+          "initial box must lie within +-" + format_number(kCoefficientLimit) + ", got [" +
+              format_number(s.init_low) + ", " + format_number(s.init_high) + "]");
   require_finite_nonnegative(s.initial_velocity, "initial_velocity");
   if (s.bound_low || s.bound_high) {
     require(s.bound_low.has_value() && s.bound_high.has_value(),
@@ -82,9 +105,13 @@ Pso::Pso(const PsoSettings& settings) : settings_(settings) {
   pool_ = std::make_shared<ThreadPool>(settings_.threads);
 }
 
+void Pso::check_size(const FlipProblem& problem) const {
+  felis::check_size(problem.dimension(), settings_.particles);
+}
+
 void Pso::check_compatible(const FlipProblem& problem, const Swarm& swarm) const {
   const int d = problem.dimension();
-  check_size(d, settings_.particles);
+  check_size(problem);
   const int m = swarm.particles();
   require(!swarm.empty(), "the swarm is empty: initialise it first");
   require(swarm.dimension() == d, "the swarm has dimension " + std::to_string(swarm.dimension()) +
@@ -100,28 +127,39 @@ void Pso::check_compatible(const FlipProblem& problem, const Swarm& swarm) const
   require(swarm.iteration >= 0, "the swarm's iteration is negative");
 }
 
-void Pso::evaluate(const FlipProblem& problem, Swarm& swarm) const {
-  // Each thread takes one contiguous, even-sized share of the swarm through the SIMD batch path.
-  const int m = swarm.particles();
-  const int d = swarm.dimension();
+bool Pso::evaluate(const FlipProblem& problem, const Eigen::MatrixXd& positions,
+                   Eigen::VectorXd& costs, const std::atomic<bool>* stop) const {
+  // Each thread takes one contiguous, even-sized share of the swarm through the SIMD batch path,
+  // in batches of stop_batch() candidates (each lane gives the same bits in any batch).
+  const auto m = static_cast<int>(positions.cols());
+  const auto d = static_cast<int>(positions.rows());
   const int threads = std::max(1, std::min(pool_->size(), (m + 1) / 2));
   const int share = ((m + threads - 1) / threads + 1) / 2 * 2;
+  const int batch = stop_batch(problem);
+  std::atomic<bool> stopped{false};
   pool_->parallel_for(threads, [&](int t) {
     const int first = std::min(m, t * share);
     const int count = std::min(m, first + share) - first;
     if (count == 0) return;
     FlipProblem::Workspace work = problem.make_workspace();
-    problem.fitness_batch(swarm.positions.data() + static_cast<long>(first) * d, count,
-                          swarm.costs.data() + first, work);
+    for (int done = 0; done < count; done += batch) {
+      if (stop && stop->load(std::memory_order_relaxed)) {
+        stopped.store(true, std::memory_order_relaxed);
+        return;
+      }
+      const int begin = first + done;
+      problem.fitness_batch(positions.data() + static_cast<long>(begin) * d,
+                            std::min(batch, count - done), costs.data() + begin, work);
+    }
   });
-  swarm.evaluations += m;
+  return !stopped.load(std::memory_order_relaxed);
 }
 
-Swarm Pso::initialize(const FlipProblem& problem,
-                      const std::optional<Eigen::VectorXd>& warm_start) const {
+Swarm Pso::initialize(const FlipProblem& problem, const std::optional<Eigen::VectorXd>& warm_start,
+                      const std::atomic<bool>* stop) const {
   const int d = problem.dimension();
   const int m = settings_.particles;
-  check_size(d, m);
+  check_size(problem);
   Swarm swarm;
   swarm.seed = settings_.seed;
   swarm.positions.resize(d, m);
@@ -133,7 +171,7 @@ Swarm Pso::initialize(const FlipProblem& problem,
       const double r = counter_uniform(swarm.seed, kInitPosition, 0, i, j);
       const double v = counter_uniform(swarm.seed, kInitVelocity, 0, i, j);
       swarm.positions(j, i) = settings_.init_low + width * r;
-      swarm.velocities(j, i) = (2.0 * v - 1.0) * settings_.initial_velocity * width;
+      swarm.velocities(j, i) = held_velocity((2.0 * v - 1.0) * settings_.initial_velocity * width);
     }
   }
   if (warm_start) {
@@ -145,7 +183,9 @@ Swarm Pso::initialize(const FlipProblem& problem,
     swarm.positions =
         swarm.positions.cwiseMax(*settings_.bound_low).cwiseMin(*settings_.bound_high);
   }
-  evaluate(problem, swarm);
+  swarm.positions = swarm.positions.cwiseMax(-kCoefficientLimit).cwiseMin(kCoefficientLimit);
+  if (!evaluate(problem, swarm.positions, swarm.costs, stop)) return Swarm{};
+  swarm.evaluations += m;
   swarm.best_positions = swarm.positions;
   swarm.best_costs = swarm.costs;
   Eigen::Index best = 0;
@@ -156,11 +196,16 @@ Swarm Pso::initialize(const FlipProblem& problem,
   return swarm;
 }
 
-void Pso::step(const FlipProblem& problem, Swarm& swarm) const {
+bool Pso::step(const FlipProblem& problem, Swarm& swarm, const std::atomic<bool>* stop) const {
   check_compatible(problem, swarm);
+  if (stop && stop->load(std::memory_order_relaxed)) return false;
   const int d = swarm.dimension();
   const int m = swarm.particles();
   const auto iteration = static_cast<std::uint64_t>(swarm.iteration + 1);
+  // The new positions and velocities are kept apart until every particle is evaluated, so that a
+  // stop leaves the swarm as it was.
+  Eigen::MatrixXd positions(d, m);
+  Eigen::MatrixXd velocities(d, m);
   // Eqs. (10)–(11), with the global best of the previous iteration (synchronous update).
   for (int i = 0; i < m; ++i) {
     for (int j = 0; j < d; ++j) {
@@ -172,6 +217,7 @@ void Pso::step(const FlipProblem& problem, Swarm& swarm) const {
                  settings_.social * r2 * (swarm.global_best[j] - x);
       if (settings_.max_velocity)
         v = std::clamp(v, -*settings_.max_velocity, *settings_.max_velocity);
+      v = held_velocity(v);
       double x_new = x + v;
       if (settings_.bound_low) {
         if (x_new < *settings_.bound_low || x_new > *settings_.bound_high) {
@@ -179,11 +225,21 @@ void Pso::step(const FlipProblem& problem, Swarm& swarm) const {
           v = 0.0;
         }
       }
-      swarm.velocities(j, i) = v;
-      swarm.positions(j, i) = x_new;
+      // The hard limit acts as a bound: the particle stops there.
+      if (std::abs(x_new) > kCoefficientLimit) {
+        x_new = std::clamp(x_new, -kCoefficientLimit, kCoefficientLimit);
+        v = 0.0;
+      }
+      velocities(j, i) = v;
+      positions(j, i) = x_new;
     }
   }
-  evaluate(problem, swarm);
+  Eigen::VectorXd costs(m);
+  if (!evaluate(problem, positions, costs, stop)) return false;
+  swarm.positions = std::move(positions);
+  swarm.velocities = std::move(velocities);
+  swarm.costs = std::move(costs);
+  swarm.evaluations += m;
   for (int i = 0; i < m; ++i) {
     if (swarm.costs[i] < swarm.best_costs[i]) {
       swarm.best_costs[i] = swarm.costs[i];
@@ -198,6 +254,7 @@ void Pso::step(const FlipProblem& problem, Swarm& swarm) const {
   }
   swarm.iteration += 1;
   swarm.history.push_back(swarm.global_best_cost);
+  return true;
 }
 
 void Pso::run(const FlipProblem& problem, Swarm& swarm, int iterations) const {

@@ -2,7 +2,11 @@
 // validation, and convergence on a known function.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <memory>
+#include <thread>
+#include <utility>
 
 #include "felis/pso.hpp"
 
@@ -139,6 +143,101 @@ TEST(Pso, ConvergesOnAQuadraticBowl) {
   EXPECT_LT(swarm.global_best_cost, 1e-6);
   EXPECT_LT(swarm.global_best.norm(), 1e-3);
   EXPECT_GT(start, 1.0);
+}
+
+// Settings outside the stability region make the swarm diverge: ω = 1.1 grows the velocities by
+// 10 % an iteration, past 1e308 (∞, then ∞ − ∞ = NaN) after about 7500 iterations without the
+// hard limit; c1 = c2 = 10 much sooner. Whatever the settings, the swarm stays finite (so that its
+// session can be saved, loaded and continued) and within ±kCoefficientLimit.
+TEST(Pso, DivergingSettingsKeepTheSwarmFinite) {
+  const FlipProblem problem = paper_problem();
+  PsoSettings fast_inertia = with_threads(2);
+  fast_inertia.inertia = 1.1;
+  PsoSettings strong_pulls = with_threads(2);
+  strong_pulls.cognitive = 10.0;
+  strong_pulls.social = 10.0;
+  for (const auto& [settings, iterations] : {std::pair{fast_inertia, 8000}, {strong_pulls, 3000}}) {
+    EXPECT_FALSE(in_stability_region(settings));
+    const Pso pso(settings);
+    Swarm swarm = pso.initialize(problem);
+    pso.run(problem, swarm, iterations);
+    for (const Eigen::MatrixXd* m : {&swarm.positions, &swarm.velocities, &swarm.best_positions}) {
+      EXPECT_TRUE(m->allFinite());
+      EXPECT_LE(m->cwiseAbs().maxCoeff(), kCoefficientLimit);
+    }
+    EXPECT_TRUE(swarm.costs.allFinite());
+    EXPECT_TRUE(swarm.global_best.allFinite());
+    // The swarm did diverge, to near the limit (the test checks the hold, not a tame run).
+    EXPECT_GT(swarm.positions.cwiseAbs().maxCoeff(), 1e-3 * kCoefficientLimit);
+    // And the held swarm continues like any other: a copy continued on one thread agrees.
+    Swarm copy = swarm;
+    pso.run(problem, swarm, 5);
+    PsoSettings one_thread = settings;
+    one_thread.threads = 1;
+    Pso(one_thread).run(problem, copy, 5);
+    EXPECT_TRUE(copy == swarm);
+  }
+}
+
+TEST(Pso, TableOneLiesInsideTheStabilityRegion) {
+  EXPECT_TRUE(in_stability_region(PsoSettings{}));  // ω = 0.729, c1 + c2 = 2.988 < 3.35
+  PsoSettings s;
+  s.inertia = 0.999;
+  s.cognitive = s.social = 0.01;
+  EXPECT_TRUE(in_stability_region(s));
+  s.inertia = 1.0;
+  EXPECT_FALSE(in_stability_region(s));
+  s = PsoSettings{};
+  s.cognitive = s.social = 1.7;  // 3.4 > 24(1 − ω²)/(7 − 5ω) = 3.35
+  EXPECT_FALSE(in_stability_region(s));
+}
+
+// A stop raised before a step or an initialisation ends it with nothing changed.
+TEST(Pso, RaisedStopChangesNothing) {
+  const FlipProblem problem = paper_problem();
+  const Pso pso(with_threads(2));
+  const std::atomic<bool> stop{true};
+  EXPECT_TRUE(pso.initialize(problem, {}, &stop).empty());
+  Swarm swarm = pso.initialize(problem);
+  pso.run(problem, swarm, 3);
+  const Swarm before = swarm;
+  EXPECT_FALSE(pso.step(problem, swarm, &stop));
+  EXPECT_TRUE(swarm == before);
+  const std::atomic<bool> go{false};
+  EXPECT_TRUE(pso.step(problem, swarm, &go));
+  EXPECT_EQ(swarm.iteration, 4);
+}
+
+// A stop raised by another thread while the swarm is being evaluated: the step either discards the
+// whole iteration (false, the swarm as it was) or has finished it (true, as without a stop). Then
+// the run goes on exactly as an uninterrupted one. Where the stop lands is left to the scheduler
+// (so how many steps were discarded is only reported); both outcomes are checked.
+TEST(Pso, StopDuringAStepDiscardsTheWholeIteration) {
+  const FlipProblem problem = paper_problem();
+  PsoSettings settings = with_threads(2);
+  settings.particles = 4000;  // a step of some milliseconds, so that the stop often lands inside
+  const Pso pso(settings);
+  Swarm start = pso.initialize(problem);
+  Swarm uninterrupted = start;
+  pso.run(problem, uninterrupted, 2);
+  int discarded = 0;
+  for (int delay_us = 0; delay_us <= 8000; delay_us += 400) {
+    Swarm swarm = start;
+    std::atomic<bool> stop{false};
+    std::thread raiser([&] {
+      std::this_thread::sleep_for(std::chrono::microseconds(delay_us));
+      stop.store(true);
+    });
+    const bool stepped = pso.step(problem, swarm, &stop);
+    raiser.join();
+    if (!stepped) {
+      ++discarded;
+      EXPECT_TRUE(swarm == start) << "a discarded step changed the swarm";
+    }
+    while (swarm.iteration < 2) ASSERT_TRUE(pso.step(problem, swarm));
+    EXPECT_TRUE(swarm == uninterrupted) << "delay " << delay_us << " us";
+  }
+  RecordProperty("discarded_steps", discarded);
 }
 
 TEST(CounterUniform, InUnitIntervalAndSensitiveToEveryCounter) {

@@ -3,9 +3,12 @@
 // iteration are a pure function of (seed, iteration, particle, dimension), drawn before the
 // evaluations, which run in parallel and are reduced in particle order. So the thread count never
 // changes a result, run(n) equals n steps, and a saved and restored swarm continues exactly.
+// A stop flag (e.g. raised by Ctrl-C in the CLI) is looked at between evaluations; an iteration it
+// cuts short is discarded whole, so a stopped run still continues exactly.
 #pragma once
 
 #include <Eigen/Core>
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -18,6 +21,12 @@ namespace felis {
 
 // Largest particles × dimension accepted (each of the swarm's four matrices: 80 MB).
 inline constexpr double kMaxSwarmValues = 1e7;
+
+// Hard limit on every position and velocity component (N·m). A million times the widest box the
+// parameter table allows (±1e6), so a convergent run never meets it and stays bit-identical; a
+// swarm that diverges (settings outside the stability region, e.g. ω > 1) is held here instead of
+// overflowing to ∞ and NaN, so its session still loads and continues.
+inline constexpr double kCoefficientLimit = 1e12;
 
 struct PsoSettings {
   int particles = 20;        // M
@@ -43,6 +52,12 @@ struct PsoSettings {
 
 // Throws std::invalid_argument naming the setting ("particles must be ≥ 1, got 0").
 void validate(const PsoSettings& settings);
+
+// True when ω, c1 and c2 lie in the region where the PSO's positions have a bounded mean and
+// variance (order-1 and order-2 stability under stagnation; Poli 2009, Cleghorn and Engelbrecht
+// 2014): ω < 1 and c1 + c2 < 24(1 − ω²)/(7 − 5ω). Table I's ω = 0.729, c1 = c2 = 1.494 is inside
+// (2.988 < 3.35); outside, the swarm can diverge until kCoefficientLimit holds it.
+[[nodiscard]] bool in_stability_region(const PsoSettings& settings);
 
 // The whole state of a run. Column i of each matrix is particle i.
 struct Swarm {
@@ -77,22 +92,32 @@ class Pso {
 
   // Random positions in the initial box and random velocities, evaluated: iteration 0.
   // With a warm start, particle 0 starts at that decision vector (e.g. the current knots).
+  // Returns an empty swarm when `stop` was raised before every particle was evaluated.
   [[nodiscard]] Swarm initialize(const FlipProblem& problem,
-                                 const std::optional<Eigen::VectorXd>& warm_start = {}) const;
+                                 const std::optional<Eigen::VectorXd>& warm_start = {},
+                                 const std::atomic<bool>* stop = nullptr) const;
 
-  // One iteration of eqs. (10)–(11) and the personal/global best updates.
-  void step(const FlipProblem& problem, Swarm& swarm) const;
+  // One iteration of eqs. (10)–(11) and the personal/global best updates. Returns false, leaving
+  // the swarm as it was, when `stop` was raised before every particle was evaluated (it is looked
+  // at between batches of at most four evaluations on each thread).
+  bool step(const FlipProblem& problem, Swarm& swarm,
+            const std::atomic<bool>* stop = nullptr) const;
   // Exactly n calls of step().
   void run(const FlipProblem& problem, Swarm& swarm, int iterations) const;
 
   // Throws std::invalid_argument when the swarm does not fit the problem and these settings.
   void check_compatible(const FlipProblem& problem, const Swarm& swarm) const;
+  // Throws std::invalid_argument when a swarm of these settings on this problem would hold more
+  // than kMaxSwarmValues values per matrix (initialize and check_compatible check it too).
+  void check_size(const FlipProblem& problem) const;
 
   // The workers this PSO evaluates on (settings.threads in all), for other work between steps.
   [[nodiscard]] ThreadPool& pool() const { return *pool_; }
 
  private:
-  void evaluate(const FlipProblem& problem, Swarm& swarm) const;
+  // J at each column of positions into costs; false when stopped before all were evaluated.
+  bool evaluate(const FlipProblem& problem, const Eigen::MatrixXd& positions,
+                Eigen::VectorXd& costs, const std::atomic<bool>* stop) const;
 
   PsoSettings settings_;
   std::shared_ptr<ThreadPool> pool_;  // shared by copies of this Pso
