@@ -3,6 +3,7 @@
 // the paper preset's optimum J ≈ 34.477 from pso+polish.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <memory>
 
 #include "felis/gradient.hpp"
@@ -235,6 +236,50 @@ TEST(Method, AnInterruptedRunFinishesExactlyWithZeroIterations) {
   EXPECT_LE(best_of(again).cost, best_of(whole).cost);
   EXPECT_NEAR(best_of(again).cost, best_of(whole).cost, 1e-9 * best_of(whole).cost);
   EXPECT_EQ(again.swarm, whole.swarm);
+}
+
+// A stop (Ctrl-C in the CLI) raised before a unit of work ends discards it whole: every unit of a
+// pso+polish run (PSO iterations, the choice of starts, polish rounds), the initial swarm, and a
+// polish round whose NLopt run is told to end. Continuing then equals the uninterrupted run.
+TEST(Method, ARaisedStopDiscardsTheUnitAndTheRunStillFinishesExactly) {
+  const FlipProblem problem = paper_problem();
+  const MethodSettings settings = hybrid(8, 2);
+  MethodState whole;
+  run_method(problem, settings, whole, 30, std::nullopt);
+  const std::atomic<bool> stop{true};
+  MethodState fresh;
+  EXPECT_FALSE(begin_run(problem, settings, fresh, 30, std::nullopt, &stop));
+  EXPECT_TRUE(fresh == MethodState{});
+  MethodState part;
+  ASSERT_TRUE(begin_run(problem, settings, part, 30, std::nullopt));
+  const MethodDriver driver(settings);
+  int units = 0;
+  do {
+    const MethodState before = part;
+    EXPECT_FALSE(driver.advance(problem, part, &stop));
+    EXPECT_TRUE(part == before) << "unit " << units << " was not discarded";
+    ++units;
+  } while (driver.advance(problem, part));
+  EXPECT_GT(units, 32);  // 30 iterations, the starts and at least one round of polish
+  EXPECT_TRUE(part == whole);
+
+  const Polish polish(settings.polish);
+  PolishState state = polish.initialize(problem, rough_point(problem));
+  const PolishState before = state;
+  EXPECT_FALSE(polish.step(problem, state, &stop));
+  EXPECT_TRUE(state == before);
+}
+
+// pso+polish on a problem the polish cannot take (dopri5) is refused before the PSO phase, not
+// after it (when its work would be lost).
+TEST(Method, PsoPolishOnDopri5IsRefusedBeforeThePso) {
+  ProblemSettings adaptive;
+  adaptive.integrator = Integrator::kDopri5;
+  const FlipProblem problem(ModelParams{}, adaptive,
+                            std::make_shared<CubicSplineBasis>(2.5, 5, true));
+  MethodState state;
+  EXPECT_THROW(begin_run(problem, hybrid(1, 1), state, 5, std::nullopt), std::invalid_argument);
+  EXPECT_TRUE(state.swarm.empty());
 }
 
 TEST(Method, PolishContinuesFromItsStoredPointAndPsoIgnoresPolish) {

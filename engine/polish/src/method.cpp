@@ -1,6 +1,7 @@
 // The method driver: PSO, polish and pso+polish as one plan-then-advance loop over plain data.
 #include "felis/method.hpp"
 #include "felis/checks.hpp"
+#include "felis/gradient.hpp"
 #include "felis/thread_pool.hpp"
 
 #include <algorithm>
@@ -29,7 +30,15 @@ bool pending(const MethodState& state) {
   });
 }
 
+bool stop_raised(const std::atomic<bool>* stop) {
+  return stop && stop->load(std::memory_order_relaxed);
+}
+
 }  // namespace
+
+bool has_work_left(const MethodState& state) {
+  return pending(state);
+}
 
 const char* to_string(Method method) {
   return kMethodNames[static_cast<std::size_t>(method)];
@@ -90,13 +99,26 @@ std::vector<Eigen::VectorXd> polish_starts(const Swarm& swarm, int candidates,
   return starts;
 }
 
-void begin_run(const FlipProblem& problem, const MethodSettings& settings, MethodState& state,
-               int iterations, const std::optional<Eigen::VectorXd>& start) {
+bool begin_run(const FlipProblem& problem, const MethodSettings& settings, MethodState& state,
+               int iterations, const std::optional<Eigen::VectorXd>& start,
+               const std::atomic<bool>* stop) {
   validate(settings);
   require(iterations >= 0, "iterations must be >= 0, got " + std::to_string(iterations));
+  // A problem the polish cannot take is refused now, not after the PSO phase has run.
+  if (uses_polish(settings.method)) (void)make_sensitivity_workspace(problem);
   if (iterations == 0 && !start && !state.empty() && state.method == settings.method &&
       pending(state)) {
-    return;  // an interrupted run: finish its plan exactly, as if it had never stopped
+    return true;  // an interrupted run: finish its plan exactly, as if it had never stopped
+  }
+  const Pso pso(settings.pso);
+  // A new swarm is initialised before the state changes, so that a stop during it changes nothing.
+  const bool swarm_carries =
+      !state.swarm.empty() &&
+      (state.method == settings.method || (uses_pso(state.method) && uses_pso(settings.method)));
+  Swarm new_swarm;
+  if (uses_pso(settings.method) && !swarm_carries) {
+    new_swarm = pso.initialize(problem, start, stop);
+    if (new_swarm.empty()) return false;
   }
   if (!state.empty() && state.method != settings.method) {
     if (uses_pso(state.method) && uses_pso(settings.method)) {
@@ -109,12 +131,11 @@ void begin_run(const FlipProblem& problem, const MethodSettings& settings, Metho
     }
   }
   state.method = settings.method;
-  const Pso pso(settings.pso);
   const Polish polish(settings.polish);
 
   if (uses_pso(settings.method)) {
     if (state.swarm.empty()) {
-      state.swarm = pso.initialize(problem, start);
+      state.swarm = std::move(new_swarm);
       state.pso_target = 0;
       state.polishes.clear();
       state.polished_at = -1;
@@ -144,6 +165,7 @@ void begin_run(const FlipProblem& problem, const MethodSettings& settings, Metho
     }
     state.polish_round_target = rounds + settings.polish.max_rounds;
   }
+  return true;
 }
 
 MethodDriver::MethodDriver(const MethodSettings& settings)
@@ -151,17 +173,19 @@ MethodDriver::MethodDriver(const MethodSettings& settings)
   validate(settings_);
 }
 
-bool MethodDriver::advance(const FlipProblem& problem, MethodState& state) const {
+bool MethodDriver::advance(const FlipProblem& problem, MethodState& state,
+                           const std::atomic<bool>* stop) const {
   if (uses_pso(state.method) && state.swarm.iteration < state.pso_target) {
-    pso_.step(problem, state.swarm);
-    return true;
+    return pso_.step(problem, state.swarm, stop);
   }
   if (state.method == Method::kPsoPolish && state.polished_at < 0) {
-    state.polishes.clear();
+    std::vector<PolishState> polishes;
     for (const Eigen::VectorXd& s :
          polish_starts(state.swarm, settings_.candidates, settings_.distinct_distance)) {
-      state.polishes.push_back(polish_.initialize(problem, s));
+      if (stop_raised(stop)) return false;
+      polishes.push_back(polish_.initialize(problem, s));
     }
+    state.polishes = std::move(polishes);
     state.polished_at = state.swarm.iteration;
     return true;
   }
@@ -171,12 +195,17 @@ bool MethodDriver::advance(const FlipProblem& problem, MethodState& state) const
     if (unfinished(state.polishes[k], state.polish_round_target)) pending.push_back(k);
   }
   if (pending.empty()) return false;
-  // Each polish is independent and deterministic: the thread that runs it cannot matter.
+  // Each polish is independent and deterministic: the thread that runs it cannot matter. The
+  // rounds run on copies, kept only when every one of them ended.
+  std::vector<PolishState> next;
+  next.reserve(pending.size());
+  for (std::size_t k : pending) next.push_back(state.polishes[k]);
   std::vector<std::string> errors(pending.size());
+  std::vector<char> ended(pending.size(), 0);
   pso_.pool().parallel_for(static_cast<int>(pending.size()), [&](int i) {
     const auto k = static_cast<std::size_t>(i);
     try {
-      polish_.step(problem, state.polishes[pending[k]]);
+      ended[k] = polish_.step(problem, next[k], stop) ? 1 : 0;
     } catch (const std::exception& e) {
       errors[k] = e.what();
     }
@@ -184,6 +213,8 @@ bool MethodDriver::advance(const FlipProblem& problem, MethodState& state) const
   for (const std::string& e : errors) {
     if (!e.empty()) throw std::invalid_argument(e);
   }
+  if (std::find(ended.begin(), ended.end(), 0) != ended.end()) return false;
+  for (std::size_t k = 0; k < pending.size(); ++k) state.polishes[pending[k]] = std::move(next[k]);
   return true;
 }
 

@@ -87,6 +87,9 @@ namespace {
 // Everything one NLopt run's callbacks need; one per run, so parallel runs share nothing.
 struct RoundContext {
   const FlipProblem* problem = nullptr;
+  nlopt_opt opt = nullptr;
+  const std::atomic<bool>* stop = nullptr;
+  bool stopped = false;  // the stop was seen: NLopt is told to end, the round is discarded
   SensitivityWorkspace work;
   TerminalJacobian jacobian;
   Eigen::VectorXd best_point;  // lbfgs: the lowest feasible J seen in this round
@@ -95,11 +98,25 @@ struct RoundContext {
   std::int64_t evaluations = 0;
 };
 
+// True when the run is to stop: then NLopt is told to end the round, and the callback returns at
+// once without simulating (the round is discarded, so what it returns does not matter).
+bool stopping(RoundContext& ctx) {
+  if (!ctx.stopped && ctx.stop && ctx.stop->load(std::memory_order_relaxed)) {
+    ctx.stopped = true;
+    nlopt_force_stop(ctx.opt);
+  }
+  return ctx.stopped;
+}
+
 // J and ∂J/∂c. At an infeasible point the graded infeasible cost (far above any feasible J) and a
 // zero gradient: the line search then sees a failed trial step and shortens it.
 double soft_objective(unsigned n, const double* x, double* grad, void* data) {
   auto& ctx = *static_cast<RoundContext*>(data);
   Eigen::Map<Eigen::VectorXd> g(grad, grad ? n : 0);
+  if (stopping(ctx)) {
+    if (grad) g.setZero();
+    return kInfeasibleCost;
+  }
   Eigen::VectorXd scratch;
   double* gradient = grad;
   if (!grad) {
@@ -123,6 +140,10 @@ double soft_objective(unsigned n, const double* x, double* grad, void* data) {
 // The energy cᵀGc (per input, summed) and its gradient 2Gc: no simulation needed.
 double energy_objective(unsigned n, const double* x, double* grad, void* data) {
   auto& ctx = *static_cast<RoundContext*>(data);
+  if (stopping(ctx)) {
+    if (grad) std::fill(grad, grad + n, 0.0);
+    return 0.0;
+  }
   Eigen::VectorXd gradient(n);
   energy_gradient(ctx.problem->basis(), x, gradient.data());
   if (grad) Eigen::Map<Eigen::VectorXd>(grad, n) = gradient;
@@ -134,6 +155,11 @@ double energy_objective(unsigned n, const double* x, double* grad, void* data) {
 void terminal_constraints(unsigned m, double* result, unsigned n, const double* x, double* grad,
                           void* data) {
   auto& ctx = *static_cast<RoundContext*>(data);
+  if (stopping(ctx)) {
+    std::fill(result, result + m, 0.0);
+    if (grad) std::fill(grad, grad + static_cast<std::size_t>(m) * n, 0.0);
+    return;
+  }
   const TerminalSensitivity r = terminal_jacobian(*ctx.problem, x, ctx.jacobian, ctx.work);
   ++ctx.evaluations;
   const State& target = ctx.problem->settings().target;
@@ -192,7 +218,8 @@ PolishState Polish::initialize(const FlipProblem& problem, const Eigen::VectorXd
   return state;
 }
 
-void Polish::step(const FlipProblem& problem, PolishState& state) const {
+bool Polish::step(const FlipProblem& problem, PolishState& state,
+                  const std::atomic<bool>* stop) const {
   check_compatible(problem, state);
   const unsigned n = static_cast<unsigned>(problem.dimension());
   RoundContext ctx;
@@ -203,6 +230,8 @@ void Polish::step(const FlipProblem& problem, PolishState& state) const {
   const bool soft = settings_.algorithm == PolishAlgorithm::kLbfgs;
   OptHandle opt(nlopt_create(soft ? NLOPT_LD_LBFGS : NLOPT_LD_SLSQP, n));
   if (!opt) throw std::runtime_error("NLopt could not create the optimiser");
+  ctx.opt = opt.get();
+  ctx.stop = stop;
   nlopt_set_ftol_rel(opt.get(), settings_.ftol_rel);
   nlopt_set_xtol_rel(opt.get(), settings_.xtol_rel);
   nlopt_set_maxeval(opt.get(), settings_.max_evaluations);
@@ -220,6 +249,7 @@ void Polish::step(const FlipProblem& problem, PolishState& state) const {
   std::vector<double> x(state.point.data(), state.point.data() + n);
   double final_value = 0.0;
   const nlopt_result result = nlopt_optimize(opt.get(), x.data(), &final_value);
+  if (ctx.stopped) return false;
   state.evaluations += ctx.evaluations;
   state.rounds += 1;
   state.status = result_name(result);
@@ -253,6 +283,7 @@ void Polish::step(const FlipProblem& problem, PolishState& state) const {
     state.status = "converged (NLopt: line search found no lower point)";
   }
   state.history.push_back(state.objective);
+  return true;
 }
 
 void Polish::run(const FlipProblem& problem, PolishState& state, int rounds) const {

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <atomic>
 #include <functional>
 #include <optional>
 #include <string>
@@ -74,9 +75,15 @@ MethodBest best_of(const MethodState& state);
 // A state made by another method is discarded, except that pso and pso+polish share the swarm.
 // With iterations = 0 and no start, a run that was stopped before its plan was done (e.g. by
 // Ctrl-C) keeps that plan, so it finishes exactly as the uninterrupted run would have.
-// Throws std::invalid_argument on a misfit.
-void begin_run(const FlipProblem& problem, const MethodSettings& settings, MethodState& state,
-               int iterations, const std::optional<Eigen::VectorXd>& start);
+// Throws std::invalid_argument on a misfit (also when a polish is planned on a problem it cannot
+// polish, before any PSO work). Returns false, leaving the state as it was, when `stop` was raised
+// while a new swarm was being initialised.
+bool begin_run(const FlipProblem& problem, const MethodSettings& settings, MethodState& state,
+               int iterations, const std::optional<Eigen::VectorXd>& start,
+               const std::atomic<bool>* stop = nullptr);
+
+// True while the state's plan has work left (PSO iterations, the choice of starts, polish rounds).
+[[nodiscard]] bool has_work_left(const MethodState& state);
 
 // Advances runs of one set of settings, keeping its worker threads from one unit to the next.
 class MethodDriver {
@@ -87,8 +94,11 @@ class MethodDriver {
   [[nodiscard]] const Pso& pso() const { return pso_; }
 
   // One unit of work (one PSO iteration, the choice of the polish starts, or one round of every
-  // unfinished polish, these in parallel). Returns false, doing nothing, when the run is complete.
-  bool advance(const FlipProblem& problem, MethodState& state) const;
+  // unfinished polish, these in parallel). Returns false, doing nothing, when the run is complete,
+  // or when `stop` was raised before the unit ended: the unit is then discarded whole (the state
+  // is as it was), so a stopped run continues exactly.
+  bool advance(const FlipProblem& problem, MethodState& state,
+               const std::atomic<bool>* stop = nullptr) const;
 
  private:
   MethodSettings settings_;

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <atomic>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -71,8 +72,11 @@ class Polish {
                                        const Eigen::VectorXd& start) const;
 
   // One round: one NLopt run of at most max_evaluations from state.point. Never raises the
-  // objective of a feasible point (lbfgs), and never leaves the domain.
-  void step(const FlipProblem& problem, PolishState& state) const;
+  // objective of a feasible point (lbfgs), and never leaves the domain. Returns false, leaving the
+  // state as it was, when `stop` was raised during the round (it is looked at before every
+  // evaluation, and ends the NLopt run with nlopt_force_stop).
+  bool step(const FlipProblem& problem, PolishState& state,
+            const std::atomic<bool>* stop = nullptr) const;
   // Exactly n calls of step().
   void run(const FlipProblem& problem, PolishState& state, int rounds) const;
   // Steps until converged or max_rounds rounds in total; returns the number of steps taken.
