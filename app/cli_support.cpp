@@ -13,39 +13,65 @@ namespace felis::app {
 
 namespace {
 
-// A signal handler can only talk to the program through a flag like this one (the number of the
-// signal that asked to stop, 0 for none): the one piece of global state of the executable, set by
-// the handler and read by InterruptGuard.
-volatile std::sig_atomic_t interrupt_requested = 0;
+// A signal handler can only talk to the program through flags like these: the only global state
+// of the executable, set by the handler and read through InterruptGuard. The stop flag is a
+// lock-free atomic (safe to store from a handler) because the engine's worker threads read it.
+std::atomic<bool> stop_requested{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+volatile std::sig_atomic_t stop_signal = 0;  // the signal that asked to stop
 
 extern "C" void on_interrupt(int signal_number) {
-  if (interrupt_requested) {
-    std::signal(signal_number, SIG_DFL);
-    std::raise(signal_number);
+  if (stop_requested.load()) {
+    // Only async-signal-safe calls here: write(2), with errno kept for the interrupted code.
+    static constexpr char kMessage[] =
+        "optimize: already stopping: the session is saved once the current evaluations end\n";
+    const int saved_errno = errno;
+    [[maybe_unused]] const ssize_t written = ::write(STDERR_FILENO, kMessage, sizeof kMessage - 1);
+    errno = saved_errno;
     return;
   }
-  interrupt_requested = signal_number;
+  stop_signal = signal_number;
+  stop_requested.store(true);
+}
+
+void install(int signal_number, void (*handler)(int), struct sigaction* previous) {
+  struct sigaction action {};
+  action.sa_handler = handler;
+  // One handler at a time: a SIGTERM during the SIGINT handler waits for it, so the first signal
+  // is the one that names the exit code.
+  sigemptyset(&action.sa_mask);
+  sigaddset(&action.sa_mask, SIGINT);
+  sigaddset(&action.sa_mask, SIGTERM);
+  action.sa_flags = SA_RESTART;
+  ::sigaction(signal_number, &action, previous);
 }
 
 }  // namespace
 
 InterruptGuard::InterruptGuard() {
-  interrupt_requested = 0;
-  previous_sigint_ = std::signal(SIGINT, on_interrupt);
-  previous_sigterm_ = std::signal(SIGTERM, on_interrupt);
+  stop_requested.store(false);
+  stop_signal = 0;
+  install(SIGINT, on_interrupt, &previous_sigint_);
+  install(SIGTERM, on_interrupt, &previous_sigterm_);
+  install(SIGPIPE, SIG_IGN, &previous_sigpipe_);
 }
 
 InterruptGuard::~InterruptGuard() {
-  std::signal(SIGINT, previous_sigint_ == SIG_ERR ? SIG_DFL : previous_sigint_);
-  std::signal(SIGTERM, previous_sigterm_ == SIG_ERR ? SIG_DFL : previous_sigterm_);
+  ::sigaction(SIGINT, &previous_sigint_, nullptr);
+  ::sigaction(SIGTERM, &previous_sigterm_, nullptr);
+  ::sigaction(SIGPIPE, &previous_sigpipe_, nullptr);
 }
 
 bool InterruptGuard::requested() const {
-  return interrupt_requested != 0;
+  return stop_requested.load();
+}
+
+const std::atomic<bool>* InterruptGuard::stop_flag() const {
+  return &stop_requested;
 }
 
 int InterruptGuard::exit_code() const {
-  return 128 + static_cast<int>(interrupt_requested);
+  return 128 + static_cast<int>(stop_signal);
 }
 
 void add_set_option(CLI::App& command, std::vector<std::string>& assignments) {

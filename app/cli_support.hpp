@@ -2,7 +2,10 @@
 // formatting and progress reporting.
 #pragma once
 
+#include <signal.h>
+
 #include <CLI/CLI.hpp>
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <string>
@@ -33,9 +36,12 @@ std::string format(const char* pattern, ...) __attribute__((format(printf, 1, 2)
 // "[2.4410, -7.4970, …]" with the given printf precision.
 std::string vector_text(const State& v, int precision);
 
-// While alive, the first SIGINT or SIGTERM only asks the run to stop after the current iteration,
-// so that its session is saved and can be continued exactly; a second one ends the program at
-// once. The previous handlers are restored on destruction.
+// The signals of a run, while alive. The first SIGINT or SIGTERM raises stop_flag(), which the
+// engine looks at between evaluations: the unfinished iteration (or polish round) is discarded and
+// the session saved, so it continues exactly. A further signal only prints that felis is already
+// stopping and saving: it never ends felis before the save. SIGPIPE is ignored, so a closed stdout
+// or stderr makes writes fail instead of ending felis before the save. The previous dispositions
+// are restored on destruction.
 class InterruptGuard {
  public:
   InterruptGuard();
@@ -43,14 +49,20 @@ class InterruptGuard {
   InterruptGuard(const InterruptGuard&) = delete;
   InterruptGuard& operator=(const InterruptGuard&) = delete;
   [[nodiscard]] bool requested() const;
+  // Raised by the first signal; for Pso::step, MethodDriver::advance and the like.
+  [[nodiscard]] const std::atomic<bool>* stop_flag() const;
   // What a shell reports for the signal that stopped the run: 128 + its number (130 for Ctrl-C,
   // 143 for SIGTERM). Only meaningful once requested().
   [[nodiscard]] int exit_code() const;
 
  private:
-  void (*previous_sigint_)(int) = nullptr;
-  void (*previous_sigterm_)(int) = nullptr;
+  struct sigaction previous_sigint_ {};
+  struct sigaction previous_sigterm_ {};
+  struct sigaction previous_sigpipe_ {};
 };
+
+// What 128 + SIGPIPE says to a shell: the output was a closed pipe (the session is saved anyway).
+inline constexpr int kClosedPipeExitCode = 128 + SIGPIPE;
 
 // The progress of an optimisation on stderr: a bar redrawn in place on a terminal, otherwise one
 // plain line every 10 %.

@@ -29,8 +29,10 @@ struct OptimizeOptions {
 
 // The PSO of paper Sec. IV, continued from the stored swarm when there is one.
 // Returns the iterations done: fewer than asked when Ctrl-C stopped the run (the session then holds
-// the swarm as it was after the last whole iteration, and context.exit_code says so).
-int run_pso(Session& session, const OptimizeOptions& options, int iterations, Context& context) {
+// the swarm as it was after the last whole iteration, and context.exit_code says so); nothing
+// when the signal came before a new swarm was initialised (there is nothing to save).
+std::optional<int> run_pso(Session& session, const OptimizeOptions& options, int iterations,
+                           const InterruptGuard& interrupt, Context& context) {
   const FlipProblem problem = make_problem(session);
   PsoSettings settings = session.optimizer.pso;
   if (options.threads_option->count() > 0) settings.threads = options.threads;
@@ -43,28 +45,40 @@ int run_pso(Session& session, const OptimizeOptions& options, int iterations, Co
   const bool resume = session.result && session.result->swarm;
   const double previous_seconds = resume ? session.result->seconds : 0.0;
   const auto start = std::chrono::steady_clock::now();
+  try {
+    // Checked before anything is printed, so that the error stays the only line.
+    if (resume) {
+      pso->check_compatible(problem, *session.result->swarm);
+    } else {
+      pso->check_size(problem);
+    }
+  } catch (const std::invalid_argument& e) {
+    // The settings do not fit the problem or the stored swarm (e.g. a swarm too large): bad input.
+    throw SessionError(options.session_path, resume ? "/result/swarm" : "/optimizer/pso", e.what());
+  }
+  *context.err << pso_stability_warning(settings);
+  if (iterations > 0 || !resume) {
+    const std::string plan = resume ? format("from iteration %d", session.result->swarm->iteration)
+                                    : format("after initialising %d particles", settings.particles);
+    *context.err << format(
+                        "optimize: %d iteration%s %s (Ctrl-C stops and saves the last whole "
+                        "iteration)\n",
+                        iterations, iterations == 1 ? "" : "s", plan.c_str())
+                 << std::flush;
+  }
   Swarm swarm;
   if (resume) {
     swarm = *session.result->swarm;
-    pso->check_compatible(problem, swarm);
   } else {
     std::optional<Eigen::VectorXd> warm_start;
     if (session.optimizer.warm_start) warm_start = decision_vector(session);
-    swarm = pso->initialize(problem, warm_start);
+    swarm = pso->initialize(problem, warm_start, interrupt.stop_flag());
+    if (swarm.empty()) return std::nullopt;
   }
   const std::int64_t evaluations_before = swarm.evaluations;
-  const InterruptGuard interrupt;
-  if (iterations > 0) {
-    *context.err << format(
-                        "optimize: %d iteration%s from iteration %d (Ctrl-C stops after the "
-                        "current one and saves)\n",
-                        iterations, iterations == 1 ? "" : "s", swarm.iteration)
-                 << std::flush;
-  }
   Progress progress(context, iterations);
   int done = 0;
-  while (done < iterations && !interrupt.requested()) {
-    pso->step(problem, swarm);
+  while (done < iterations && pso->step(problem, swarm, interrupt.stop_flag())) {
     ++done;
     progress.update(done, swarm.global_best_cost, swarm.evaluations - evaluations_before);
   }
@@ -128,6 +142,23 @@ void print_summary(const Session& session, const OptimizeOptions& options, int i
   out << "wrote " << output << '\n';
 }
 
+// A closed pipe on stdout or stderr (e.g. `felis optimize s.json | head -c1`) made some writes fail
+// but not the run: say on stderr, if it is still open, that the session is saved, and exit 141
+// (128 + SIGPIPE, what a shell reports for a program a closed pipe ended). An interrupt's code
+// wins.
+void report_closed_output(const std::string& output, Context& context) {
+  context.out->flush();
+  const bool out_closed = !*context.out;
+  const bool err_closed = !*context.err;
+  if (!out_closed && !err_closed) return;
+  context.err->clear();
+  *context.err << "optimize: " << (out_closed ? "stdout" : "stderr")
+               << " is closed (a broken pipe): output was lost, but the session is saved in "
+               << output << '\n'
+               << std::flush;
+  if (context.exit_code == 0) context.exit_code = kClosedPipeExitCode;
+}
+
 void run_optimize(const OptimizeOptions& options, Context& context) {
   Session session = load_session(options.session_path);
   const bool has_swarm = session.result && session.result->swarm;
@@ -154,24 +185,40 @@ void run_optimize(const OptimizeOptions& options, Context& context) {
       options.output_path.empty() ? options.session_path : options.output_path;
   check_writable(output);
 
+  // From here until the summary is written, signals ask the run to stop and save, and a closed
+  // stdout or stderr cannot end felis before the save (see InterruptGuard).
+  const InterruptGuard interrupt;
   // Each method of optimizer_methods() has its branch here.
-  std::string details;
+  std::optional<std::string> details;
   int iterations_done = iterations;
   if (session.optimizer.method == "pso") {
-    iterations_done = run_pso(session, options, iterations, context);
+    const std::optional<int> done = run_pso(session, options, iterations, interrupt, context);
+    if (done) {
+      iterations_done = *done;
+      details.emplace();
+    }
   } else if (session.optimizer.method == "polish" || session.optimizer.method == "pso+polish") {
     const std::optional<int> threads =
         options.threads_option->count() > 0 ? std::optional<int>(options.threads) : std::nullopt;
-    details = run_method_optimize(session, options.session_path, iterations, threads, context);
+    details =
+        run_method_optimize(session, options.session_path, iterations, threads, interrupt, context);
   } else {
     throw SessionError(options.session_path, "/optimizer/method",
                        "\"" + session.optimizer.method + "\" is not supported by optimize");
+  }
+  if (!details) {
+    *context.err << "optimize: interrupted while initialising the swarm; nothing written ("
+                 << options.session_path << " is unchanged)\n"
+                 << std::flush;
+    context.exit_code = interrupt.exit_code();
+    return;
   }
   save_session_atomic(session, output);
   // A polish runs rounds, not PSO iterations.
   print_summary(session, options, session.optimizer.method == "polish" ? 0 : iterations_done,
                 output, context);
-  if (!options.json) *context.out << details;
+  if (!options.json) *context.out << *details;
+  report_closed_output(output, context);
 }
 
 }  // namespace

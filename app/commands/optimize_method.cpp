@@ -9,8 +9,18 @@
 
 namespace felis::app {
 
-std::string run_method_optimize(Session& session, const std::string& session_path, int iterations,
-                                std::optional<int> threads, Context& context) {
+std::string pso_stability_warning(const PsoSettings& settings) {
+  if (in_stability_region(settings)) return {};
+  return format(
+      "optimize: warning: optimizer.pso inertia %g, cognitive %g, social %g lie outside PSO's "
+      "stability region (inertia < 1 and cognitive + social < 24(1 - inertia^2)/(7 - 5 inertia)): "
+      "the swarm may diverge; its positions and velocities stay within +-%g\n",
+      settings.inertia, settings.cognitive, settings.social, kCoefficientLimit);
+}
+
+std::optional<std::string> run_method_optimize(Session& session, const std::string& session_path,
+                                               int iterations, std::optional<int> threads,
+                                               const InterruptGuard& interrupt, Context& context) {
   MethodSettings settings = method_settings(session, session_path);
   if (threads) settings.pso.threads = *threads;
   const FlipProblem problem = make_problem(session);
@@ -26,27 +36,29 @@ std::string run_method_optimize(Session& session, const std::string& session_pat
   const int pso_iterations = uses_pso(settings.method) ? iterations : 0;
   const auto begin = std::chrono::steady_clock::now();
   try {
-    begin_run(problem, settings, state, pso_iterations, start);
+    if (!begin_run(problem, settings, state, pso_iterations, start, interrupt.stop_flag())) {
+      return std::nullopt;
+    }
   } catch (const std::invalid_argument& e) {
-    throw SessionError(session_path, "/result", e.what());
+    throw SessionError(session_path, state.empty() ? "/optimizer" : "/result", e.what());
   }
+  // After begin_run, so that a refusal stays the only line (a Ctrl-C during it is honoured too).
+  if (uses_pso(settings.method)) *context.err << pso_stability_warning(settings.pso);
+  *context.err << "optimize: " << to_string(settings.method)
+               << " (Ctrl-C stops and saves the last whole iteration or polish round)\n"
+               << std::flush;
   const int first_iteration = state.swarm.iteration;
   const std::int64_t first_evaluations = state.swarm.evaluations;
   Progress progress(context, std::max(0, state.pso_target - first_iteration));
-  const InterruptGuard interrupt;
-  bool interrupted = false;
   const MethodDriver driver(settings);
-  while (driver.advance(problem, state)) {
+  while (driver.advance(problem, state, interrupt.stop_flag())) {
     if (uses_pso(settings.method) && state.polished_at < 0) {
       progress.update(state.swarm.iteration - first_iteration, state.swarm.global_best_cost,
                       state.swarm.evaluations - first_evaluations);
     }
-    if (interrupt.requested()) {
-      interrupted = true;
-      break;
-    }
   }
   progress.finish();
+  const bool interrupted = interrupt.requested() && has_work_left(state);
   if (interrupted) {
     *context.err << "optimize: interrupted; the session is saved and `felis optimize SESSION "
                     "--iterations 0` finishes this run exactly\n"

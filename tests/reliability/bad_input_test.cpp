@@ -358,6 +358,12 @@ const std::vector<BadInput>& cases() {
       // [SECTION] round two: plots of any length
       // [SECTION] round two: JSON nesting, validation and messages
       // [SECTION] round two: optimiser divergence, signals and exit codes
+      {"polish-needs-rk4",
+       good_file(),
+       {"optimize", "bad.json", "--method", "pso+polish", "--set", "problem.integrator=dopri5",
+        "--iterations", "5"},
+       "felis: error: bad.json: /optimizer: exact gradients are those of the RK4 discretisation, "
+       "but the problem's integrator is dopri5: set integrator to rk4 to polish"},
       // [SECTION] round two: memory and time
       // [SECTION] round two: the workbench's files
       // [SECTION] round two: outputs and the safe writer
