@@ -105,6 +105,20 @@ double infeasible_cost(double energy, double violation_time, double duration) {
 
 }  // namespace
 
+double ranked_feasible_cost(double cost) {
+  constexpr double kLimit = kLargeFeasibleCost;
+  const double below_infeasible = std::nextafter(kInfeasibleCost, 0.0);
+  if (std::isnan(cost)) return below_infeasible;
+  if (cost <= kLimit) return cost;
+  return std::min(kLimit + (kInfeasibleCost - kLimit) * (1.0 - kLimit / cost), below_infeasible);
+}
+
+double ranked_feasible_slope(double cost) {
+  constexpr double kLimit = kLargeFeasibleCost;
+  if (!(cost > kLimit)) return 1.0;
+  return (kInfeasibleCost - kLimit) * (kLimit / cost) / cost;
+}
+
 double FlipProblem::prepare_lane(const double* decision, int lane, int width,
                                  Workspace& work) const {
   const int n = basis_->coefficients_per_input();
@@ -128,7 +142,8 @@ double FlipProblem::lane_cost(double energy, int failed_after_step, const State&
     return infeasible_cost(energy, (failed_after_step + 1) * h, settings_.duration);
   }
   if (!std::isfinite(energy)) return infeasible_cost(energy, 0.0, settings_.duration);
-  return energy + settings_.penalty * (x_end - settings_.target).squaredNorm();
+  return ranked_feasible_cost(energy +
+                              settings_.penalty * (x_end - settings_.target).squaredNorm());
 }
 
 double FlipProblem::fitness(const double* decision, Workspace& work) const {
@@ -212,7 +227,7 @@ Evaluation FlipProblem::finish(double energy, const State& x_end,
   } else if (underflow || !std::isfinite(energy)) {
     e.cost = infeasible_cost(energy, 0.0, settings_.duration);
   } else {
-    e.cost = energy + settings_.penalty * e.terminal_error.squaredNorm();
+    e.cost = ranked_feasible_cost(energy + settings_.penalty * e.terminal_error.squaredNorm());
   }
   return e;
 }

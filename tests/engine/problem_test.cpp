@@ -2,6 +2,7 @@
 // fast path against the general one, and infeasible candidates.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <memory>
 #include <random>
 
@@ -70,6 +71,61 @@ TEST(Fitness, InfeasibleCandidateIsLargeFiniteAndGraded) {
   nan[3] = std::nan("");
   EXPECT_TRUE(std::isfinite(problem.fitness(nan)));
   EXPECT_GE(problem.fitness(nan), kInfeasibleCost);
+}
+
+// The worst case the session allows (targets 16 turns away, τ = 1e6) makes a feasible J of
+// order 1e10 and more: it must still rank below every infeasible candidate (issue 16).
+ProblemSettings far_target() {
+  ProblemSettings settings;
+  settings.penalty = 1e6;
+  for (int i = 0; i < 6; ++i) settings.target[i] = i == kBend ? 0.5 : 32.0 * kPi;
+  return settings;
+}
+
+TEST(Fitness, FeasibleRanksBelowEveryInfeasibleCandidate) {
+  const FlipProblem problem(ModelParams{}, far_target(), paper_spline());
+  const Eigen::VectorXd still = Eigen::VectorXd::Zero(12);  // no torque: x stays at x0, feasible
+  const Evaluation e = problem.evaluate(still);
+  ASSERT_TRUE(e.feasible());
+  ASSERT_GT(e.energy + 1e6 * e.terminal_error.squaredNorm(), 1e10);  // the unranked J
+  EXPECT_LT(e.cost, kInfeasibleCost);
+  EXPECT_EQ(problem.fitness(still), e.cost);
+  const Evaluation wild = problem.evaluate(Eigen::VectorXd::Constant(12, 80.0));
+  ASSERT_FALSE(wild.feasible());
+  EXPECT_LT(e.cost, wild.cost);
+}
+
+TEST(Fitness, RankedCostIsIncreasingAndBelowTheInfeasibleFloor) {
+  EXPECT_EQ(ranked_feasible_cost(64.81), 64.81);
+  EXPECT_EQ(ranked_feasible_cost(kLargeFeasibleCost), kLargeFeasibleCost);
+  double previous = kLargeFeasibleCost;
+  for (double j : {1.0000001e9, 1e10, 1e16, 1e100, 1e300, std::numeric_limits<double>::max()}) {
+    const double ranked = ranked_feasible_cost(j);
+    EXPECT_GE(ranked, previous) << j;
+    EXPECT_LT(ranked, kInfeasibleCost) << j;
+    previous = ranked;
+  }
+  EXPECT_GT(ranked_feasible_cost(1e16), ranked_feasible_cost(1e15));
+  EXPECT_LT(ranked_feasible_cost(std::numeric_limits<double>::infinity()), kInfeasibleCost);
+  EXPECT_LT(ranked_feasible_cost(std::nan("")), kInfeasibleCost);
+  // The slope is the derivative of the map (the polish's gradient).
+  const double j = 3e9;
+  const double h = 1e3;
+  EXPECT_NEAR(ranked_feasible_slope(j),
+              (ranked_feasible_cost(j + h) - ranked_feasible_cost(j - h)) / (2 * h), 1e-6);
+  EXPECT_EQ(ranked_feasible_slope(100.0), 1.0);
+}
+
+TEST(Pso, KeepsAFeasibleBestWhenFeasibleCostsExceedTheInfeasibleConstant) {
+  const FlipProblem problem(ModelParams{}, far_target(), paper_spline());
+  PsoSettings settings;
+  settings.particles = 20;
+  settings.threads = 1;
+  const Pso pso(settings);
+  Swarm swarm = pso.initialize(problem, Eigen::VectorXd::Zero(12));
+  pso.run(problem, swarm, 30);
+  EXPECT_LT(swarm.global_best_cost, kInfeasibleCost);
+  EXPECT_TRUE(problem.evaluate(swarm.global_best).feasible());
 }
 
 TEST(Fitness, Dopri5IntegratorGivesNearlyTheSameCost) {

@@ -35,9 +35,24 @@ struct ProblemSettings {
 // Throws std::invalid_argument naming the field (duration, dt, initial[3], penalty, …).
 void validate(const ProblemSettings& settings);
 
-// A candidate that leaves the domain costs kInfeasibleCost·(2 − t_v/T) + energy: finite, larger
-// than any feasible cost seen in practice, and smaller the later the violation happens.
+// A candidate that leaves the domain costs kInfeasibleCost·(2 − t_v/T) + min(energy,
+// kInfeasibleCost): finite, at least kInfeasibleCost, and smaller the later the violation happens.
 inline constexpr double kInfeasibleCost = 1e10;
+
+// The cost of a feasible candidate, ranked below every infeasible one by construction. J = energy
+// + τ‖x(T) − x_f‖² has no a-priori bound (the terminal error grows with the torques, which the
+// PSO does not bound), so a J above kLargeFeasibleCost is compressed, strictly increasing, into
+// [kLargeFeasibleCost, kInfeasibleCost):
+//   ranked(J) = J                                   for J ≤ S = kLargeFeasibleCost,
+//   ranked(J) = S + (kInfeasibleCost − S)(1 − S/J)   for J > S, below kInfeasibleCost for every
+//               finite J, and +∞ (an overflow) or NaN is ranked just below kInfeasibleCost.
+// An infeasible cost is ≥ kInfeasibleCost (t_v ≤ T, the energy part ≥ 0), so it ranks above every
+// feasible one, whatever the penalty, the target or the torques. Costs up to 1e9 (the paper's
+// 64.81, every preset) are J exactly.
+inline constexpr double kLargeFeasibleCost = 1e9;
+double ranked_feasible_cost(double cost);
+// d ranked / dJ, for the polish's gradient: 1 up to kLargeFeasibleCost, then (K − S)·S/J².
+double ranked_feasible_slope(double cost);
 
 // Largest table of inputs at the stage times (coefficients per input × (2·steps + 1)): 160 MB.
 inline constexpr double kMaxStageTable = 2e7;

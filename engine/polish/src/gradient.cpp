@@ -285,8 +285,11 @@ CostGradient cost_gradient(const FlipProblem& problem, const double* decision, d
   const State error = run.final_state - problem.settings().target;
   const double tau = problem.settings().penalty;
   g.noalias() += (2.0 * tau) * jacobian.transpose() * error;
-  result.cost = result.energy + tau * error.squaredNorm();
-  if (!std::isfinite(result.cost) || !g.allFinite()) {
+  // The same ranked J as fitness(), and its gradient by the chain rule.
+  const double cost = result.energy + tau * error.squaredNorm();
+  result.cost = ranked_feasible_cost(cost);
+  g *= ranked_feasible_slope(cost);
+  if (!std::isfinite(cost) || !g.allFinite()) {
     result.violation = violation_at(run.final_state, problem.settings().duration);
     result.cost = problem.fitness(c);
   }
