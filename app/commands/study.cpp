@@ -7,12 +7,15 @@
 // of running them, and `felis study collect FILE.d` turns the results into the same CSV and plot.
 #include <algorithm>
 #include <atomic>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <thread>
@@ -140,17 +143,32 @@ void write_plot_png(const ui::PlotSpec& spec, const std::filesystem::path& path)
 #endif
 
 // Runs fn(i) for i in [0, n) on up to `threads` threads (0: all cores); returns the count used.
+// Whatever a point throws comes back to the caller (an exception leaving a std::thread would call
+// std::terminate): the first failure stops the handing out of points, and of the points that
+// failed the lowest index is rethrown, so the error does not depend on the thread count.
 int parallel_for(std::size_t n, int requested, const std::function<void(std::size_t)>& fn) {
   const int threads = std::max(
       1, std::min<int>(resolve_threads(requested), static_cast<int>(std::max<std::size_t>(n, 1))));
   std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::vector<std::exception_ptr> errors(n);
   const auto work = [&] {
-    for (std::size_t i = next++; i < n; i = next++) fn(i);
+    for (std::size_t i = next++; i < n && !failed; i = next++) {
+      try {
+        fn(i);
+      } catch (...) {
+        errors[i] = std::current_exception();
+        failed = true;
+      }
+    }
   };
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(work);
   work();
   for (std::thread& t : pool) t.join();
+  for (const std::exception_ptr& error : errors) {
+    if (error) std::rethrow_exception(error);
+  }
   return threads;
 }
 
@@ -161,6 +179,19 @@ std::filesystem::path make_out_dir(const std::string& out_dir, const char* csv_n
   if (ec) throw SessionError("", "--out", "cannot create " + dir.string() + ": " + ec.message());
   check_writable(dir / csv_name);
   return dir;
+}
+
+// Every point is a session `felis optimize` accepts, checked before anything runs or is written:
+// a point the study made invalid (a tau above the range, a torque limit that empties the initial
+// box, the polish on a dopri5 problem) is exit 2 naming its JSON pointer, not a worker's failure.
+void validate_points(const std::vector<Session>& points, const std::string& source) {
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    try {
+      validate_session(points[i], source);  // the polish settings too
+    } catch (const SessionError& e) {
+      throw SessionError(source, e.path(), e.message() + format(" (in point %zu of the study)", i));
+    }
+  }
 }
 
 // One optimisation of a study: the point's session, run the way `felis optimize` runs it (particle
@@ -243,16 +274,34 @@ struct CollectedPoint {
   double seconds = 0.0;
 };
 
-Json read_json_file(const std::filesystem::path& path, const std::string& missing) {
+// `missing` is said when the file cannot be read, `hint` after a parse error.
+Json read_json_file(const std::filesystem::path& path, const std::string& missing,
+                    const std::string& hint = {}) {
   std::ifstream in(path);
   if (!in) throw SessionError(path.string(), "", "cannot read: " + missing);
   std::stringstream text;
   text << in.rdbuf();
+  // Read as every Felis file is read: line and column, depth, duplicate keys, out-of-range numbers.
   try {
-    return Json::parse(text.str());
-  } catch (const Json::parse_error& e) {
-    throw SessionError(path.string(), "", std::string("not JSON (did its job fail?): ") + e.what());
+    return parse_json(text.str(), path.string());
+  } catch (const SessionError& e) {
+    if (hint.empty()) throw;
+    throw SessionError(e.source(), e.path(), e.message() + " (" + hint + ")");
   }
+}
+
+// A file named by study.json: a name inside DIR, as --emit-jobs writes them.
+std::filesystem::path job_file(const std::filesystem::path& dir, const Json& name,
+                               const std::string& where, const std::string& path) {
+  const std::string text = name.get<std::string>();
+  const std::filesystem::path relative(text);
+  if (text.empty() || relative.is_absolute() ||
+      std::any_of(relative.begin(), relative.end(),
+                  [](const auto& part) { return part == ".."; })) {
+    throw SessionError(where, path,
+                       "expected a file name inside the folder, got \"" + shortened(text) + "\"");
+  }
+  return dir / relative;
 }
 
 std::vector<CollectedPoint> collect_points(const std::filesystem::path& dir, const Json& manifest) {
@@ -261,6 +310,10 @@ std::vector<CollectedPoint> collect_points(const std::filesystem::path& dir, con
     throw SessionError(where, "/points", "expected an array of points");
   }
   std::vector<CollectedPoint> points;
+  // Each file and each point (its session without the result) once: a point listed twice would
+  // count twice in the statistics.
+  std::map<std::string, std::string> files;
+  std::map<std::string, std::size_t> settings;
   for (std::size_t i = 0; i < manifest["points"].size(); ++i) {
     const Json& p = manifest["points"][i];
     const std::string path = format("/points/%zu", i);
@@ -268,16 +321,51 @@ std::vector<CollectedPoint> collect_points(const std::filesystem::path& dir, con
         !p.contains("result") || !p["result"].is_string()) {
       throw SessionError(where, path, "expected {\"output\": file, \"result\": file}");
     }
-    const std::filesystem::path output = dir / p["output"].get<std::string>();
-    const std::filesystem::path result = dir / p["result"].get<std::string>();
+    const std::filesystem::path output = job_file(dir, p["output"], where, path + "/output");
+    const std::filesystem::path result = job_file(dir, p["result"], where, path + "/result");
+    for (const auto& [key, file] : {std::pair{"/output", output}, std::pair{"/result", result}}) {
+      const std::string name = file.lexically_normal().string();
+      const auto [at, fresh] = files.emplace(name, path + key);
+      if (!fresh) {
+        throw SessionError(where, path + key,
+                           "\"" + shortened(p[key + 1].get<std::string>()) +
+                               "\" is already named at " + at->second);
+      }
+    }
     CollectedPoint point;
     point.session = load_session(output);
     if (!point.session.result) throw SessionError(output.string(), "/result", "no result");
     point.state = method_state(point.session, output.string());
     if (point.state.empty()) throw SessionError(output.string(), "/result", "no run state");
-    const Json summary = read_json_file(result, "has its job run?");
-    if (!summary.is_object() || !summary.contains("seconds") || !summary["seconds"].is_number()) {
-      throw SessionError(result.string(), "/seconds", "expected the --json summary of optimize");
+    Session without_result = point.session;
+    without_result.result.reset();
+    const auto [same, fresh] = settings.emplace(dump_session(without_result), i);
+    if (!fresh) {
+      throw SessionError(where, path,
+                         format("the same point as /points/%zu (its session differs only in its "
+                                "result)",
+                                same->second));
+    }
+    const Json summary = read_json_file(result, "has its job run?", "did its job fail?");
+    if (!summary.is_object()) {
+      throw SessionError(result.string(), "", "expected the --json summary of optimize");
+    }
+    // The summary is the run's: J as its session holds it, a time >= 0.
+    if (!summary.contains("J") || !summary["J"].is_number()) {
+      throw SessionError(result.string(), "/J",
+                         "expected a number (the --json summary of optimize), got " +
+                             (summary.contains("J") ? shortened(summary["J"].dump()) : "nothing"));
+    }
+    if (summary["J"].get<double>() != point.session.result->cost) {
+      throw SessionError(result.string(), "/J",
+                         "expected the J of " + output.filename().string() + " (" +
+                             format_value(point.session.result->cost) + "), got " +
+                             shortened(summary["J"].dump()));
+    }
+    if (!summary.contains("seconds") || !summary["seconds"].is_number() ||
+        !(summary["seconds"].get<double>() >= 0.0)) {
+      throw SessionError(result.string(), "/seconds",
+                         "expected a number >= 0 (the --json summary of optimize)");
     }
     point.seconds = summary["seconds"].get<double>();
     points.push_back(std::move(point));
@@ -353,6 +441,7 @@ void run_seeds_study(const StudyOptions& options, Context& context) {
   const MethodSettings base = method_settings(session, options.session_path);
   std::vector<Session> points(seeds.size(), session);
   for (std::size_t i = 0; i < seeds.size(); ++i) points[i].optimizer.pso.seed = seeds[i];
+  validate_points(points, options.session_path);
   if (!options.emit_jobs.empty()) {
     emit_jobs(options.emit_jobs, "seeds", session, points, Json::object(), context);
     return;
@@ -500,6 +589,7 @@ void run_penalty_study(const PenaltyOptions& options, Context& context) {
   session.optimizer.polish = polish_settings_json(base);
   std::vector<Session> sessions(taus.size(), session);
   for (std::size_t i = 0; i < taus.size(); ++i) sessions[i].problem.penalty = taus[i];
+  validate_points(sessions, options.session_path);
   if (!options.emit_jobs.empty()) {
     emit_jobs(options.emit_jobs, "penalty", session, sessions, Json::object(), context);
     return;
@@ -516,6 +606,11 @@ void run_penalty_study(const PenaltyOptions& options, Context& context) {
                         uses_pso(base.method) ? session.optimizer.iterations : 0, threads),
                  dir, context);
 }
+
+// --starts and --torque-limit at most: the PSO's bounds ±limit stay inside the parameter table's
+// range of optimizer.pso.bound_low/high.
+constexpr int kMaxStarts = 1000;
+constexpr double kMaxTorqueLimit = 1e6;
 
 struct DurationOptions : CommonStudyOptions {
   std::string duration = "1.5..5";
@@ -704,6 +799,7 @@ void run_duration_study(const DurationOptions& options, Context& context) {
       }
     }
   }
+  validate_points(sessions, options.session_path);
   if (!options.emit_jobs.empty()) {
     Json extra = Json::object();
     extra["starts"] = options.starts;
@@ -770,9 +866,13 @@ void run_collect(const CollectOptions& options, Context& context) {
                to_string(method), rows.size(), uses_pso(method) ? base.optimizer.iterations : 0),
         out, context);
   } else if (study == "duration") {
+    // Compared as JSON numbers before the int conversion, which would wrap 99999999999.
     if (!manifest.contains("starts") || !manifest["starts"].is_number_integer() ||
-        manifest["starts"].get<int>() < 1 || points.size() % manifest["starts"].get<int>() != 0) {
-      throw SessionError(where, "/starts", "expected a whole number of starts per point");
+        manifest["starts"] < 1 || manifest["starts"] > kMaxStarts ||
+        points.size() % manifest["starts"].get<std::size_t>() != 0) {
+      throw SessionError(
+          where, "/starts",
+          format("expected a whole number of starts per point, in [1, %d]", kMaxStarts));
     }
     const int starts = manifest["starts"].get<int>();
     std::optional<double> limit;
@@ -781,6 +881,11 @@ void run_collect(const CollectOptions& options, Context& context) {
         throw SessionError(where, "/torque_limit", "expected a number");
       }
       limit = manifest["torque_limit"].get<double>();
+      if (!(*limit > 0.0 && *limit <= kMaxTorqueLimit)) {
+        throw SessionError(
+            where, "/torque_limit",
+            "expected a number in (0, 1000000], got " + shortened(manifest["torque_limit"].dump()));
+      }
     }
     const std::filesystem::path out = make_out_dir(out_dir, "duration.csv");
     std::vector<DurationPoint> rows(points.size());
@@ -795,6 +900,22 @@ void run_collect(const CollectOptions& options, Context& context) {
     throw SessionError(where, "/study",
                        "expected \"seeds\", \"penalty\" or \"duration\", got \"" + study + "\"");
   }
+}
+
+// A number low < x <= high, checked on the text as typed: CLI11's PositiveNumber writes its range
+// as "0.000000 to 1797…" (309 digits).
+CLI::Validator number_in_range(double low, double high, const std::string& range) {
+  return CLI::Validator(
+      [low, high, range](std::string& text) -> std::string {
+        double value = 0.0;
+        const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+        if (ec != std::errc() || end != text.data() + text.size() || !(value > low) ||
+            !(value <= high)) {
+          return "expected a number in " + range + ", got " + shortened(text);
+        }
+        return {};
+      },
+      "NUMBER in " + range);
 }
 
 }  // namespace
@@ -860,12 +981,12 @@ void add_study_command(CLI::App& app, Context& context) {
       ->add_option("--torque-limit", duration_options->torque_limit,
                    "Bound the PSO's knot values / coefficients by ±u and count a flip as "
                    "reachable only when max|u(t)| <= u")
-      ->check(CLI::PositiveNumber);
+      ->check(number_in_range(0.0, kMaxTorqueLimit, "(0, 1000000]"));
   duration
       ->add_option("--starts", duration_options->starts,
                    "Deterministic starts per point (PSO seeds seed, seed + 1, ...), the best kept "
                    "(default 4)")
-      ->check(CLI::Range(1, 1000));
+      ->check(CLI::Range(1, kMaxStarts));
   duration->callback(
       [duration_options, &context] { run_duration_study(*duration_options, context); });
 

@@ -21,16 +21,16 @@ std::uint64_t mix64(std::uint64_t z) {
   return z ^ (z >> 31);
 }
 
+}  // namespace
+
 // A swarm keeps four D × M matrices: refuse sizes that would need gigabytes.
-void check_size(int dimension, int particles) {
+void check_swarm_size(int dimension, int particles) {
   const double values = static_cast<double>(dimension) * particles;
   require(values <= kMaxSwarmValues,
           "a swarm of " + std::to_string(particles) + " particles in " + std::to_string(dimension) +
               " dimensions holds " + format_number(values) +
               " values per matrix, more than the limit of " + format_number(kMaxSwarmValues));
 }
-
-}  // namespace
 
 double counter_uniform(std::uint64_t seed, std::uint64_t a, std::uint64_t b, std::uint64_t c,
                        std::uint64_t d) {
@@ -84,7 +84,7 @@ Pso::Pso(const PsoSettings& settings) : settings_(settings) {
 
 void Pso::check_compatible(const FlipProblem& problem, const Swarm& swarm) const {
   const int d = problem.dimension();
-  check_size(d, settings_.particles);
+  check_swarm_size(d, settings_.particles);
   const int m = swarm.particles();
   require(!swarm.empty(), "the swarm is empty: initialise it first");
   require(swarm.dimension() == d, "the swarm has dimension " + std::to_string(swarm.dimension()) +
@@ -121,7 +121,7 @@ Swarm Pso::initialize(const FlipProblem& problem,
                       const std::optional<Eigen::VectorXd>& warm_start) const {
   const int d = problem.dimension();
   const int m = settings_.particles;
-  check_size(d, m);
+  check_swarm_size(d, m);
   Swarm swarm;
   swarm.seed = settings_.seed;
   swarm.positions.resize(d, m);

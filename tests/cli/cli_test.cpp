@@ -147,7 +147,7 @@ TEST_F(Cli, BadSessionsExitTwoAndWriteNothing) {
       {"tau", [](json& d) { d["problem"]["penalty"] = -1; },
        "/problem/penalty: expected a number in [0, 1000000]"},
       {"x0", [](json& d) { d["problem"]["x0"][3] = "pi/"; },
-       "/problem/x0/3: expected a finite number (or an angle"},
+       "/problem/x0/3: expected a number in [-32π, 32π] (or an angle"},
       {"bend", [](json& d) { d["problem"]["x0"][0] = 3.5; },
        "/problem/x0/0: expected a number in (0, π)"},
       {"version", [](json& d) { d["version"] = 7; }, "/version: version 7 is newer"},

@@ -67,6 +67,50 @@ std::function<void(const fs::path&)> good_file() {
   return file(preset_text());
 }
 
+// A finished study folder "d" as `--emit-jobs` leaves it once its jobs ran (the stored v1 swarm
+// session as each point's output, its --json summary beside it); `edit` changes the manifest, the
+// summaries or the files before they are written.
+struct StudyFolder {
+  Json manifest;
+  std::vector<std::string> summaries;  // the text of each point's .result.json
+  std::vector<std::string> outputs;    // the text of each point's .out.json
+};
+std::function<void(const fs::path&)> study_folder(std::size_t points,
+                                                  const std::function<void(StudyFolder&)>& edit) {
+  return [points, edit](const fs::path& folder) {
+    const std::string output = read_bytes(fs::path(FELIS_VERSIONS_DIR) / "v1-swarm.json");
+    const Json cost = Json::parse(output)["result"]["J"];
+    StudyFolder study;
+    study.manifest = {{"study", "seeds"}, {"points", Json::array()}};
+    for (std::size_t i = 0; i < points; ++i) {
+      const std::string stem = "point-000" + std::to_string(i);
+      study.manifest["points"].push_back({{"session", stem + ".json"},
+                                          {"output", stem + ".out.json"},
+                                          {"result", stem + ".result.json"}});
+      study.summaries.push_back(Json({{"J", cost}, {"seconds", 1.5}}).dump(2) + "\n");
+      study.outputs.push_back(output);
+    }
+    edit(study);
+    fs::create_directory(folder / "d");
+    write_bytes(folder / "d" / "base.json", preset_text());
+    write_bytes(folder / "d" / "study.json", study.manifest.dump(2) + "\n");
+    for (std::size_t i = 0; i < points; ++i) {
+      const std::string stem = "point-000" + std::to_string(i);
+      write_bytes(folder / "d" / (stem + ".out.json"), study.outputs[i]);
+      write_bytes(folder / "d" / (stem + ".result.json"), study.summaries[i]);
+    }
+  };
+}
+// "[" × depth, then "]" × depth.
+std::string nested(std::size_t depth) {
+  return std::string(depth, '[') + std::string(depth, ']');
+}
+// The preset with `text` as the raw JSON of ui.
+std::string with_ui(const std::string& text) {
+  std::string doc = edited([](Json& d) { d["ui"] = "UI"; });
+  return doc.replace(doc.find("\"UI\""), 4, text);
+}
+
 const std::vector<BadInput>& cases() {
   static const std::vector<BadInput> table = {
       // [SECTION] the bytes
@@ -357,6 +401,120 @@ const std::vector<BadInput>& cases() {
        "felis: error: --set problem.dt: expected key=value, e.g. problem.penalty=100"},
       // [SECTION] round two: plots of any length
       // [SECTION] round two: JSON nesting, validation and messages
+      {"deep-nesting",
+       file(nested(100000)),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: invalid JSON at line 1, column 65: nested deeper than 64 arrays "
+       "and objects"},
+      {"deep-nesting-in-ui",
+       file(with_ui("{\"view\": " + nested(100000) + "}")),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: invalid JSON at line 94, column 80: nested deeper than 64 arrays "
+       "and objects"},
+      {"deep-nesting-in-study",
+       study_folder(1, [](StudyFolder& s) { s.summaries[0] = nested(100000); }),
+       {"study", "collect", "d"},
+       "felis: error: d/point-0000.result.json: invalid JSON at line 1, column 65: nested deeper "
+       "than 64 arrays and objects (did its job fail?)"},
+      {"swarm-too-large",
+       file(
+           edited([](Json& d) {
+             d["controls"]["intervals"] = 1000;
+             d["controls"].erase("knots");
+             d["optimizer"]["pso"]["particles"] = 100000;
+           })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /optimizer/pso/particles: a swarm of 100000 particles in 2997 "
+       "dimensions holds 2.997e+08 values per matrix, more than the limit of 1e+07"},
+      {"study-swarm-too-large",
+       file(
+           edited([](Json& d) {
+             d["controls"]["intervals"] = 1000;
+             d["controls"].erase("knots");
+             d["optimizer"]["pso"]["particles"] = 100000;
+           })),
+       {"study", "seeds", "bad.json", "--seeds", "1..2", "--out", "out"},
+       "felis: error: bad.json: /optimizer/pso/particles: a swarm of 100000 particles in 2997 "
+       "dimensions holds 2.997e+08 values per matrix, more than the limit of 1e+07"},
+      {"polish-with-dopri5",
+       file(
+           edited([](Json& d) {
+             d["problem"]["integrator"] = "dopri5";
+             d["optimizer"]["method"] = "pso+polish";
+           })),
+       {"optimize", "bad.json", "--iterations", "1"},
+       "felis: error: bad.json: /optimizer/method: \"pso+polish\" polishes with the gradients of "
+       "the RK4 steps, but problem.integrator is dopri5: use rk4 or the method \"pso\""},
+      {"study-point-invalid",
+       file(edited([](Json& d) { d["problem"]["integrator"] = "dopri5"; })),
+       {"study", "duration", "bad.json", "--steps", "1", "--starts", "1", "--out", "out"},
+       "felis: error: bad.json: /optimizer/method: \"pso+polish\" polishes with the gradients of "
+       "the RK4 steps, but problem.integrator is dopri5: use rk4 or the method \"pso\" (in point 0 "
+       "of the study)"},
+      {"study-tau-out-of-range",
+       good_file(),
+       {"study", "penalty", "bad.json", "--tau", "10..1e9", "--steps", "2", "--out", "out"},
+       "felis: error: bad.json: /problem/penalty: expected a number in [0, 1000000], got 1e+09 "
+       "(in point 1 of the study)"},
+      {"huge-angle",
+       file(edited([](Json& d) { d["problem"]["x0"][1] = 1e308; })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /problem/x0/1: expected a number in [-32π, 32π] (or an angle such "
+       "as \"7pi/12\"), got 1e+308"},
+      {"huge-rate",
+       good_file(),
+       {"simulate", "bad.json", "--set", "problem.xf.7=1e6"},
+       "felis: error: --set problem.xf.7: expected a number in [-1000, 1000], got \"1e6\""},
+      {"torque-limit-zero",
+       good_file(),
+       {"study", "duration", "bad.json", "--torque-limit", "0"},
+       "felis: error: study: --torque-limit: expected a number in (0, 1000000], got 0 (felis "
+       "study --help shows its usage)"},
+      {"long-unknown-key",
+       file(edited([](Json& d) { d[std::string(10'000'000, 'k')] = 1; })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /" + std::string(60, 'k') + "…: unknown key \"" +
+           std::string(60, 'k') +
+           "…\" (known here: model, problem, controls, optimizer, format, version, description, "
+           "result, ui)"},
+      {"long-set-value",
+       good_file(),
+       {"simulate", "bad.json", "--set", "problem.dt=" + std::string(100000, '9')},
+       "felis: error: --set problem.dt: expected a number in (0, 10], got \"" +
+           std::string(60, '9') + "…\""},
+      {"collect-duplicate-file",
+       study_folder(
+           1, [](StudyFolder& s) { s.manifest["points"].push_back(s.manifest["points"][0]); }),
+       {"study", "collect", "d"},
+       "felis: error: d/study.json: /points/1/output: \"point-0000.out.json\" is already named at "
+       "/points/0/output"},
+      {"collect-duplicate-point",
+       study_folder(2, [](StudyFolder&) {}),
+       {"study", "collect", "d"},
+       "felis: error: d/study.json: /points/1: the same point as /points/0 (its session differs "
+       "only in its result)"},
+      {"collect-cost-not-a-number",
+       study_folder(1,
+                    [](StudyFolder& s) {
+                      s.summaries[0] = Json({{"J", "big"}, {"seconds", 1.5}}).dump();
+                    }),
+       {"study", "collect", "d"},
+       "felis: error: d/point-0000.result.json: /J: expected a number (the --json summary of "
+       "optimize), got \"big\""},
+      {"collect-number-out-of-range",
+       study_folder(1, [](StudyFolder& s) { s.summaries[0] = R"({"J": 1e999, "seconds": 1.5})"; }),
+       {"study", "collect", "d"},
+       "felis: error: d/point-0000.result.json: /J: expected a finite number, got 1e999 (did its "
+       "job fail?)"},
+      {"collect-starts-overflow",
+       study_folder(1,
+                    [](StudyFolder& s) {
+                      s.manifest["study"] = "duration";
+                      s.manifest["starts"] = 99999999999;
+                    }),
+       {"study", "collect", "d"},
+       "felis: error: d/study.json: /starts: expected a whole number of starts per point, in [1, "
+       "1000]"},
       // [SECTION] round two: optimiser divergence, signals and exit codes
       // [SECTION] round two: memory and time
       // [SECTION] round two: the workbench's files

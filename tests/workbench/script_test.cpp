@@ -27,6 +27,23 @@ std::string script_error(const std::string& text) {
   return "";
 }
 
+// Issue 16: nesting inside a value, an index beyond an int, a huge name: one short line each.
+TEST(ScriptParse, DeepValuesHugeIndicesAndLongNamesGiveShortMessages) {
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  EXPECT_EQ(script_error("[{\"set\": \"problem.penalty\", \"value\": " + deep + "}]"),
+            "s.json: invalid JSON at line 1, column 100: nested deeper than 64 arrays and objects");
+  EXPECT_EQ(script_error(R"([{"drag_knot": {"input": 1, "knot": 99999999999, "value": 0}}])"),
+            "s.json: /0/drag_knot/knot: expected a knot index in [0, 1000], got 99999999999");
+  EXPECT_EQ(script_error(R"([{"drag_knot": {"input": 1, "knot": 1001, "value": 0}}])"),
+            "s.json: /0/drag_knot/knot: expected a knot index in [0, 1000], got 1001");
+  const std::string name(1'000'000, 'x');
+  const std::string message = script_error("[{\"set\": \"" + name + "\", \"value\": 1}]");
+  EXPECT_EQ(message, "s.json: /0/set: unknown parameter '" + std::string(60, 'x') +
+                         "…' (felis parameters lists them)");
+  EXPECT_LT(script_error("[{\"click\": \"Optimise\", \"" + name + "\": 1}]").size(), 300u);
+  EXPECT_LT(script_error("[{\"set\": \"problem.dt\", \"value\": \"" + name + "\"}]").size(), 300u);
+}
+
 TEST(ScriptParse, EveryErrorNamesTheAction) {
   EXPECT_EQ(script_error(R"([{"frames": 1}, {"frames": 1}, {"frames": 2},
                             {"set": "problem.tau", "value": 3}])"),

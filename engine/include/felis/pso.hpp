@@ -18,6 +18,9 @@ namespace felis {
 
 // Largest particles × dimension accepted (each of the swarm's four matrices: 80 MB).
 inline constexpr double kMaxSwarmValues = 1e7;
+// Throws std::invalid_argument when a swarm of this size exceeds kMaxSwarmValues (Pso's
+// initialise and step check it; a session's validation calls it so that what loads can run).
+void check_swarm_size(int dimension, int particles);
 
 struct PsoSettings {
   int particles = 20;        // M

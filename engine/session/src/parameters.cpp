@@ -163,11 +163,16 @@ const char* const kStateDescriptions[kStateDim] = {
     "φ̇2 = (θ̇1 − θ̇2)/2, differential twist rate",
 };
 
+// Angles of x0 and xf within 16 turns either way and rates within 1000 rad/s (the paper's are 2π
+// and 0): wide for any flip, and a θ1 of 1e308 is refused instead of printed with 300 digits.
+constexpr double kMaxStateAngle = 32.0 * kPi;
+constexpr double kMaxStateRate = 1000.0;
+
 template <int kIndex>
 void add_state_rows(std::vector<Parameter>& rows, bool initial) {
   const bool is_angle = kIndex < 6;
-  double low = -kInf;
-  double high = kInf;
+  double low = is_angle ? -kMaxStateAngle : -kMaxStateRate;
+  double high = is_angle ? kMaxStateAngle : kMaxStateRate;
   bool open = false;
   if (initial && kIndex == kBend) {
     low = 0.0;
@@ -234,9 +239,8 @@ std::vector<Parameter> build_table() {
   add_states(rows, false, std::make_integer_sequence<int, kStateDim>{});
   rows.push_back(real(
       "problem.penalty", problem.penalty, 0.0, 1e6, false, false, "",
-      "τ, weight of the terminal error ‖x(T) − x_f‖² in J (at most 1e6, so that a feasible J stays "
-      "below the infeasible candidates' 1e10)",
-      true, [](const Session& s) -> ParameterValue { return s.problem.penalty; },
+      "τ, weight of the terminal error ‖x(T) − x_f‖² in J", true,
+      [](const Session& s) -> ParameterValue { return s.problem.penalty; },
       [](Session& s, const ParameterValue& v) { s.problem.penalty = as_real(v); }));
   rows.push_back(choice(
       "problem.integrator", "rk4", {"rk4", "dopri5"},
@@ -439,16 +443,21 @@ const Parameter* find_parameter(std::string_view key) {
 
 std::string nearest_key(std::string_view key, const std::vector<std::string>& known) {
   const std::string wanted = lower(key);
+  const std::size_t tolerance = std::max<std::size_t>(2, wanted.size() / 3);
   std::string best;
   std::size_t best_distance = std::numeric_limits<std::size_t>::max();
   for (const std::string& candidate : known) {
+    // The distance is at least the difference in length: a 10 MB key is compared with nothing
+    // (its edit distance would take seconds).
+    const std::size_t gap = wanted.size() > candidate.size() ? wanted.size() - candidate.size()
+                                                             : candidate.size() - wanted.size();
+    if (gap > tolerance) continue;
     const std::size_t d = edit_distance(wanted, lower(candidate));
     if (d < best_distance) {
       best_distance = d;
       best = candidate;
     }
   }
-  const std::size_t tolerance = std::max<std::size_t>(2, wanted.size() / 3);
   return best_distance <= tolerance ? best : std::string{};
 }
 
@@ -539,7 +548,7 @@ ParameterValue parse_parameter_text(const Parameter& p, std::string_view text) {
   const std::string where = "--set " + p.key;
   auto fail = [&]() -> ParameterValue {
     throw SessionError("", where,
-                       "expected " + p.expectation() + ", got \"" + std::string(text) + "\"");
+                       "expected " + p.expectation() + ", got \"" + shortened(text) + "\"");
   };
   ParameterValue value;
   if (p.nullable && (text == "null" || text == "off" || text == "none")) {

@@ -99,13 +99,48 @@ std::string printable(std::string_view text) {
   return out;
 }
 
-// What the user reads is one line whatever the input held: control characters of a key, a value
-// or a file name are shown escaped. path() stays the exact pointer.
+std::string shortened(std::string_view text, std::size_t max_chars) {
+  std::size_t chars = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    // A UTF-8 continuation byte (10xxxxxx) belongs to the code point before it.
+    if ((static_cast<unsigned char>(text[i]) & 0xC0) == 0x80) continue;
+    if (chars++ == max_chars) return std::string(text.substr(0, i)) + "…";
+  }
+  return std::string(text);
+}
+
+namespace {
+
+// The longest message a SessionError shows (the longest written one is under 200 characters): a
+// message that quotes input without shortening it still stays one short line.
+constexpr std::size_t kMaxMessageChars = 400;
+
+// A JSON pointer for reading: every token shortened, so a 10 MB key shows as 60 characters.
+std::string readable_pointer(std::string_view path) {
+  std::string out;
+  std::size_t start = 0;
+  while (start <= path.size()) {
+    const std::size_t slash = path.find('/', start);
+    const std::size_t end = slash == std::string_view::npos ? path.size() : slash;
+    out += shortened(path.substr(start, end - start));
+    if (slash == std::string_view::npos) break;
+    out += '/';
+    start = slash + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+// What the user reads is one short line whatever the input held: control characters of a key, a
+// value or a file name are shown escaped, long pointer tokens and messages shortened. path() stays
+// the exact pointer.
 SessionError::SessionError(std::string source, std::string path, std::string message)
-    : std::runtime_error(join_error(printable(source), printable(path), printable(message))),
+    : std::runtime_error(join_error(printable(source), printable(readable_pointer(path)),
+                                    printable(shortened(message, kMaxMessageChars)))),
       source_(std::move(source)),
       path_(std::move(path)),
-      message_(printable(message)) {}
+      message_(printable(shortened(message, kMaxMessageChars))) {}
 
 int ControlsConfig::values_per_input() const {
   return basis == BasisKind::kFourier ? 2 * harmonics + 1 : intervals + 1;
@@ -273,7 +308,7 @@ class Reader {
       if (std::find(known.begin(), known.end(), item.key()) != known.end()) continue;
       const std::string suggestion = nearest_key(item.key(), known);
       fail(path + "/" + json_pointer_token(item.key()),
-           "unknown key \"" + item.key() + "\"" +
+           "unknown key \"" + shortened(item.key()) + "\"" +
                (suggestion.empty() ? std::string(" (known here: ") + list(known) + ")"
                                    : " (did you mean \"" + suggestion + "\"?)"));
     }
@@ -586,8 +621,46 @@ std::string describe_parse_error(std::string_view text, const Json::parse_error&
   } else if (const std::size_t bracket = reason.find("] "); bracket != std::string::npos) {
     reason = reason.substr(bracket + 2);
   }
+  // nlohmann quotes the whole token it was reading ("last read: '<a 10 MB string>'").
+  constexpr std::string_view kLastRead = "last read: '";
+  if (const std::size_t from = reason.find(kLastRead); from != std::string::npos) {
+    const std::size_t start = from + kLastRead.size();
+    const std::size_t end = reason.rfind('\'');
+    if (end != std::string::npos && end >= start) {
+      reason = reason.substr(0, start) + shortened(reason.substr(start, end - start)) +
+               reason.substr(end);
+    }
+  }
   return "invalid JSON at line " + std::to_string(line) + ", column " + std::to_string(column) +
          ": " + reason;
+}
+
+// Refuses nesting deeper than kMaxJsonDepth before nlohmann builds the document: nlohmann parses
+// without recursion, but dumping, copying and comparing the document recurse once per level.
+void check_depth(std::string_view text, const Reader& reader) {
+  int depth = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;  // the escaped character cannot end the string
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxJsonDepth) {
+        const auto [line, column] = line_and_column(text, i);
+        reader.fail("", "invalid JSON at line " + std::to_string(line) + ", column " +
+                            std::to_string(column) + ": nested deeper than " +
+                            std::to_string(kMaxJsonDepth) + " arrays and objects");
+      }
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
 }
 
 // A parser callback that notes the first key repeated within one object (nlohmann would keep the
@@ -683,13 +756,14 @@ std::string find_string(const Json& node, const std::string& wanted, const std::
       marked.replace(at, literal.size(), kMarker);
       try {
         const std::string path = find_string(Json::parse(marked), "felis-non-finite-number", "");
-        if (!path.empty()) reader.fail(path, "expected a finite number, got " + literal);
+        if (!path.empty()) reader.fail(path, "expected a finite number, got " + shortened(literal));
       } catch (const Json::exception&) {
         // Another problem further on: report this one by its position below.
       }
       const auto [line, column] = line_and_column(text, at);
       reader.fail("", "invalid JSON at line " + std::to_string(line) + ", column " +
-                          std::to_string(column) + ": " + literal + " is not a finite number");
+                          std::to_string(column) + ": " + shortened(literal) +
+                          " is not a finite number");
     }
   }
   reader.fail("", "invalid JSON: " + what);
@@ -705,6 +779,7 @@ Json parse_json(std::string_view text, const std::string& source_name) {
     reader.fail("", "invalid JSON at line " + std::to_string(line) + ", column " +
                         std::to_string(column) + ": a NUL byte (a binary or damaged file)");
   }
+  check_depth(text, reader);
   Json doc;
   DuplicateKeyFinder duplicates;
   try {
@@ -715,7 +790,7 @@ Json parse_json(std::string_view text, const std::string& source_name) {
     fail_overflow(text, e, reader);
   }
   if (duplicates.found) {
-    reader.fail(duplicates.path, "duplicate key \"" + duplicates.key +
+    reader.fail(duplicates.path, "duplicate key \"" + shortened(duplicates.key) +
                                      "\": a key may appear only once in an object");
   }
   return doc;
@@ -1025,6 +1100,20 @@ void validate_session(const Session& session, const std::string& source_name) {
     validate(pso);
   } catch (const std::invalid_argument& e) {
     reader.fail("/optimizer/pso", e.what());
+  }
+  // The swarm's size limit, whatever the method: `--method pso` may run any session.
+  try {
+    check_swarm_size(kInputDim * free_values_per_input(c), pso.particles);
+  } catch (const std::invalid_argument& e) {
+    reader.fail("/optimizer/pso/particles", e.what());
+  }
+  // The polish follows the exact gradients of the RK4 steps (make_sensitivity_workspace).
+  if (session.optimizer.method != "pso" && session.problem.integrator != Integrator::kRk4) {
+    reader.fail("/optimizer/method", "\"" + session.optimizer.method +
+                                         "\" polishes with the gradients of the RK4 steps, but "
+                                         "problem.integrator is " +
+                                         to_string(session.problem.integrator) +
+                                         ": use rk4 or the method \"pso\"");
   }
 
   if (session.result && session.result->swarm) {

@@ -40,10 +40,11 @@ std::string output_name(const Json& node, const std::string& extension, const st
   const std::filesystem::path path(name);
   if (path.is_absolute() ||
       std::any_of(path.begin(), path.end(), [](const auto& part) { return part == ".."; })) {
-    script_error(source, where, "\"" + name + "\" must be a file name inside the --out directory");
+    script_error(source, where,
+                 "\"" + shortened(name) + "\" must be a file name inside the --out directory");
   }
   if (path.extension() != extension) {
-    script_error(source, where, "\"" + name + "\" must end in " + extension);
+    script_error(source, where, "\"" + shortened(name) + "\" must end in " + extension);
   }
   return name;
 }
@@ -82,8 +83,9 @@ ScriptAction parse_action(const Json& node, std::size_t index, const std::string
   if (verb.empty()) {
     std::string known;
     for (const char* name : kActionNames) known += std::string(known.empty() ? "" : ", ") + name;
-    script_error(source, at,
-                 "unknown action \"" + node.begin().key() + "\" (actions: " + known + ")");
+    script_error(
+        source, at,
+        "unknown action \"" + shortened(node.begin().key()) + "\" (actions: " + known + ")");
   }
   for (const auto& [key, value] : node.items()) {
     if (key != verb && !(verb == "set" && key == "value")) {
@@ -104,7 +106,7 @@ ScriptAction parse_action(const Json& node, std::size_t index, const std::string
       for (const Parameter& q : parameters()) keys.push_back(q.key);
       const std::string near = nearest_key(a.name, keys);
       script_error(source, a.where,
-                   "unknown parameter '" + a.name + "'" +
+                   "unknown parameter '" + shortened(a.name) + "'" +
                        (near.empty() ? std::string(" (felis parameters lists them)")
                                      : " (did you mean '" + near + "'?)"));
     }
@@ -136,8 +138,14 @@ ScriptAction parse_action(const Json& node, std::size_t index, const std::string
         arg["input"] > 3) {
       script_error(source, a.where + "/input", "expected the input 1, 2 or 3 (u1, u2, u3)");
     }
-    if (!arg.contains("knot") || !arg["knot"].is_number_integer() || arg["knot"] < 0) {
-      script_error(source, a.where + "/knot", "expected a knot index ≥ 0");
+    // No spline has more than kMaxSplineIntervals + 1 knots; a larger index must not wrap
+    // around in the int below (99999999999 read as 1215752191).
+    if (!arg.contains("knot") || !arg["knot"].is_number_integer() || arg["knot"] < 0 ||
+        arg["knot"] > kMaxSplineIntervals) {
+      script_error(source, a.where + "/knot",
+                   "expected a knot index in [0, " + std::to_string(kMaxSplineIntervals) +
+                       "], got " +
+                       shortened(arg.contains("knot") ? arg["knot"].dump() : "nothing"));
     }
     if (!arg.contains("value") || !arg["value"].is_number() ||
         !std::isfinite(arg["value"].get<double>())) {
@@ -182,13 +190,14 @@ ScriptAction parse_action(const Json& node, std::size_t index, const std::string
       } else if (tokens[i] == "alt") {
         a.alt = true;
       } else {
-        script_error(source, a.where, "unknown modifier \"" + tokens[i] + "\" (ctrl, shift, alt)");
+        script_error(source, a.where,
+                     "unknown modifier \"" + shortened(tokens[i]) + "\" (ctrl, shift, alt)");
       }
     }
     a.key = key_index(tokens.back());
     if (a.key < 0) {
       script_error(source, a.where,
-                   "unknown key \"" + tokens.back() +
+                   "unknown key \"" + shortened(tokens.back()) +
                        "\" (a letter, space, enter, escape, tab, backspace, delete, arrows, home, "
                        "end, f1, f5)");
     }

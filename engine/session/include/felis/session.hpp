@@ -26,6 +26,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -142,12 +143,25 @@ std::optional<double> parse_angle(std::string_view text);
 // or file name quoted in a message keeps the message on one line.
 std::string printable(std::string_view text);
 
+// At most this many characters (code points) of a key, a value or a pointer token are quoted in a
+// message, then "…": a 10 MB key must not make a 20 MB message.
+inline constexpr std::size_t kMaxQuotedChars = 60;
+// text cut after max_chars code points, with "…" appended when something was cut.
+std::string shortened(std::string_view text, std::size_t max_chars = kMaxQuotedChars);
+
+// Deepest nesting of arrays and objects in any JSON Felis reads. A session nests 5 deep
+// (/result/swarm/positions/i/k) and the workbench's "ui" object a few levels; 64 leaves room
+// while every recursive walk of a document (dump, copy, compare, search) stays far from the end of
+// the stack, where 100000 levels crashed.
+inline constexpr int kMaxJsonDepth = 64;
+
 // A key as one token of a JSON pointer (RFC 6901): '~' becomes "~0" and '/' becomes "~1".
 std::string json_pointer_token(std::string_view key);
 
 // Parses JSON text as every Felis file is read. Throws SessionError(source_name, path, message):
-// invalid JSON with its line and column, a number beyond a double's range with its JSON path when
-// the rest parses, a key repeated in an object with its path.
+// invalid JSON with its line and column, nesting deeper than kMaxJsonDepth with the line and
+// column where it goes deeper, a number beyond a double's range with its JSON path when the rest
+// parses, a key repeated in an object with its path.
 Json parse_json(std::string_view text, const std::string& source_name);
 
 // Reads and validates a session. Every error is a SessionError with the JSON path; invalid JSON
