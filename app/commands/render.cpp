@@ -212,7 +212,18 @@ void add_render_command(CLI::App& app, Context& context) {
                    "OUT.png; with --animate a folder of PNG frames, OUT.gif or OUT.mp4")
       ->required();
   command->add_option("--size", options->size, "Image size WIDTHxHEIGHT")->capture_default_str();
-  command->add_option("--time", options->time, "Instant shown [s] (default: the end, T)");
+  // Checked on the text as typed: 1e400 would otherwise be reported as "inf".
+  command->add_option("--time", options->time, "Instant shown [s] (default: the end, T)")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            double value = 0.0;
+            const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+            if (ec != std::errc() || end != text.data() + text.size() || !std::isfinite(value)) {
+              return "expected a number of seconds, got " + shortened(text);
+            }
+            return {};
+          },
+          "SECONDS"));
   command
       ->add_option("--view", options->view,
                    "dashboard, robot, torques, angles, euler, rates or convergence")

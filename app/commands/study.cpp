@@ -70,15 +70,16 @@ std::vector<std::uint64_t> parse_seed_range(const std::string& text) {
     if (part.empty() || part.find_first_not_of("0123456789") != std::string::npos ||
         part.size() > 19) {
       throw SessionError("", "--seeds",
-                         "expected a..b with seeds in [0, 10^19), got '" + text + "'");
+                         "expected a..b with seeds in [0, 10^19), got '" + shortened(text) + "'");
     }
     return std::stoull(part);
   };
   const std::uint64_t first = number(text.substr(0, dots));
   const std::uint64_t last = dots == std::string::npos ? first : number(text.substr(dots + 2));
   if (last < first || last - first >= 100000) {
-    throw SessionError("", "--seeds",
-                       "expected a..b with a <= b and at most 100000 seeds, got '" + text + "'");
+    throw SessionError(
+        "", "--seeds",
+        "expected a..b with a <= b and at most 100000 seeds, got '" + shortened(text) + "'");
   }
   std::vector<std::uint64_t> seeds;
   for (std::uint64_t s = first; s <= last; ++s) seeds.push_back(s);
@@ -481,13 +482,14 @@ std::vector<double> parse_tau_range(const std::string& text, int steps) {
     char* end = nullptr;
     const double v = std::strtod(part.c_str(), &end);
     if (part.empty() || end != part.c_str() + part.size() || !std::isfinite(v) || v <= 0.0) {
-      throw SessionError("", "--tau", "expected a..b with numbers 0 < a <= b, got '" + text + "'");
+      throw SessionError("", "--tau",
+                         "expected a..b with numbers 0 < a <= b, got '" + shortened(text) + "'");
     }
     return v;
   };
   const double a = number(text.substr(0, dots));
   const double b = dots == std::string::npos ? a : number(text.substr(dots + 2));
-  if (b < a) throw SessionError("", "--tau", "expected a <= b, got '" + text + "'");
+  if (b < a) throw SessionError("", "--tau", "expected a <= b, got '" + shortened(text) + "'");
   std::vector<double> out;
   for (int k = 0; k < steps; ++k) {
     out.push_back(steps == 1 ? a : a * std::pow(b / a, static_cast<double>(k) / (steps - 1)));
@@ -757,15 +759,17 @@ void run_duration_study(const DurationOptions& options, Context& context) {
     char* end = nullptr;
     const double v = std::strtod(part.c_str(), &end);
     if (part.empty() || end != part.c_str() + part.size() || !std::isfinite(v) || v <= 0.0) {
-      throw SessionError("", "--T",
-                         "expected a..b with times 0 < a <= b [s], got '" + options.duration + "'");
+      throw SessionError(
+          "", "--T",
+          "expected a..b with times 0 < a <= b [s], got '" + shortened(options.duration) + "'");
     }
     return v;
   };
   const std::size_t dots = options.duration.find("..");
   const double a = parse(options.duration.substr(0, dots));
   const double b = dots == std::string::npos ? a : parse(options.duration.substr(dots + 2));
-  if (b < a) throw SessionError("", "--T", "expected a <= b, got '" + options.duration + "'");
+  if (b < a)
+    throw SessionError("", "--T", "expected a <= b, got '" + shortened(options.duration) + "'");
   // Every T a whole number of RK4 steps: rounded to a multiple of dt, duplicates dropped.
   std::vector<double> durations;
   for (int k = 0; k < options.steps; ++k) {

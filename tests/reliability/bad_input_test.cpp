@@ -482,6 +482,16 @@ const std::vector<BadInput>& cases() {
        {"simulate", "bad.json", "--set", "problem.dt=" + std::string(100000, '9')},
        "felis: error: --set problem.dt: expected a number in (0, 10], got \"" +
            std::string(60, '9') + "…\""},
+      {"long-range-option",
+       good_file(),
+       {"study", "penalty", "bad.json", "--tau", std::string(500, '1'), "--out", "out"},
+       "felis: error: --tau: expected a..b with numbers 0 < a <= b, got '" + std::string(60, '1') +
+           "…'"},
+      {"time-beyond-double",
+       good_file(),
+       {"render", "bad.json", "--time", "1e400", "-o", "x.png"},
+       "felis: error: render: --time: expected a number of seconds, got 1e400 (felis render "
+       "--help shows its usage)"},
       {"collect-duplicate-file",
        study_folder(
            1, [](StudyFolder& s) { s.manifest["points"].push_back(s.manifest["points"][0]); }),
