@@ -21,6 +21,9 @@ namespace felis {
 
 // Largest particles × dimension accepted (each of the swarm's four matrices: 80 MB).
 inline constexpr double kMaxSwarmValues = 1e7;
+// Throws std::invalid_argument when a swarm of this size exceeds kMaxSwarmValues (Pso's
+// initialise and step check it; a session's validation calls it so that what loads can run).
+void check_swarm_size(int dimension, int particles);
 
 // Hard limit on every position and velocity component (N·m). A million times the widest box the
 // parameter table allows (±1e6), so a convergent run never meets it and stays bit-identical; a

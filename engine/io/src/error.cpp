@@ -26,7 +26,37 @@ std::string printable(std::string_view text) {
   return out;
 }
 
+std::string shortened(std::string_view text, std::size_t max_chars) {
+  std::size_t chars = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    // A UTF-8 continuation byte (10xxxxxx) belongs to the code point before it.
+    if ((static_cast<unsigned char>(text[i]) & 0xC0) == 0x80) continue;
+    if (chars++ == max_chars) return std::string(text.substr(0, i)) + "…";
+  }
+  return std::string(text);
+}
+
 namespace {
+
+// The longest message a SessionError shows (the longest written one is under 200 characters): a
+// message that quotes input without shortening it still stays one short line.
+constexpr std::size_t kMaxMessageChars = 400;
+
+// A JSON pointer for reading: every token shortened, so a 10 MB key shows as 60 characters.
+std::string readable_pointer(std::string_view path) {
+  std::string out;
+  std::size_t start = 0;
+  while (start <= path.size()) {
+    const std::size_t slash = path.find('/', start);
+    const std::size_t end = slash == std::string_view::npos ? path.size() : slash;
+    out += shortened(path.substr(start, end - start));
+    if (slash == std::string_view::npos) break;
+    out += '/';
+    start = slash + 1;
+  }
+  return out;
+}
+
 
 std::string join_error(const std::string& source, const std::string& path,
                        const std::string& message) {
@@ -38,12 +68,14 @@ std::string join_error(const std::string& source, const std::string& path,
 
 }  // namespace
 
-// What the user reads is one line whatever the input held: control characters of a key, a value
-// or a file name are shown escaped. path() stays the exact pointer.
+// What the user reads is one short line whatever the input held: control characters of a key, a
+// value or a file name are shown escaped, long pointer tokens and messages shortened. path() stays
+// the exact pointer.
 SessionError::SessionError(std::string source, std::string path, std::string message)
-    : std::runtime_error(join_error(printable(source), printable(path), printable(message))),
+    : std::runtime_error(join_error(printable(source), printable(readable_pointer(path)),
+                                    printable(shortened(message, kMaxMessageChars)))),
       source_(std::move(source)),
       path_(std::move(path)),
-      message_(printable(message)) {}
+      message_(printable(shortened(message, kMaxMessageChars))) {}
 
 }  // namespace felis

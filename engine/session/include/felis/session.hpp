@@ -26,6 +26,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -123,12 +124,19 @@ const std::vector<std::string>& optimizer_methods();
 // "0.5π". Returns nullopt when the text is not one of these.
 std::optional<double> parse_angle(std::string_view text);
 
+// Deepest nesting of arrays and objects in any JSON Felis reads. A session nests 5 deep
+// (/result/swarm/positions/i/k) and the workbench's "ui" object a few levels; 64 leaves room
+// while every recursive walk of a document (dump, copy, compare, search) stays far from the end of
+// the stack, where 100000 levels crashed.
+inline constexpr int kMaxJsonDepth = 64;
+
 // A key as one token of a JSON pointer (RFC 6901): '~' becomes "~0" and '/' becomes "~1".
 std::string json_pointer_token(std::string_view key);
 
 // Parses JSON text as every Felis file is read. Throws SessionError(source_name, path, message):
-// invalid JSON with its line and column, a number beyond a double's range with its JSON path when
-// the rest parses, a key repeated in an object with its path.
+// invalid JSON with its line and column, nesting deeper than kMaxJsonDepth with the line and
+// column where it goes deeper, a number beyond a double's range with its JSON path when the rest
+// parses, a key repeated in an object with its path.
 Json parse_json(std::string_view text, const std::string& source_name);
 
 // Reads and validates a session. Every error is a SessionError with the JSON path; invalid JSON

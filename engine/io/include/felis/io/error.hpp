@@ -2,6 +2,7 @@
 // disk. The felis command answers it with one line on stderr and exit code 2.
 #pragma once
 
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -29,5 +30,11 @@ class SessionError : public std::runtime_error {
 // text with its control characters escaped as JSON escapes them ("\n", "\u001f"): a key, value
 // or file name quoted in a message keeps the message on one line.
 std::string printable(std::string_view text);
+
+// At most this many characters (code points) of a key, a value or a pointer token are quoted in a
+// message, then "…": a 10 MB key must not make a 20 MB message.
+inline constexpr std::size_t kMaxQuotedChars = 60;
+// text cut after max_chars code points, with "…" appended when something was cut.
+std::string shortened(std::string_view text, std::size_t max_chars = kMaxQuotedChars);
 
 }  // namespace felis
