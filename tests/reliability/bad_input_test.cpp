@@ -531,8 +531,9 @@ const std::vector<BadInput>& cases() {
        good_file(),
        {"optimize", "bad.json", "--method", "pso+polish", "--set", "problem.integrator=dopri5",
         "--iterations", "5"},
-       "felis: error: bad.json: /optimizer: exact gradients are those of the RK4 discretisation, "
-       "but the problem's integrator is dopri5: set integrator to rk4 to polish"},
+       "felis: error: --set optimizer.method: the session is invalid with this value: "
+       "/optimizer/method: \"pso+polish\" polishes with the gradients of the RK4 steps, but "
+       "problem.integrator is dopri5: use rk4 or the method \"pso\""},
       // [SECTION] round two: memory and time
       // dopri5 at rtol = atol = 1e-14 over T = 1000 s stored samples past 3.7 GB with 1e9 steps.
       {"dopri5-max-steps",
