@@ -196,6 +196,15 @@ void run_optimize(const OptimizeOptions& options, Context& context) {
   if (!options.method.empty()) apply_setting(session, "optimizer.method=" + options.method);
   const int iterations =
       options.iterations_option->count() > 0 ? options.iterations : session.optimizer.iterations;
+  // What is written must load: a session keeps at most kMaxIterations iterations.
+  const int stored = session.result && session.result->swarm ? session.result->swarm->iteration : 0;
+  if (session.optimizer.method != "polish" &&
+      static_cast<long long>(stored) + iterations > kMaxIterations) {
+    throw SessionError("--iterations", "",
+                       format("the session holds %d iterations; %d more would pass the %d a "
+                              "session keeps (start again with --restart)",
+                              stored, iterations, kMaxIterations));
+  }
   check_writable(output);
 
   // From here until the summary is written, signals ask the run to stop and save, and a closed
@@ -249,7 +258,7 @@ void add_optimize_command(CLI::App& app, Context& context) {
           ->add_option("--iterations", options->iterations,
                        "Iterations to run now (default: optimizer.iterations); a stored swarm "
                        "continues for this many more")
-          ->check(CLI::Range(0, 10'000'000));
+          ->check(CLI::Range(0, kMaxIterations));
   options->seed_option =
       command
           ->add_option("--seed", options->seed,

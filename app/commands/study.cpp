@@ -402,7 +402,9 @@ void report_seeds(const std::vector<SeedResult>& results, const Session& base,
     csv << r.seed << ',' << r.cost << ',' << r.pso_cost << ',' << r.energy << ',' << r.terminal
         << ',' << r.max_error << ',' << r.evaluations << ',' << r.seconds << '\n';
   }
-  write_file_atomic(dir / "seeds.csv", csv.str());
+  // Committed after the plot: a plot that cannot be written (a full disk) leaves no new CSV.
+  io::AtomicFile csv_file(dir / "seeds.csv");
+  csv_file.write(csv.str());
 
   std::ostream& out = *context.out;
   const bool with_pso = method != Method::kPolish;
@@ -425,13 +427,14 @@ void report_seeds(const std::vector<SeedResult>& results, const Session& base,
   stats("energy", &SeedResult::energy);
   stats("time [s]", &SeedResult::seconds);
   if (is_table_one(base)) out << format("  (paper: J = %.2f from one run)\n", kPaperCost);
-  out << "wrote " << (dir / "seeds.csv").string() << '\n';
 #if FELIS_WITH_UI
   write_seeds_plot(results, to_string(method), with_pso, is_table_one(base), dir / "seeds.png");
   out << "wrote " << (dir / "seeds.png").string() << '\n';
 #else
   out << "(no plot: this felis was built without the UI)\n";
 #endif
+  csv_file.commit();
+  out << "wrote " << (dir / "seeds.csv").string() << '\n';
 }
 
 void run_seeds_study(const StudyOptions& options, Context& context) {
@@ -534,7 +537,9 @@ void report_penalty(const std::vector<PenaltyPoint>& points, const Session& sess
   const Evaluation c = problem.evaluate(constrained.point);
   csv << "inf," << c.energy << ',' << c.energy << ',' << c.terminal_error.norm() << ','
       << constrained.constraint_violation << '\n';
-  write_file_atomic(dir / "penalty.csv", csv.str());
+  // Committed after the plot: a plot that cannot be written (a full disk) leaves no new CSV.
+  io::AtomicFile csv_file(dir / "penalty.csv");
+  csv_file.write(csv.str());
 
   std::ostream& out = *context.out;
   out << headline;
@@ -545,7 +550,6 @@ void report_penalty(const std::vector<PenaltyPoint>& points, const Session& sess
   }
   out << format("  x(T) = x_f (slsqp): energy %.4f, constraint violation %.3g (%s)\n",
                 constrained.energy, constrained.constraint_violation, constrained.status.c_str());
-  out << "wrote " << (dir / "penalty.csv").string() << '\n';
 #if FELIS_WITH_UI
   ui::PlotSpec spec;
   spec.title = "Energy against terminal error as tau varies (eq. 9)";
@@ -577,6 +581,8 @@ void report_penalty(const std::vector<PenaltyPoint>& points, const Session& sess
 #else
   out << "(no plot: this felis was built without the UI)\n";
 #endif
+  csv_file.commit();
+  out << "wrote " << (dir / "penalty.csv").string() << '\n';
 }
 
 // Energy against terminal error as τ varies (the trade-off behind eq. 9), next to the optimum of
@@ -698,7 +704,9 @@ void report_duration(const std::vector<DurationPoint>& points, const std::string
         << (p.reachable ? "true" : "false") << ',' << p.seed << ',' << p.reached << ',' << p.starts
         << '\n';
   }
-  write_file_atomic(dir / "duration.csv", csv.str());
+  // Committed after the plot: a plot that cannot be written (a full disk) leaves no new CSV.
+  io::AtomicFile csv_file(dir / "duration.csv");
+  csv_file.write(csv.str());
 
   std::ostream& out = *context.out;
   out << headline;
@@ -710,7 +718,6 @@ void report_duration(const std::vector<DurationPoint>& points, const std::string
                   p.violation, p.max_torque, p.reachable ? "yes" : "no", p.reached, p.starts,
                   static_cast<unsigned long long>(p.seed));
   }
-  out << "wrote " << (dir / "duration.csv").string() << '\n';
 #if FELIS_WITH_UI
   ui::PlotSpec spec;
   spec.title = "Lowest energy of the flip x(T) = x_f against T (reachable points, best of " +
@@ -734,6 +741,8 @@ void report_duration(const std::vector<DurationPoint>& points, const std::string
 #else
   out << "(no plot: this felis was built without the UI)\n";
 #endif
+  csv_file.commit();
+  out << "wrote " << (dir / "duration.csv").string() << '\n';
 }
 
 std::string duration_headline(const std::string& source, const Session& session, std::size_t times,
@@ -933,7 +942,7 @@ void add_common_study_options(CLI::App* cmd, CommonStudyOptions& options, const 
   options.iterations_option =
       cmd->add_option("--iterations", options.iterations,
                       "PSO iterations per " + point + " (default: optimizer.iterations)")
-          ->check(CLI::Range(0, 10'000'000));
+          ->check(CLI::Range(0, kMaxIterations));
   cmd->add_option(
          "--threads", options.threads,
          (point == "seed" ? "Seeds" : "Points") + std::string(" run at once (0: all cores)"))

@@ -275,7 +275,7 @@ TEST_F(Cli, InterruptSavesAResumableSession) {
     ::dup2(fd, STDERR_FILENO);
     ::dup2(null, STDOUT_FILENO);
     ::execl(FELIS_BINARY, FELIS_BINARY, "optimize", preset("paper.json").c_str(), "-o",
-            session.c_str(), "--iterations", "10000000", "--threads", "1", nullptr);
+            session.c_str(), "--iterations", "1000000", "--threads", "1", nullptr);
     ::_exit(127);
   }
   // Signal once the run has started (its handler is installed before that line is written).
@@ -294,7 +294,7 @@ TEST_F(Cli, InterruptSavesAResumableSession) {
   const json saved = json::parse(read_text(session));
   const int done = saved["result"]["swarm"]["iteration"].get<int>();
   EXPECT_GT(done, 0);
-  EXPECT_LT(done, 10000000);
+  EXPECT_LT(done, 1000000);
   // Continuing to `done + 3` equals running `done + 3` iterations in one go.
   ASSERT_EQ(felis("optimize '" + session + "' --iterations 3").exit_code, 0);
   ASSERT_EQ(felis("optimize '" + preset("paper.json") + "' -o '" + path("whole.json") +

@@ -362,12 +362,12 @@ const std::vector<BadInput>& cases() {
       {"iterations-negative",
        good_file(),
        {"optimize", "bad.json", "--iterations", "-5"},
-       "felis: error: optimize: --iterations: Value -5 not in range 0 to 10000000 (felis optimize "
+       "felis: error: optimize: --iterations: Value -5 not in range 0 to 1000000 (felis optimize "
        "--help shows its usage)"},
       {"iterations-not-a-number",
        good_file(),
        {"optimize", "bad.json", "--iterations", "many"},
-       "felis: error: optimize: --iterations: Value many not in range 0 to 10000000 (felis "
+       "felis: error: optimize: --iterations: Value many not in range 0 to 1000000 (felis "
        "optimize --help shows its usage)"},
       {"threads-too-many",
        good_file(),
@@ -613,6 +613,11 @@ const std::vector<BadInput>& cases() {
        "--out"},
 #endif
       // [SECTION] round two: outputs and the safe writer
+      {"iterations-beyond-what-a-session-keeps",
+       good_file(),
+       {"optimize", "bad.json", "--iterations", "1000001"},
+       "felis: error: optimize: --iterations: Value 1000001 not in range 0 to 1000000 (felis "
+       "optimize --help shows its usage)"},
       {"output-empty-name",
        good_file(),
        {"optimize", "bad.json", "--iterations", "1", "-o", ""},

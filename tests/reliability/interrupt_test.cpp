@@ -192,7 +192,7 @@ TEST_P(InterruptTest, SavesASessionThatContinuesExactly) {
   // Far more iterations than can finish before the signal.
   const auto interrupted =
       run_program(FELIS_BINARY,
-                  {"optimize", "paper.json", "--iterations", "10000000", "-o", "interrupted.json"},
+                  {"optimize", "paper.json", "--iterations", "1000000", "-o", "interrupted.json"},
                   folder, false, std::chrono::seconds(300), 1000, signal_number, "Ctrl-C");
   ASSERT_FALSE(interrupted.timed_out) << "felis did not stop on the signal";
   // What shells give for a process the signal ended: 128 + its number (130 SIGINT, 143 SIGTERM).
@@ -203,7 +203,7 @@ TEST_P(InterruptTest, SavesASessionThatContinuesExactly) {
   ASSERT_TRUE(saved.result && saved.result->swarm);
   const int done = saved.result->swarm->iteration;
   EXPECT_GT(done, 0);
-  EXPECT_LT(done, 10000000);
+  EXPECT_LT(done, 1000000);
   EXPECT_EQ(saved.result->iterations, done);
 
   // Continue the interrupted run, and run the same total without interruption.

@@ -316,7 +316,7 @@ TEST(SessionErrors, OutOfRangeValues) {
       {"/problem/x0/5", 1.6, "/problem/x0/5", "(-π/2, π/2)"},
       {"/problem/x0/0", "7pi/", "/problem/x0/0", "or an angle such as"},
       {"/model/nu", 0.0, "/model/nu", "(0, 1000]"},
-      {"/optimizer/iterations", -1, "/optimizer/iterations", "[0, 10000000]"},
+      {"/optimizer/iterations", -1, "/optimizer/iterations", "[0, 1000000]"},
       {"/optimizer/pso/init_low", 9.0, "/optimizer/pso/init_high", "> init_low"},
       {"/optimizer/pso/bound_low", -3.0, "/optimizer/pso/bound_high", "both numbers"},
       {"/problem/dopri5/rtol", 0.0, "/problem/dopri5/rtol", "(0, 1)"},

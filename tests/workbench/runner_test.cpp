@@ -137,12 +137,12 @@ TEST(Runner, EditsApplyFromTheNextIterationAndSizeChangesAskForARestart) {
 TEST(Runner, StopAndReset) {
   const Session session = small_session();
   OptimiserRunner runner(session);
-  runner.send(command(RunCommandKind::kOptimise, 10'000'000));
+  runner.send(command(RunCommandKind::kOptimise, kMaxIterations));
   runner.send(command(RunCommandKind::kStop));
   ASSERT_TRUE(runner.wait_idle(60.0));
   auto run = runner.snapshot();
   EXPECT_FALSE(run->running);
-  EXPECT_LT(run->iteration(), 10'000'000);
+  EXPECT_LT(run->iteration(), kMaxIterations);
   runner.send(command(RunCommandKind::kResetSwarm));
   ASSERT_TRUE(runner.wait_idle(60.0));
   run = runner.snapshot();

@@ -87,7 +87,7 @@ TEST(ScriptParse, EveryErrorNamesTheAction) {
   EXPECT_EQ(script_error(R"([{"frames": 10001}])"),
             "s.json: /0/frames: expected an integer in [1, 10000]");
   EXPECT_EQ(script_error(R"([{"wait_iterations": 10000001}])"),
-            "s.json: /0/wait_iterations: expected an integer in [1, 10000000]");
+            "s.json: /0/wait_iterations: expected an integer in [1, 1000000]");
   EXPECT_EQ(parse_script(R"([{"frames": 10000}])", "s.json").at(0).count, 10000);
   // Valid values of every kind parse.
   const auto ok = parse_script(

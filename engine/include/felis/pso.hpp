@@ -63,6 +63,10 @@ void validate(const PsoSettings& settings);
 [[nodiscard]] bool in_stability_region(const PsoSettings& settings);
 
 // The whole state of a run. Column i of each matrix is particle i.
+// The most iterations a swarm, and so a session, holds: its history is two numbers an iteration
+// (≈ 40 MB written at the limit), which keeps every session within what a load reads (64 MiB).
+inline constexpr int kMaxIterations = 1'000'000;
+
 struct Swarm {
   int iteration = 0;               // completed iterations after the initial evaluation
   std::uint64_t seed = 1;          // the counter-based generator's key; with iteration, its state

@@ -104,6 +104,10 @@ bool begin_run(const FlipProblem& problem, const MethodSettings& settings, Metho
                const std::atomic<bool>* stop) {
   validate(settings);
   require(iterations >= 0, "iterations must be >= 0, got " + std::to_string(iterations));
+  require(static_cast<long long>(state.swarm.iteration) + iterations <= kMaxIterations,
+          "the run would reach " +
+              std::to_string(static_cast<long long>(state.swarm.iteration) + iterations) +
+              " iterations, more than the " + std::to_string(kMaxIterations) + " a session keeps");
   // A problem the polish cannot take is refused now, not after the PSO phase has run.
   if (uses_polish(settings.method)) (void)make_sensitivity_workspace(problem);
   if (iterations == 0 && !start && !state.empty() && state.method == settings.method &&

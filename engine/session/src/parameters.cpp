@@ -308,7 +308,7 @@ std::vector<Parameter> build_table() {
       false, [](const Session& s) -> ParameterValue { return s.optimizer.method; },
       [](Session& s, const ParameterValue& v) { s.optimizer.method = std::get<std::string>(v); }));
   rows.push_back(integer_parameter(
-      "optimizer.iterations", defaults.optimizer.iterations, 0, 10'000'000,
+      "optimizer.iterations", defaults.optimizer.iterations, 0, kMaxIterations,
       "Iterations one `felis optimize` runs (a stored swarm continues for this many more)", false,
       [](const Session& s) -> ParameterValue { return integer(s.optimizer.iterations); },
       [](Session& s, const ParameterValue& v) { s.optimizer.iterations = as_int(v); }));

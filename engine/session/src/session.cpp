@@ -974,6 +974,11 @@ void validate_session(const Session& session, const std::string& source_name) {
   if (session.result && session.result->swarm) {
     const Swarm& s = *session.result->swarm;
     const std::string path = "/result/swarm";
+    if (s.iteration > kMaxIterations) {
+      reader.fail(path + "/iteration", "expected at most " + std::to_string(kMaxIterations) +
+                                           " iterations (the most a session keeps), got " +
+                                           std::to_string(s.iteration));
+    }
     const int dimension = kInputDim * free_values_per_input(c);
     if (s.dimension() != dimension) {
       reader.fail(path + "/positions/0",

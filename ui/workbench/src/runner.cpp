@@ -169,6 +169,12 @@ void OptimiserRunner::begin(int iterations, bool fresh) {
   const int pending = active_ && uses_pso(state_.method) && !state_.swarm.empty()
                           ? std::max(0, state_.pso_target - state_.swarm.iteration)
                           : 0;
+  // A session keeps at most kMaxIterations iterations (what is saved must load): a run stops there.
+  if (uses_pso(method_.method)) {
+    const long long room =
+        static_cast<long long>(kMaxIterations) - state_.swarm.iteration - pending;
+    iterations = static_cast<int>(std::clamp<long long>(iterations, 0, std::max(0LL, room)));
+  }
   try {
     const auto clock = Clock::now();
     begin_run(*problem_, method_, state_, iterations + pending, start);

@@ -72,7 +72,7 @@ struct ScriptAction {
 // and a run is waited for with "wait" or "wait_iterations". 10^7 frames played for about 16 h.
 inline constexpr int kMaxScriptFrames = 10'000;
 // A run has at most 10,000,000 iterations (optimizer.iterations); more could never be waited for.
-inline constexpr int kMaxScriptIterations = 10'000'000;
+inline constexpr int kMaxScriptIterations = kMaxIterations;
 
 // Reads and checks a script; errors are SessionError(source, "/3/set", "unknown parameter …").
 std::vector<ScriptAction> parse_script(std::string_view text, const std::string& source);
