@@ -201,6 +201,29 @@ TEST_F(OutputsTest, AnInterruptedAnimationLeavesNoTemporaryFileAndNoFfmpeg) {
   ::prctl(PR_SET_CHILD_SUBREAPER, 0);
 }
 
+TEST_F(OutputsTest, AnAnimationIsWrittenWhenFelisStartsWithOnlyItsThreeStreams) {
+  // From a shell, felis starts with descriptors 0-2 only, so the temporary file is descriptor 3,
+  // the one ffmpeg is told to write: dup2(3, 3) kept its close-on-exec flag and every GIF and MP4
+  // failed with "file:/dev/fd/3: No such file or directory". (run_program's own descriptors hid
+  // it: they hold 3.)
+  for (const std::string name : {"flip.gif", "flip.mp4"}) {
+    const auto outcome =
+        run_program("/bin/sh",
+                    {"-c", "exec 3>&- 4>&- 5>&- 6>&- 7>&- 8>&- 9>&-; exec \"$0\" \"$@\"",
+                     FELIS_BINARY, "render", "paper.json", "--animate", "--fps", "1", "--size",
+                     "160x100", "-o", name, "--backend", "headless"},
+                    dir);
+    EXPECT_EQ(outcome.exit_code, 0) << outcome.err;
+    const std::string bytes = felis::reliability::read_bytes(dir / name);
+    if (name == "flip.gif") {
+      EXPECT_EQ(bytes.substr(0, 4), "GIF8");
+    } else {
+      EXPECT_TRUE(bytes.size() >= 8 && bytes.compare(4, 4, "ftyp") == 0) << "not an MP4";
+    }
+  }
+  EXPECT_EQ(names(dir), (std::vector<std::string>{"flip.gif", "flip.mp4", "paper.json"}));
+}
+
 TEST_F(OutputsTest, FramesReplaceAnEarlierRunsFramesWhole) {
   const std::vector<std::string> base = {"render", "paper.json", "--animate", "--size",   "160x100",
                                          "-o",     "frames",     "--backend", "headless", "--fps"};

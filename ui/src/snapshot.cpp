@@ -101,7 +101,13 @@ class Encoder {
       ::prctl(PR_SET_PDEATHSIG, SIGKILL);
       if (::getppid() != parent) ::_exit(127);
       ::dup2(pipe_fds[0], 0);
-      ::dup2(output_fd, 3);  // dup2 clears close-on-exec on the copy
+      // dup2 clears close-on-exec on the copy, but dup2(3, 3) does nothing: from a shell, with
+      // only 0-2 open, the temporary file is 3 itself and keeps its flag.
+      if (output_fd == 3) {
+        ::fcntl(3, F_SETFD, 0);
+      } else {
+        ::dup2(output_fd, 3);
+      }
       if (messages_ >= 0) ::dup2(messages_, 2);
       ::execv(ffmpeg.c_str(), argv.data());
       ::_exit(127);
