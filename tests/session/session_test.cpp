@@ -421,6 +421,25 @@ TEST_F(AtomicSave, FailureLeavesEverythingAsItWas) {
   EXPECT_EQ(entries(), std::vector<std::string>{"blocked.json"});
 }
 
+TEST_F(AtomicSave, NeverWritesASessionTooLargeToLoad) {
+  // A session that loads can dump larger than the 64 MiB a read allows (a control character is
+  // written as \u0001, a dense ui array gains ", " per value): optimised in place, a 64 MiB
+  // session with a ui block was written as 96 MiB that no command could load again.
+  const std::filesystem::path path = folder_ / "s.json";
+  save_session_atomic(Session{}, path);
+  const std::string before = read_text(path);
+  Session session;
+  session.description.assign(12u << 20, '\x01');  // 12 MiB, 72 MiB once escaped
+  try {
+    save_session_atomic(session, path);
+    EXPECT_NO_THROW(load_session(path)) << "a save wrote what no load reads";
+  } catch (const SessionError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than 64 MiB"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(read_text(path), before);
+  EXPECT_EQ(entries(), std::vector<std::string>{"s.json"});
+}
+
 TEST(Presets, AllValidateAndDescribeThemselves) {
   for (const std::string name :
        {"paper.json", "paper-table-target.json", "paper-replay.json", "fourier.json"}) {

@@ -887,7 +887,17 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
 
 void save_session_atomic(const Session& session, const std::filesystem::path& path,
                          const io::Inputs& inputs) {
-  io::write_file(path, dump_session(session), inputs);
+  const std::string text = dump_session(session);
+  // The dump can outgrow what it was read from (control characters escaped as \u0001, ", "
+  // between a ui array's values) or the cap altogether (a stored swarm of 3000 particles in 2997
+  // dimensions is 517 MiB): a session no read accepts would be lost work, so none is written.
+  if (text.size() > io::kMaxSessionBytes) {
+    throw SessionError(path.string(), "",
+                       "cannot write: the session would be " + std::to_string(text.size() >> 20) +
+                           " MiB, more than " + std::to_string(io::kMaxSessionBytes >> 20) +
+                           " MiB, the most a session may hold; nothing written");
+  }
+  io::write_file(path, text, inputs);
 }
 
 // [SECTION] validation
