@@ -42,6 +42,7 @@ void install(int signal_number, void (*handler)(int), struct sigaction* previous
   sigemptyset(&action.sa_mask);
   sigaddset(&action.sa_mask, SIGINT);
   sigaddset(&action.sa_mask, SIGTERM);
+  sigaddset(&action.sa_mask, SIGHUP);
   action.sa_flags = SA_RESTART;
   ::sigaction(signal_number, &action, previous);
 }
@@ -53,12 +54,15 @@ InterruptGuard::InterruptGuard() {
   stop_signal = 0;
   install(SIGINT, on_interrupt, &previous_sigint_);
   install(SIGTERM, on_interrupt, &previous_sigterm_);
+  // A closed terminal (a dropped ssh connection) stops and saves like Ctrl-C.
+  install(SIGHUP, on_interrupt, &previous_sighup_);
   install(SIGPIPE, SIG_IGN, &previous_sigpipe_);
 }
 
 InterruptGuard::~InterruptGuard() {
   ::sigaction(SIGINT, &previous_sigint_, nullptr);
   ::sigaction(SIGTERM, &previous_sigterm_, nullptr);
+  ::sigaction(SIGHUP, &previous_sighup_, nullptr);
   ::sigaction(SIGPIPE, &previous_sigpipe_, nullptr);
 }
 

@@ -40,12 +40,12 @@ std::string format(const char* pattern, ...) __attribute__((format(printf, 1, 2)
 // "[2.4410, -7.4970, …]" with the given printf precision.
 std::string vector_text(const State& v, int precision);
 
-// The signals of a run, while alive. The first SIGINT or SIGTERM raises stop_flag(), which the
-// engine looks at between evaluations: the unfinished iteration (or polish round) is discarded and
-// the session saved, so it continues exactly. A further signal only prints that felis is already
-// stopping and saving: it never ends felis before the save. SIGPIPE is ignored, so a closed stdout
-// or stderr makes writes fail instead of ending felis before the save. The previous dispositions
-// are restored on destruction.
+// The signals of a run, while alive. The first SIGINT, SIGTERM or SIGHUP raises stop_flag(), which
+// the engine looks at between evaluations: the unfinished iteration (or polish round) is discarded
+// and the session saved, so it continues exactly. A further signal only prints that felis is
+// already stopping and saving: it never ends felis before the save. SIGPIPE is ignored, so a closed
+// stdout or stderr makes writes fail instead of ending felis before the save. The previous
+// dispositions are restored on destruction.
 class InterruptGuard {
  public:
   InterruptGuard();
@@ -62,6 +62,7 @@ class InterruptGuard {
  private:
   struct sigaction previous_sigint_ {};
   struct sigaction previous_sigterm_ {};
+  struct sigaction previous_sighup_ {};
   struct sigaction previous_sigpipe_ {};
 };
 

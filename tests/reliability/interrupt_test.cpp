@@ -248,9 +248,12 @@ TEST_P(InterruptTest, DuringTheSwarmsInitialisationWritesNothing) {
   fs::remove_all(folder);
 }
 
-INSTANTIATE_TEST_SUITE_P(Signals, InterruptTest, ::testing::Values(SIGINT, SIGTERM),
+// SIGHUP: the terminal closed (an ssh connection dropped); it used to end felis without saving.
+INSTANTIATE_TEST_SUITE_P(Signals, InterruptTest, ::testing::Values(SIGINT, SIGTERM, SIGHUP),
                          [](const ::testing::TestParamInfo<int>& param_info) {
-                           return std::string(param_info.param == SIGINT ? "SIGINT" : "SIGTERM");
+                           return std::string(param_info.param == SIGINT    ? "SIGINT"
+                                              : param_info.param == SIGTERM ? "SIGTERM"
+                                                                            : "SIGHUP");
                          });
 
 // Ctrl-C in the middle of an iteration that takes minutes: felis stops within an evaluation and
