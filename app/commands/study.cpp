@@ -173,12 +173,16 @@ int parallel_for(std::size_t n, int requested, const std::function<void(std::siz
   return threads;
 }
 
-std::filesystem::path make_out_dir(const std::string& out_dir, const char* csv_name) {
+// The CSV and its plot (same name, .png) must not replace what the study read: a session named
+// seeds.png given with --out . was overwritten by the plot after the whole study had run.
+std::filesystem::path make_out_dir(const std::string& out_dir, const char* csv_name,
+                                   const io::Inputs& inputs) {
   const std::filesystem::path dir = out_dir;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw SessionError("", "--out", "cannot create " + dir.string() + ": " + ec.message());
-  check_writable(dir / csv_name);
+  check_writable(dir / csv_name, inputs);
+  check_writable((dir / csv_name).replace_extension(".png"), inputs);
   return dir;
 }
 
@@ -228,8 +232,11 @@ std::string shell_quote(const std::string& text) {
 }
 
 void emit_jobs(const std::string& jobs_file, const std::string& study, const Session& base,
-               const std::vector<Session>& points, Json extra, Context& context) {
+               const std::vector<Session>& points, Json extra, const io::Inputs& inputs,
+               Context& context) {
   namespace fs = std::filesystem;
+  // Before anything is made: --emit-jobs naming the session replaced it by the job list.
+  check_writable(jobs_file, inputs);
   const fs::path file = fs::absolute(jobs_file);
   const fs::path dir = file.string() + ".d";
   std::error_code ec;
@@ -237,10 +244,10 @@ void emit_jobs(const std::string& jobs_file, const std::string& study, const Ses
   if (ec) {
     throw SessionError("", "--emit-jobs", "cannot create " + dir.string() + ": " + ec.message());
   }
-  check_writable(file);
+  check_writable(file, inputs);
   const fs::path felis = fs::read_symlink("/proc/self/exe", ec);
   const std::string program = ec ? std::string("felis") : felis.string();
-  save_session_atomic(base, dir / "base.json");
+  save_session_atomic(base, dir / "base.json", inputs);
   Json manifest = Json::object();
   manifest["study"] = study;
   for (auto& [key, value] : extra.items()) manifest[key] = value;
@@ -248,7 +255,7 @@ void emit_jobs(const std::string& jobs_file, const std::string& study, const Ses
   std::ostringstream jobs;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const std::string stem = format("point-%04zu", i);
-    save_session_atomic(points[i], dir / (stem + ".json"));
+    save_session_atomic(points[i], dir / (stem + ".json"), inputs);
     list.push_back({{"session", stem + ".json"},
                     {"output", stem + ".out.json"},
                     {"result", stem + ".result.json"}});
@@ -445,10 +452,12 @@ void run_seeds_study(const StudyOptions& options, Context& context) {
   for (std::size_t i = 0; i < seeds.size(); ++i) points[i].optimizer.pso.seed = seeds[i];
   validate_points(points, options.session_path);
   if (!options.emit_jobs.empty()) {
-    emit_jobs(options.emit_jobs, "seeds", session, points, Json::object(), context);
+    emit_jobs(options.emit_jobs, "seeds", session, points, Json::object(),
+              inputs_of({options.session_path}), context);
     return;
   }
-  const std::filesystem::path dir = make_out_dir(options.out_dir, "seeds.csv");
+  const std::filesystem::path dir =
+      make_out_dir(options.out_dir, "seeds.csv", inputs_of({options.session_path}));
   std::vector<SeedResult> results(seeds.size());
   const int threads = parallel_for(seeds.size(), options.threads, [&](std::size_t i) {
     const PointRun run = run_point(points[i], options.session_path);
@@ -594,10 +603,12 @@ void run_penalty_study(const PenaltyOptions& options, Context& context) {
   for (std::size_t i = 0; i < taus.size(); ++i) sessions[i].problem.penalty = taus[i];
   validate_points(sessions, options.session_path);
   if (!options.emit_jobs.empty()) {
-    emit_jobs(options.emit_jobs, "penalty", session, sessions, Json::object(), context);
+    emit_jobs(options.emit_jobs, "penalty", session, sessions, Json::object(),
+              inputs_of({options.session_path}), context);
     return;
   }
-  const std::filesystem::path dir = make_out_dir(options.out_dir, "penalty.csv");
+  const std::filesystem::path dir =
+      make_out_dir(options.out_dir, "penalty.csv", inputs_of({options.session_path}));
   std::vector<PenaltyPoint> points(taus.size());
   const int threads = parallel_for(taus.size(), options.threads, [&](std::size_t i) {
     points[i] = penalty_row(sessions[i], run_point(sessions[i], options.session_path).state);
@@ -810,10 +821,12 @@ void run_duration_study(const DurationOptions& options, Context& context) {
     extra["starts"] = options.starts;
     extra["flip_times"] = durations.size();
     if (options.torque_limit) extra["torque_limit"] = *options.torque_limit;
-    emit_jobs(options.emit_jobs, "duration", session, sessions, extra, context);
+    emit_jobs(options.emit_jobs, "duration", session, sessions, extra,
+              inputs_of({options.session_path}), context);
     return;
   }
-  const std::filesystem::path dir = make_out_dir(options.out_dir, "duration.csv");
+  const std::filesystem::path dir =
+      make_out_dir(options.out_dir, "duration.csv", inputs_of({options.session_path}));
   std::vector<DurationPoint> rows(sessions.size());
   const int threads = parallel_for(sessions.size(), options.threads, [&](std::size_t i) {
     rows[i] = duration_row(sessions[i], run_point(sessions[i], options.session_path).state,
@@ -849,8 +862,18 @@ void run_collect(const CollectOptions& options, Context& context) {
   if (points.empty()) throw SessionError(where, "/points", "no points");
   const std::string out_dir = options.out_dir.empty() ? dir.string() : options.out_dir;
   const std::string source = "collect " + dir.string();
+  // Every file collect read: a study.json naming an output seeds.csv had it replaced by the CSV.
+  io::Inputs inputs = inputs_of({dir / "study.json", dir / "base.json"});
+  for (std::size_t i = 0; i < manifest["points"].size(); ++i) {
+    const std::string path = format("/points/%zu", i);
+    for (const char* key : {"output", "result"}) {
+      const auto id =
+          io::file_id(job_file(dir, manifest["points"][i][key], where, path + "/" + key));
+      if (id) inputs.push_back(*id);
+    }
+  }
   if (study == "seeds") {
-    const std::filesystem::path out = make_out_dir(out_dir, "seeds.csv");
+    const std::filesystem::path out = make_out_dir(out_dir, "seeds.csv", inputs);
     std::vector<SeedResult> results;
     for (const CollectedPoint& p : points)
       results.push_back(seed_row(p.session, p.state, p.seconds));
@@ -861,7 +884,7 @@ void run_collect(const CollectOptions& options, Context& context) {
                to_string(method), results.size(), uses_pso(method) ? base.optimizer.iterations : 0),
         out, context);
   } else if (study == "penalty") {
-    const std::filesystem::path out = make_out_dir(out_dir, "penalty.csv");
+    const std::filesystem::path out = make_out_dir(out_dir, "penalty.csv", inputs);
     std::vector<PenaltyPoint> rows;
     for (const CollectedPoint& p : points) rows.push_back(penalty_row(p.session, p.state));
     const Method method = parse_method(base.optimizer.method);
@@ -892,7 +915,7 @@ void run_collect(const CollectOptions& options, Context& context) {
             "expected a number in (0, 1000000], got " + shortened(manifest["torque_limit"].dump()));
       }
     }
-    const std::filesystem::path out = make_out_dir(out_dir, "duration.csv");
+    const std::filesystem::path out = make_out_dir(out_dir, "duration.csv", inputs);
     std::vector<DurationPoint> rows(points.size());
     const int threads = parallel_for(points.size(), options.threads, [&](std::size_t i) {
       rows[i] = duration_row(points[i].session, points[i].state, limit);

@@ -562,7 +562,7 @@ const std::vector<BadInput>& cases() {
        },
        {"gui", "bad.json", "--headless", "--script", "script.json", "--out", "out"},
        "felis: error: script.json: /0/frames: expected an integer in [1, 10000]"},
-      // [SECTION] round two: the workbench's files
+  // [SECTION] round two: the workbench's files
 #if FELIS_HAS_GUI
       {"script-save-through-symlink",
        [](const fs::path& folder) {
@@ -669,6 +669,15 @@ const std::vector<BadInput>& cases() {
        {"validate", "bad.json"},
        "felis: error: bad.json: cannot read: 65 MiB is larger than 64 MiB, the most a session "
        "may hold"},
+      // [SECTION] round two: second adversarial pass
+      {"study-output-is-the-session",
+       [](const fs::path& folder) { write_bytes(folder / "seeds.png", preset_text()); },
+       {"study", "seeds", "seeds.png", "--seeds", "1..2", "--iterations", "1", "--out", "."},
+       "felis: error: ./seeds.png: cannot write: is this command's input; choose another name"},
+      {"study-jobs-over-the-session",
+       [](const fs::path& folder) { write_bytes(folder / "bad.json", preset_text()); },
+       {"study", "seeds", "bad.json", "--seeds", "1..2", "--emit-jobs", "bad.json"},
+       "felis: error: bad.json: cannot write: is this command's input; choose another name"},
   };
   return table;
 }
