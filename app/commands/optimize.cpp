@@ -205,6 +205,23 @@ void run_optimize(const OptimizeOptions& options, Context& context) {
                               "session keeps (start again with --restart)",
                               stored, iterations, kMaxIterations));
   }
+  // ... and within what a load reads: a swarm stores three D × M matrices and the history two
+  // numbers an iteration, each at most 26 bytes as written. Refused now, not after a long run
+  // whose save would have to refuse it.
+  if (session.optimizer.method != "polish") {
+    const double numbers =
+        3.0 * make_problem(session).dimension() * session.optimizer.pso.particles +
+        2.0 * (static_cast<double>(stored) + iterations + 1);
+    if (numbers * 26.0 > static_cast<double>(io::kMaxSessionBytes)) {
+      throw SessionError(
+          options.session_path, "/optimizer/pso/particles",
+          format("a swarm of %d particles in %d dimensions and a history of %d iterations "
+                 "would be written as up to %.0f MiB, more than the %zu MiB a session may hold: "
+                 "use fewer particles or knots",
+                 session.optimizer.pso.particles, make_problem(session).dimension(),
+                 stored + iterations, numbers * 26.0 / (1 << 20), io::kMaxSessionBytes >> 20));
+    }
+  }
   check_writable(output);
 
   // From here until the summary is written, signals ask the run to stop and save, and a closed

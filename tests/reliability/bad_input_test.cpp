@@ -613,6 +613,12 @@ const std::vector<BadInput>& cases() {
        "--out"},
 #endif
       // [SECTION] round two: outputs and the safe writer
+      {"swarm-too-large-to-save",
+       good_file(),
+       {"optimize", "bad.json", "--set", "optimizer.pso.particles=100000", "--iterations", "1"},
+       "felis: error: bad.json: /optimizer/pso/particles: a swarm of 100000 particles in 12 "
+       "dimensions and a history of 1 iterations would be written as up to 89 MiB, more than the "
+       "64 MiB a session may hold: use fewer particles or knots"},
       {"iterations-beyond-what-a-session-keeps",
        good_file(),
        {"optimize", "bad.json", "--iterations", "1000001"},
