@@ -138,8 +138,10 @@ TEST_F(OutputsTest, AFullDiskIsExitTwoWithOneLineAndLeavesNothingBehind) {
   for (const Case& c : cases) {
     const auto outcome = run_program(FELIS_BINARY, c.args, dir);
     EXPECT_EQ(outcome.exit_code, 2) << c.output << ": " << outcome.err;
-    const std::string last =
-        outcome.err.substr(outcome.err.rfind('\n', outcome.err.size() - 2) + 1);
+    // The error line (a sanitizer build prints its statistics after it).
+    const std::size_t at = outcome.err.find("felis: error: ");
+    ASSERT_NE(at, std::string::npos) << outcome.err;
+    const std::string last = outcome.err.substr(at, outcome.err.find('\n', at) - at);
     EXPECT_EQ(last.rfind("felis: error: " + c.output + ": ", 0), 0u) << outcome.err;
     EXPECT_NE(last.find("No space left on device"), std::string::npos) << outcome.err;
     EXPECT_EQ(names(full), before) << c.output << " left something behind";
