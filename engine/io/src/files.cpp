@@ -305,14 +305,7 @@ void AtomicFolder::check(const fs::path& path, bool (*ours)(const std::string& n
   if (path.empty()) fail(path, "cannot write: no folder name given");
   // "out/" names the folder "out".
   const fs::path folder = path.filename().empty() ? path.parent_path() : path;
-  const fs::path parent = folder_of(folder);
-  struct stat st {};
-  if (::stat(parent.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
-    fail(folder, "cannot write: the folder " + parent.string() + " does not exist");
-  }
-  if (::access(parent.c_str(), W_OK | X_OK) != 0) {
-    fail(folder, "cannot write in the folder " + parent.string() + ": " + errno_text(errno));
-  }
+  check_folder(folder);  // the folder it goes in, as for a file
   AtomicFolder probe;
   probe.path_ = folder;
   probe.ours_ = ours;
