@@ -78,6 +78,16 @@ TEST_F(Folder, ReadsARegularFileAndRefusesOneOverTheCapBeforeReadingIt) {
                 ": cannot read: 65 MiB is larger than 64 MiB, the most a session may hold");
 }
 
+TEST(Read, ALongPathIsQuotedShort) {
+  std::string path;
+  for (int i = 0; i < 3000; ++i) path += "a/";
+  path += "x.json";
+  const std::string message = error_of([&] { io::read_file(path, 100, "a session"); });
+  EXPECT_LT(message.size(), 300u) << message;
+  EXPECT_EQ(message.rfind("a/a/", 0), 0u);
+  EXPECT_NE(message.find("…: cannot read: "), std::string::npos) << message;
+}
+
 TEST(Read, RefusesDevicesAndFolders) {
   EXPECT_EQ(error_of([] { io::read_file("/dev/zero", io::kMaxSessionBytes, "a session"); }),
             "/dev/zero: cannot read: is a character device, not a session");

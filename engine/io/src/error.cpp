@@ -41,6 +41,8 @@ namespace {
 // The longest message a SessionError shows (the longest written one is under 200 characters): a
 // message that quotes input without shortening it still stays one short line.
 constexpr std::size_t kMaxMessageChars = 400;
+// The longest file name or option shown: a 6,000-character path stays a readable line.
+constexpr std::size_t kMaxSourceChars = 200;
 
 // A JSON pointer for reading: every token shortened, so a 10 MB key shows as 60 characters.
 std::string readable_pointer(std::string_view path) {
@@ -57,7 +59,6 @@ std::string readable_pointer(std::string_view path) {
   return out;
 }
 
-
 std::string join_error(const std::string& source, const std::string& path,
                        const std::string& message) {
   std::string text;
@@ -72,7 +73,8 @@ std::string join_error(const std::string& source, const std::string& path,
 // value or a file name are shown escaped, long pointer tokens and messages shortened. path() stays
 // the exact pointer.
 SessionError::SessionError(std::string source, std::string path, std::string message)
-    : std::runtime_error(join_error(printable(source), printable(readable_pointer(path)),
+    : std::runtime_error(join_error(printable(shortened(source, kMaxSourceChars)),
+                                    printable(readable_pointer(path)),
                                     printable(shortened(message, kMaxMessageChars)))),
       source_(std::move(source)),
       path_(std::move(path)),
