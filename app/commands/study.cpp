@@ -239,6 +239,13 @@ void emit_jobs(const std::string& jobs_file, const std::string& study, const Ses
   check_writable(jobs_file, inputs);
   const fs::path file = fs::absolute(jobs_file);
   const fs::path dir = file.string() + ".d";
+  // One command a line: a path with a line break (or another control character) would split one.
+  if (std::any_of(file.string().begin(), file.string().end(),
+                  [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; })) {
+    throw SessionError("", "--emit-jobs",
+                       "the job file's path may not hold control characters (line breaks, tabs): "
+                       "the job list has one command a line");
+  }
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) {

@@ -619,6 +619,11 @@ const std::vector<BadInput>& cases() {
        "felis: error: bad.json: /optimizer/pso/particles: a swarm of 100000 particles in 12 "
        "dimensions and a history of 1 iterations would be written as up to 89 MiB, more than the "
        "64 MiB a session may hold: use fewer particles or knots"},
+      {"jobs-path-with-a-line-break",
+       good_file(),
+       {"study", "seeds", "bad.json", "--seeds", "1..2", "--emit-jobs", "jobs\nx"},
+       "felis: error: --emit-jobs: the job file's path may not hold control characters (line "
+       "breaks, tabs): the job list has one command a line"},
       {"iterations-beyond-what-a-session-keeps",
        good_file(),
        {"optimize", "bad.json", "--iterations", "1000001"},
