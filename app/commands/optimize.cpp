@@ -168,11 +168,11 @@ void run_optimize(const OptimizeOptions& options, Context& context) {
       options.output_path.empty() ? options.session_path : options.output_path;
   // The file this run replaces is locked while it runs, so two runs on one session cannot lose
   // each other's iterations; when it is the input, the session is read under that lock.
+  // Checked before the lock opens it (a link or a FIFO is refused, not opened) and before a long
+  // run, so the run does not end in a failed save.
+  check_writable(output);
   std::optional<io::FileLock> lock;
-  if (io::file_id(output)) {
-    check_writable(output);
-    lock.emplace(output, io::kMaxSessionBytes, "a session");
-  }
+  if (io::file_id(output)) lock.emplace(output, io::kMaxSessionBytes, "a session");
   Session session = lock && io::file_id(options.session_path) == lock->content().id
                         ? parse_session(lock->content().text, options.session_path)
                         : load_session(options.session_path);
@@ -196,33 +196,32 @@ void run_optimize(const OptimizeOptions& options, Context& context) {
   if (!options.method.empty()) apply_setting(session, "optimizer.method=" + options.method);
   const int iterations =
       options.iterations_option->count() > 0 ? options.iterations : session.optimizer.iterations;
-  // What is written must load: a session keeps at most kMaxIterations iterations.
-  const int stored = session.result && session.result->swarm ? session.result->swarm->iteration : 0;
-  if (session.optimizer.method != "polish" &&
-      static_cast<long long>(stored) + iterations > kMaxIterations) {
-    throw SessionError("--iterations", "",
-                       format("the session holds %d iterations; %d more would pass the %d a "
-                              "session keeps (start again with --restart)",
-                              stored, iterations, kMaxIterations));
-  }
-  // ... and within what a load reads: a swarm stores three D × M matrices and the history two
-  // numbers an iteration, each at most 26 bytes as written. Refused now, not after a long run
-  // whose save would have to refuse it.
+  // What is written must load: a session keeps at most kMaxIterations iterations, and within what
+  // a load reads: a swarm stores three D × M matrices and the history two numbers an iteration,
+  // each at most 26 bytes as written. Refused now, not after a long run whose save would have to
+  // refuse it.
   if (session.optimizer.method != "polish") {
-    const double numbers =
-        3.0 * make_problem(session).dimension() * session.optimizer.pso.particles +
-        2.0 * (static_cast<double>(stored) + iterations + 1);
+    const int stored =
+        session.result && session.result->swarm ? session.result->swarm->iteration : 0;
+    if (static_cast<long long>(stored) + iterations > kMaxIterations) {
+      throw SessionError("--iterations", "",
+                         format("the session holds %d iterations; %d more would pass the %d a "
+                                "session keeps (start again with --restart)",
+                                stored, iterations, kMaxIterations));
+    }
+    const auto dimension = static_cast<int>(decision_vector(session).size());
+    const int particles = session.optimizer.pso.particles;
+    const double numbers = 3.0 * dimension * particles + 2.0 * (stored + iterations + 1.0);
     if (numbers * 26.0 > static_cast<double>(io::kMaxSessionBytes)) {
       throw SessionError(
           options.session_path, "/optimizer/pso/particles",
           format("a swarm of %d particles in %d dimensions and a history of %d iterations "
                  "would be written as up to %.0f MiB, more than the %zu MiB a session may hold: "
                  "use fewer particles or knots",
-                 session.optimizer.pso.particles, make_problem(session).dimension(),
-                 stored + iterations, numbers * 26.0 / (1 << 20), io::kMaxSessionBytes >> 20));
+                 particles, dimension, stored + iterations, numbers * 26.0 / (1 << 20),
+                 io::kMaxSessionBytes >> 20));
     }
   }
-  check_writable(output);
 
   // From here until the summary is written, signals ask the run to stop and save, and a closed
   // stdout or stderr cannot end felis before the save (see InterruptGuard).

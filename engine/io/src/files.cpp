@@ -68,8 +68,9 @@ std::string hidden_beside(const fs::path& path, const char* suffix) {
   return (folder_of(path) / name).string();
 }
 
-// The checks of an output path that do not depend on the folder's permissions; returns the
-// replaced file's status (st_mode 0 when there is none).
+// The checks of an output path that do not depend on the folder, its owner's included (a file
+// owned by someone else is refused when we are not root: replacing it would hand it to us);
+// returns the replaced file's status (st_mode 0 when there is none).
 struct stat checked_target(const fs::path& path, const Inputs& inputs) {
   struct stat st {};
   if (path.empty()) fail(path, "cannot write: no file name given");
@@ -94,6 +95,10 @@ struct stat checked_target(const fs::path& path, const Inputs& inputs) {
   for (const FileId& input : inputs) {
     if (input == id) fail(path, "cannot write: is this command's input; choose another name");
   }
+  if (::geteuid() != 0 && st.st_uid != ::geteuid()) {
+    fail(path, "cannot write: the file belongs to user " + std::to_string(st.st_uid) +
+                   ", and replacing it would make it ours; write to another name");
+  }
   return st;
 }
 
@@ -106,16 +111,6 @@ void check_folder(const fs::path& path) {
   // A save writes a temporary file in the folder and renames it: say so now, not after the run.
   if (::access(folder.c_str(), W_OK | X_OK) != 0) {
     fail(path, "cannot write in the folder " + folder.string() + ": " + errno_text(errno));
-  }
-}
-
-// Refuses to replace a file whose owner could not be kept (someone else's file in a folder we may
-// write to): replacing it would hand it to us.
-void check_owner(const fs::path& path, const struct stat& st) {
-  if (st.st_mode == 0 || ::geteuid() == 0) return;
-  if (st.st_uid != ::geteuid()) {
-    fail(path, "cannot write: the file belongs to user " + std::to_string(st.st_uid) +
-                   ", and replacing it would make it ours; write to another name");
   }
 }
 
@@ -217,9 +212,8 @@ ReadResult read_file(const fs::path& path, std::size_t max_bytes, std::string_vi
 
 // [SECTION] writing
 void check_output(const fs::path& path, const Inputs& inputs) {
-  const struct stat st = checked_target(path, inputs);
+  checked_target(path, inputs);
   check_folder(path);
-  check_owner(path, st);
 }
 
 AtomicFile::AtomicFile(fs::path path, Inputs inputs)
@@ -271,7 +265,6 @@ void AtomicFile::commit() {
   struct stat existing {};
   try {
     existing = checked_target(path_, inputs_);
-    check_owner(path_, existing);
   } catch (...) {
     discard();
     throw;
