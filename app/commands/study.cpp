@@ -240,7 +240,8 @@ void emit_jobs(const std::string& jobs_file, const std::string& study, const Ses
   const fs::path file = fs::absolute(jobs_file);
   const fs::path dir = file.string() + ".d";
   // One command a line: a path with a line break (or another control character) would split one.
-  if (std::any_of(file.string().begin(), file.string().end(),
+  const std::string name = file.string();
+  if (std::any_of(name.begin(), name.end(),
                   [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; })) {
     throw SessionError("", "--emit-jobs",
                        "the job file's path may not hold control characters (line breaks, tabs): "
