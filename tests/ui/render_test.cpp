@@ -456,6 +456,32 @@ TEST(LongPlots, EveryViewOfA400000IterationSessionRenders) {
   }
 }
 
+// The heading's description is cut to its room in one pass: cutting a character at a time and
+// measuring again took 17 s a frame for a 50 KB description; a 4 MB one here is measured once.
+TEST(FitText, CutsAtACharacterBoundaryToTheRoomAndStopsAtTheFirstLineBreak) {
+  Renderer renderer = headless(320, 200);
+  renderer.new_frame();
+  EXPECT_EQ(fit_text("short", 1000.0f), "short");
+  std::string long_text;
+  for (int i = 0; i < 1 << 20; ++i) long_text += i % 2 == 0 ? "é" : "x";  // 2- and 1-byte
+  long_text += "\nsecond line";
+  const std::string cut = fit_text(long_text, 200.0f);
+  const std::string ellipsis = "…";
+  ASSERT_GT(cut.size(), ellipsis.size());
+  EXPECT_EQ(cut.substr(cut.size() - ellipsis.size()), ellipsis);
+  const std::string kept = cut.substr(0, cut.size() - ellipsis.size());
+  EXPECT_EQ(long_text.compare(0, kept.size(), kept), 0);  // a prefix of the text
+  EXPECT_NE(static_cast<unsigned char>(long_text[kept.size()]) & 0xC0, 0x80);  // at a boundary
+  EXPECT_LE(ImGui::CalcTextSize(cut.c_str()).x, 200.0f);
+  // Not cut short: one more character would not have fitted.
+  const std::size_t next = kept.size() + (long_text[kept.size()] == 'x' ? 1 : 2);
+  EXPECT_GT(ImGui::CalcTextSize((long_text.substr(0, next) + ellipsis).c_str()).x, 200.0f);
+  // A first line that fits is shown whole, and the "…" says that more follows.
+  EXPECT_EQ(fit_text("first\nsecond", 1000.0f), "first…");
+  renderer.render();
+  renderer.end_frame();
+}
+
 TEST(Snapshot, DashboardAtFullSize) {
   const ViewModel view = paper_view({3000.0, 900.0, 400.0, 120.0, 80.0, 70.0});
   SnapshotOptions options;

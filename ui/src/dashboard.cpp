@@ -232,6 +232,21 @@ SceneSpec scene_for(const ViewModel& view, const DashboardState& state, double a
   return spec;
 }
 
+std::string fit_text(const std::string& text, float width) {
+  // One line: a description's first line break ends what the heading has room for.
+  const std::string line = text.substr(0, text.find('\n'));
+  if (line.size() == text.size() && ImGui::CalcTextSize(text.c_str()).x <= width) return text;
+  // One pass: the font stops measuring where the width (less the ellipsis) runs out, on a
+  // character boundary — cutting a character at a time and measuring again was quadratic (a
+  // 50 KB description took 17 s a frame).
+  ImFont* font = ImGui::GetFont();
+  const float room = std::max(0.0f, width - ImGui::CalcTextSize("…").x);
+  const char* end = line.c_str();
+  font->CalcTextSizeA(ImGui::GetFontSize(), room, 0.0f, line.c_str(), line.c_str() + line.size(),
+                      &end);
+  return std::string(line.c_str(), end) + "…";
+}
+
 namespace {
 
 ImTextureID texture_id(unsigned texture) {
@@ -374,20 +389,6 @@ void draw_robot(Renderer& renderer, const ViewModel& view, DashboardState& state
 }
 
 // [SECTION] Summary and terminal state
-
-// text cut at a UTF-8 character boundary and ended with "…" so that it fits in width pixels.
-std::string fit_text(const std::string& text, float width) {
-  if (ImGui::CalcTextSize(text.c_str()).x <= width) return text;
-  std::string cut = text;
-  while (!cut.empty()) {
-    // Drop one character: its continuation bytes (10xxxxxx), then its lead byte.
-    while (!cut.empty() && (static_cast<unsigned char>(cut.back()) & 0xC0) == 0x80) cut.pop_back();
-    if (!cut.empty()) cut.pop_back();
-    const std::string candidate = cut + "…";
-    if (ImGui::CalcTextSize(candidate.c_str()).x <= width) return candidate;
-  }
-  return "…";
-}
 
 ImU32 error_colour(double error) {
   const double e = std::abs(error);

@@ -57,6 +57,10 @@ SceneSpec scene_for(const ViewModel& view, const DashboardState& state, double a
 void draw_view(Renderer& renderer, const ViewModel& view, DashboardState& state, View which,
                ImVec2 size);
 
+// text's first line, cut at a UTF-8 character boundary and ended with "…" where it does not fit in
+// `width` pixels of the current font (whole when it fits). One pass, whatever its length.
+std::string fit_text(const std::string& text, float width);
+
 // The instant a state shows, clamped to the motion.
 double shown_time(const ViewModel& view, const DashboardState& state);
 
