@@ -17,6 +17,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <sstream>
 #include <thread>
 
@@ -146,17 +147,42 @@ void write_plot_png(const ui::PlotSpec& spec, const std::filesystem::path& path)
 // Runs fn(i) for i in [0, n) on up to `threads` threads (0: all cores); returns the count used.
 // Whatever a point throws comes back to the caller (an exception leaving a std::thread would call
 // std::terminate): the first failure stops the handing out of points, and of the points that
-// failed the lowest index is rethrown, so the error does not depend on the thread count.
-int parallel_for(std::size_t n, int requested, const std::function<void(std::size_t)>& fn) {
-  const int threads = std::max(
+// failed the lowest index is rethrown, so the error does not depend on the thread count. A raised
+// `stop` (Ctrl-C) stops the handing out too; fn then returns false for a point it did not finish.
+// `done(i, finished)` (when set) runs after point i finished, one call at a time.
+struct PointsRun {
+  int threads = 1;
+  std::vector<char> finished;  // per point
+  [[nodiscard]] std::size_t count() const {
+    return static_cast<std::size_t>(std::count(finished.begin(), finished.end(), 1));
+  }
+};
+
+int point_threads(std::size_t n, int requested) {
+  return std::max(
       1, std::min<int>(resolve_threads(requested), static_cast<int>(std::max<std::size_t>(n, 1))));
+}
+
+PointsRun parallel_for(std::size_t n, int requested, const std::atomic<bool>* stop,
+                       const std::function<bool(std::size_t)>& fn,
+                       const std::function<void(std::size_t, std::size_t)>& done = {}) {
+  PointsRun run;
+  run.threads = point_threads(n, requested);
+  run.finished.assign(n, 0);
   std::atomic<std::size_t> next{0};
   std::atomic<bool> failed{false};
   std::vector<std::exception_ptr> errors(n);
+  std::mutex done_mutex;
+  std::size_t finished = 0;
+  const auto stopped = [&] { return stop != nullptr && stop->load(std::memory_order_relaxed); };
   const auto work = [&] {
-    for (std::size_t i = next++; i < n && !failed; i = next++) {
+    for (std::size_t i = next++; i < n && !failed && !stopped(); i = next++) {
       try {
-        fn(i);
+        run.finished[i] = fn(i) ? 1 : 0;
+        if (run.finished[i] && done) {
+          const std::lock_guard<std::mutex> lock(done_mutex);
+          done(i, ++finished);
+        }
       } catch (...) {
         errors[i] = std::current_exception();
         failed = true;
@@ -164,26 +190,91 @@ int parallel_for(std::size_t n, int requested, const std::function<void(std::siz
     }
   };
   std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  for (int t = 1; t < run.threads; ++t) pool.emplace_back(work);
   work();
   for (std::thread& t : pool) t.join();
   for (const std::exception_ptr& error : errors) {
     if (error) std::rethrow_exception(error);
   }
-  return threads;
+  return run;
+}
+
+// The study's --out folder: made when the study starts (so that its outputs are checked before
+// any point runs), and removed again when the study ends without writing into it (stopped before
+// a point finished, a full disk) — if it is still empty and this study made it.
+class OutFolder {
+ public:
+  OutFolder(const std::string& out_dir, const char* csv_name, const io::Inputs& inputs);
+  ~OutFolder() { remove_made(); }
+  OutFolder(const OutFolder&) = delete;
+  OutFolder& operator=(const OutFolder&) = delete;
+  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+
+ private:
+  // The folders this study made (path_ and the parents that were missing), while still empty.
+  void remove_made() const {
+    std::error_code ec;
+    for (const std::filesystem::path& folder : made_) {
+      if (!std::filesystem::is_empty(folder, ec) || ec || !std::filesystem::remove(folder, ec)) {
+        return;
+      }
+    }
+  }
+
+  std::filesystem::path path_;
+  std::vector<std::filesystem::path> made_;  // innermost first
+};
+
+// The first line of a study that runs its points here (once its signal handlers are in place).
+void announce_points(const char* study, std::size_t points, int requested, Context& context) {
+  const int threads = point_threads(points, requested);
+  *context.err << format(
+      "study %s: %zu point%s, %d at a time (Ctrl-C stops and keeps the finished "
+      "ones)\n",
+      study, points, points == 1 ? "" : "s", threads);
+}
+
+// What a study says and does when a signal stopped it: the finished points are reported and
+// written (a study of hours keeps what it did), and the exit code is the signal's; with none
+// finished nothing is written. Returns true when there is something to report.
+bool report_interruption(const char* study, const PointsRun& run, std::size_t reported,
+                         std::size_t whole, const InterruptGuard& interrupt, Context& context) {
+  if (!interrupt.requested() || run.count() == run.finished.size()) return true;
+  context.exit_code = interrupt.exit_code();
+  if (reported == 0) {
+    *context.err << format("study %s: interrupted before a point finished; nothing written\n",
+                           study);
+    return false;
+  }
+  *context.err << format(
+      "study %s: interrupted: %zu of %zu points finished; the results below and the files hold "
+      "those alone\n",
+      study, reported, whole);
+  return true;
 }
 
 // The CSV and its plot (same name, .png) must not replace what the study read: a session named
 // seeds.png given with --out . was overwritten by the plot after the whole study had run.
-std::filesystem::path make_out_dir(const std::string& out_dir, const char* csv_name,
-                                   const io::Inputs& inputs) {
-  const std::filesystem::path dir = out_dir;
+OutFolder::OutFolder(const std::string& out_dir, const char* csv_name, const io::Inputs& inputs)
+    : path_(out_dir) {
   std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw SessionError("", "--out", "cannot create " + dir.string() + ": " + ec.message());
-  check_writable(dir / csv_name, inputs);
-  check_writable((dir / csv_name).replace_extension(".png"), inputs);
-  return dir;
+  for (std::filesystem::path folder = std::filesystem::absolute(path_, ec).lexically_normal();
+       !ec && !folder.empty() && !std::filesystem::exists(std::filesystem::symlink_status(folder));
+       folder = folder.parent_path()) {
+    if (folder == folder.parent_path()) break;
+    made_.push_back(folder);
+  }
+  std::filesystem::create_directories(path_, ec);
+  if (ec) {
+    throw SessionError("", "--out", "cannot create " + path_.string() + ": " + ec.message());
+  }
+  try {
+    check_writable(path_ / csv_name, inputs);
+    check_writable((path_ / csv_name).replace_extension(".png"), inputs);
+  } catch (...) {
+    remove_made();
+    throw;
+  }
 }
 
 // Every point is a session `felis optimize` accepts, checked before anything runs or is written:
@@ -206,7 +297,9 @@ struct PointRun {
   double seconds = 0.0;
 };
 
-PointRun run_point(const Session& point, const std::string& name) {
+// Empty when `stop` was raised before the point's run was complete.
+std::optional<PointRun> run_point(const Session& point, const std::string& name,
+                                  const std::atomic<bool>* stop) {
   MethodSettings settings = method_settings(point, name);
   settings.pso.threads = 1;  // the points run side by side, one per core
   const FlipProblem problem = make_problem(point);
@@ -216,7 +309,13 @@ PointRun run_point(const Session& point, const std::string& name) {
   }
   PointRun run;
   const auto begin = std::chrono::steady_clock::now();
-  run_method(problem, settings, run.state, point.optimizer.iterations, start);
+  if (!begin_run(problem, settings, run.state, point.optimizer.iterations, start, stop)) {
+    return std::nullopt;
+  }
+  const MethodDriver driver(settings);
+  while (driver.advance(problem, run.state, stop)) {
+  }
+  if (has_work_left(run.state)) return std::nullopt;
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   return run;
 }
@@ -467,18 +566,35 @@ void run_seeds_study(const StudyOptions& options, Context& context) {
               inputs_of({options.session_path}), context);
     return;
   }
-  const std::filesystem::path dir =
-      make_out_dir(options.out_dir, "seeds.csv", inputs_of({options.session_path}));
+  const OutFolder dir(options.out_dir, "seeds.csv", inputs_of({options.session_path}));
+  const InterruptGuard interrupt;
+  announce_points("seeds", seeds.size(), options.threads, context);
   std::vector<SeedResult> results(seeds.size());
-  const int threads = parallel_for(seeds.size(), options.threads, [&](std::size_t i) {
-    const PointRun run = run_point(points[i], options.session_path);
-    results[i] = seed_row(points[i], run.state, run.seconds);
-  });
-  report_seeds(results, session,
+  const PointsRun run = parallel_for(
+      seeds.size(), options.threads, interrupt.stop_flag(),
+      [&](std::size_t i) {
+        const std::optional<PointRun> point =
+            run_point(points[i], options.session_path, interrupt.stop_flag());
+        if (point) results[i] = seed_row(points[i], point->state, point->seconds);
+        return point.has_value();
+      },
+      [&](std::size_t i, std::size_t finished) {
+        *context.err << format("study seeds: %zu of %zu points done (seed %llu: J = %.4f)\n",
+                               finished, seeds.size(), static_cast<unsigned long long>(seeds[i]),
+                               results[i].cost);
+      });
+  std::vector<SeedResult> finished;
+  for (std::size_t i = 0; i < seeds.size(); ++i) {
+    if (run.finished[i]) finished.push_back(results[i]);
+  }
+  if (!report_interruption("seeds", run, finished.size(), seeds.size(), interrupt, context)) {
+    return;
+  }
+  report_seeds(finished, session,
                format("study seeds %s: %s, %zu seeds, %d PSO iterations each, %d threads\n",
-                      options.session_path.c_str(), to_string(base.method), seeds.size(),
-                      uses_pso(base.method) ? session.optimizer.iterations : 0, threads),
-               dir, context);
+                      options.session_path.c_str(), to_string(base.method), finished.size(),
+                      uses_pso(base.method) ? session.optimizer.iterations : 0, run.threads),
+               dir.path(), context);
 }
 
 struct PenaltyOptions : CommonStudyOptions {
@@ -621,18 +737,35 @@ void run_penalty_study(const PenaltyOptions& options, Context& context) {
               inputs_of({options.session_path}), context);
     return;
   }
-  const std::filesystem::path dir =
-      make_out_dir(options.out_dir, "penalty.csv", inputs_of({options.session_path}));
+  const OutFolder dir(options.out_dir, "penalty.csv", inputs_of({options.session_path}));
+  const InterruptGuard interrupt;
+  announce_points("penalty", taus.size(), options.threads, context);
   std::vector<PenaltyPoint> points(taus.size());
-  const int threads = parallel_for(taus.size(), options.threads, [&](std::size_t i) {
-    points[i] = penalty_row(sessions[i], run_point(sessions[i], options.session_path).state);
-  });
-  report_penalty(points, session,
+  const PointsRun run = parallel_for(
+      taus.size(), options.threads, interrupt.stop_flag(),
+      [&](std::size_t i) {
+        const std::optional<PointRun> point =
+            run_point(sessions[i], options.session_path, interrupt.stop_flag());
+        if (point) points[i] = penalty_row(sessions[i], point->state);
+        return point.has_value();
+      },
+      [&](std::size_t i, std::size_t finished) {
+        *context.err << format("study penalty: %zu of %zu points done (tau = %g: J = %.4f)\n",
+                               finished, taus.size(), taus[i], points[i].cost);
+      });
+  std::vector<PenaltyPoint> finished;
+  for (std::size_t i = 0; i < taus.size(); ++i) {
+    if (run.finished[i]) finished.push_back(points[i]);
+  }
+  if (!report_interruption("penalty", run, finished.size(), taus.size(), interrupt, context)) {
+    return;
+  }
+  report_penalty(finished, session,
                  format("study penalty %s: %s, %zu values of tau, %d PSO iterations each, %d "
                         "threads\n",
-                        options.session_path.c_str(), to_string(base.method), taus.size(),
-                        uses_pso(base.method) ? session.optimizer.iterations : 0, threads),
-                 dir, context);
+                        options.session_path.c_str(), to_string(base.method), finished.size(),
+                        uses_pso(base.method) ? session.optimizer.iterations : 0, run.threads),
+                 dir.path(), context);
 }
 
 // --starts and --torque-limit at most: the PSO's bounds ±limit stay inside the parameter table's
@@ -842,17 +975,43 @@ void run_duration_study(const DurationOptions& options, Context& context) {
               inputs_of({options.session_path}), context);
     return;
   }
-  const std::filesystem::path dir =
-      make_out_dir(options.out_dir, "duration.csv", inputs_of({options.session_path}));
+  const OutFolder dir(options.out_dir, "duration.csv", inputs_of({options.session_path}));
+  const InterruptGuard interrupt;
+  announce_points("duration", sessions.size(), options.threads, context);
   std::vector<DurationPoint> rows(sessions.size());
-  const int threads = parallel_for(sessions.size(), options.threads, [&](std::size_t i) {
-    rows[i] = duration_row(sessions[i], run_point(sessions[i], options.session_path).state,
-                           options.torque_limit);
-  });
-  report_duration(best_of_starts(rows, options.starts),
+  const PointsRun run = parallel_for(
+      sessions.size(), options.threads, interrupt.stop_flag(),
+      [&](std::size_t i) {
+        const std::optional<PointRun> point =
+            run_point(sessions[i], options.session_path, interrupt.stop_flag());
+        if (point) rows[i] = duration_row(sessions[i], point->state, options.torque_limit);
+        return point.has_value();
+      },
+      [&](std::size_t i, std::size_t finished) {
+        *context.err << format(
+            "study duration: %zu of %zu points done (T = %g s, %s, seed %llu)\n", finished,
+            sessions.size(), sessions[i].problem.duration,
+            sessions[i].controls.basis == BasisKind::kSpline ? "spline" : "fourier",
+            static_cast<unsigned long long>(sessions[i].optimizer.pso.seed));
+      });
+  // A (T, basis) counts when all its starts finished.
+  const auto starts = static_cast<std::size_t>(options.starts);
+  std::vector<DurationPoint> finished;
+  for (std::size_t first = 0; first < rows.size(); first += starts) {
+    const auto begin = run.finished.begin() + static_cast<std::ptrdiff_t>(first);
+    if (std::all_of(begin, begin + static_cast<std::ptrdiff_t>(starts), [](char f) { return f; })) {
+      finished.insert(finished.end(), rows.begin() + static_cast<std::ptrdiff_t>(first),
+                      rows.begin() + static_cast<std::ptrdiff_t>(first + starts));
+    }
+  }
+  if (!report_interruption("duration", run, finished.size() / starts, rows.size() / starts,
+                           interrupt, context)) {
+    return;
+  }
+  report_duration(best_of_starts(finished, options.starts),
                   duration_headline(options.session_path, session, durations.size(), options.starts,
-                                    options.torque_limit, threads),
-                  dir, context);
+                                    options.torque_limit, run.threads),
+                  dir.path(), context);
 }
 
 struct CollectOptions {
@@ -890,7 +1049,7 @@ void run_collect(const CollectOptions& options, Context& context) {
     }
   }
   if (study == "seeds") {
-    const std::filesystem::path out = make_out_dir(out_dir, "seeds.csv", inputs);
+    const OutFolder out(out_dir, "seeds.csv", inputs);
     std::vector<SeedResult> results;
     for (const CollectedPoint& p : points)
       results.push_back(seed_row(p.session, p.state, p.seconds));
@@ -899,9 +1058,9 @@ void run_collect(const CollectOptions& options, Context& context) {
         results, base,
         format("study seeds, %s: %s, %zu seeds, %d PSO iterations each\n", source.c_str(),
                to_string(method), results.size(), uses_pso(method) ? base.optimizer.iterations : 0),
-        out, context);
+        out.path(), context);
   } else if (study == "penalty") {
-    const std::filesystem::path out = make_out_dir(out_dir, "penalty.csv", inputs);
+    const OutFolder out(out_dir, "penalty.csv", inputs);
     std::vector<PenaltyPoint> rows;
     for (const CollectedPoint& p : points) rows.push_back(penalty_row(p.session, p.state));
     const Method method = parse_method(base.optimizer.method);
@@ -909,7 +1068,7 @@ void run_collect(const CollectOptions& options, Context& context) {
         rows, base,
         format("study penalty, %s: %s, %zu values of tau, %d PSO iterations each\n", source.c_str(),
                to_string(method), rows.size(), uses_pso(method) ? base.optimizer.iterations : 0),
-        out, context);
+        out.path(), context);
   } else if (study == "duration") {
     // Compared as JSON numbers before the int conversion, which would wrap 99999999999.
     if (!manifest.contains("starts") || !manifest["starts"].is_number_integer() ||
@@ -932,15 +1091,16 @@ void run_collect(const CollectOptions& options, Context& context) {
             "expected a number in (0, 1000000], got " + shortened(manifest["torque_limit"].dump()));
       }
     }
-    const std::filesystem::path out = make_out_dir(out_dir, "duration.csv", inputs);
+    const OutFolder out(out_dir, "duration.csv", inputs);
     std::vector<DurationPoint> rows(points.size());
-    const int threads = parallel_for(points.size(), options.threads, [&](std::size_t i) {
-      rows[i] = duration_row(points[i].session, points[i].state, limit);
-    });
+    const int threads = parallel_for(points.size(), options.threads, nullptr, [&](std::size_t i) {
+                          rows[i] = duration_row(points[i].session, points[i].state, limit);
+                          return true;
+                        }).threads;
     report_duration(
         best_of_starts(rows, starts),
-        duration_headline(source, base, points.size() / (2 * starts), starts, limit, threads), out,
-        context);
+        duration_headline(source, base, points.size() / (2 * starts), starts, limit, threads),
+        out.path(), context);
   } else {
     throw SessionError(where, "/study",
                        "expected \"seeds\", \"penalty\" or \"duration\", got \"" + study + "\"");

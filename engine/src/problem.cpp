@@ -89,6 +89,10 @@ FlipProblem::Workspace FlipProblem::make_workspace() const {
   return work;
 }
 
+std::size_t FlipProblem::workspace_bytes() const {
+  return static_cast<std::size_t>(2 * steps_ + 1) * kInputDim * (1 + kMaxLanes) * sizeof(double);
+}
+
 namespace detail {
 void rk4_lanes_scalar(const LaneBatch& batch, double* final_states, int* failed_after_step) {
   rk4_lanes_impl<double, 1>(batch, final_states, failed_after_step);

@@ -137,7 +137,8 @@ bool Pso::evaluate(const FlipProblem& problem, const Eigen::MatrixXd& positions,
   // in batches of stop_batch() candidates (each lane gives the same bits in any batch).
   const auto m = static_cast<int>(positions.cols());
   const auto d = static_cast<int>(positions.rows());
-  const int threads = std::max(1, std::min(pool_->size(), (m + 1) / 2));
+  const int threads = threads_within_scratch(std::max(1, std::min(pool_->size(), (m + 1) / 2)),
+                                             problem.workspace_bytes());
   const int share = ((m + threads - 1) / threads + 1) / 2 * 2;
   const int batch = stop_batch(problem);
   std::atomic<bool> stopped{false};

@@ -1,6 +1,8 @@
 // Worker pool with spin-then-block waits (see thread_pool.hpp).
 #include "felis/thread_pool.hpp"
 
+#include <algorithm>
+
 namespace felis {
 
 namespace {
@@ -23,6 +25,12 @@ int resolve_threads(int requested) {
   if (requested > 0) return requested;
   const unsigned hardware = std::thread::hardware_concurrency();
   return hardware == 0 ? 1 : static_cast<int>(hardware);
+}
+
+int threads_within_scratch(int wanted, std::size_t bytes_each) {
+  if (wanted <= 1 || bytes_each == 0) return std::max(1, wanted);
+  const std::size_t fit = std::max<std::size_t>(1, kMaxScratchBytes / bytes_each);
+  return static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(wanted), fit));
 }
 
 ThreadPool::ThreadPool(int threads) {

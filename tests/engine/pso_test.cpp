@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "felis/pso.hpp"
+#include "felis/thread_pool.hpp"
 
 namespace felis {
 namespace {
@@ -33,6 +34,27 @@ TEST(Pso, SameSeedSameResultForOneAndTwoThreads) {
   two.run(problem, b, 60);
   EXPECT_TRUE(a == b);
   EXPECT_EQ(a.global_best_cost, b.global_best_cost);
+}
+
+// Many threads on a long trajectory run as fewer: each thread's input table is 240 MB at
+// T/dt = 10⁶, and 16 of them took 3.9 GB. The paper's problem keeps every thread.
+TEST(Pso, ThreadsOnALongTrajectoryAreBoundedByTheirScratch) {
+  ProblemSettings settings;
+  settings.dt = 2.5e-6;  // 10⁶ RK4 steps
+  const FlipProblem long_problem(ModelParams{}, settings,
+                                 std::make_shared<CubicSplineBasis>(2.5, 5, true));
+  const FlipProblem::Workspace work = long_problem.make_workspace();
+  const std::size_t held =
+      (static_cast<std::size_t>(work.stage_inputs.size()) + work.lane_inputs.size()) *
+      sizeof(double);
+  EXPECT_EQ(long_problem.workspace_bytes(), held);
+  EXPECT_GT(held, std::size_t{200} << 20);
+  const int threads = threads_within_scratch(16, held);
+  EXPECT_EQ(threads, static_cast<int>(kMaxScratchBytes / held));
+  EXPECT_LE(static_cast<std::size_t>(threads) * held, kMaxScratchBytes);
+  EXPECT_LT(threads, 16);
+  EXPECT_EQ(threads_within_scratch(16, paper_problem().workspace_bytes()), 16);
+  EXPECT_EQ(threads_within_scratch(3, kMaxScratchBytes * 2), 1);  // one always runs
 }
 
 TEST(Pso, DifferentSeedsDiffer) {

@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -190,10 +191,9 @@ TEST_P(InterruptTest, SavesASessionThatContinuesExactly) {
   fs::copy_file(kSourceDir / "sessions" / "paper.json", folder / "paper.json");
 
   // Far more iterations than can finish before the signal.
-  const auto interrupted =
-      run_program(FELIS_BINARY,
-                  {"optimize", "paper.json", "--iterations", "1000000", "-o", "interrupted.json"},
-                  folder, false, std::chrono::seconds(300), 1000, signal_number, "Ctrl-C");
+  const auto interrupted = run_program(
+      FELIS_BINARY, {"optimize", "paper.json", "--iterations", "1000000", "-o", "interrupted.json"},
+      folder, false, std::chrono::seconds(300), 1000, signal_number, "Ctrl-C");
   ASSERT_FALSE(interrupted.timed_out) << "felis did not stop on the signal";
   // What shells give for a process the signal ended: 128 + its number (130 SIGINT, 143 SIGTERM).
   EXPECT_EQ(interrupted.exit_code, 128 + signal_number) << interrupted.err;
@@ -255,6 +255,62 @@ INSTANTIATE_TEST_SUITE_P(Signals, InterruptTest, ::testing::Values(SIGINT, SIGTE
                                               : param_info.param == SIGTERM ? "SIGTERM"
                                                                             : "SIGHUP");
                          });
+
+// The CSV's rows without their last column (wall seconds, which no two runs share).
+std::vector<std::string> rows_without_seconds(const fs::path& csv) {
+  std::vector<std::string> rows;
+  std::istringstream in(read_bytes(csv));
+  for (std::string line; std::getline(in, line);) rows.push_back(line.substr(0, line.rfind(',')));
+  return rows;
+}
+
+// Ctrl-C during a study keeps the points that finished: their rows are written and equal those
+// of an uninterrupted study of the same seeds (it used to end the study writing nothing, however
+// long it had run).
+TEST_F(OptimizeRunTest, AStudyStoppedByCtrlCKeepsItsFinishedPoints) {
+  const std::vector<std::string> study = {
+      "study", "seeds", "paper.json", "--iterations", "2000", "--threads", "1", "--method", "pso"};
+  const auto interrupted =
+      run_program(FELIS_BINARY, joined(study, {"--seeds", "1..4", "--out", "stopped"}), folder_,
+                  false, std::chrono::seconds(300), 0, SIGINT, "1 of 4 points done");
+  ASSERT_FALSE(interrupted.timed_out) << interrupted.err;
+  EXPECT_EQ(interrupted.exit_code, 130) << interrupted.err;
+  const std::vector<std::string> kept = rows_without_seconds(folder_ / "stopped" / "seeds.csv");
+  ASSERT_GE(kept.size(), 2u) << interrupted.err;  // the header and at least seed 1
+  const std::size_t finished = kept.size() - 1;
+  EXPECT_LT(finished, 4u);
+  EXPECT_NE(interrupted.err.find("study seeds: interrupted: " + std::to_string(finished) +
+                                 " of 4 points finished"),
+            std::string::npos)
+      << interrupted.err;
+  EXPECT_TRUE(fs::exists(folder_ / "stopped" / "seeds.png"));
+  const auto whole = run_program(
+      FELIS_BINARY, joined(study, {"--seeds", "1.." + std::to_string(finished), "--out", "whole"}),
+      folder_, false, std::chrono::seconds(300));
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+  EXPECT_EQ(kept, rows_without_seconds(folder_ / "whole" / "seeds.csv"));
+}
+
+// SIGTERM before any point finished: nothing written, and the --out folder the study made is gone.
+TEST_F(OptimizeRunTest, AStudyStoppedBeforeAPointFinishedLeavesNoFolder) {
+  felis::Session slow = felis::load_session(folder_ / "paper.json");
+  for (std::size_t k = 0; k + 1 < kSlowProblem.size(); k += 2) {
+    felis::apply_setting(slow, kSlowProblem[k + 1]);
+  }
+  felis::save_session_atomic(slow, folder_ / "slow.json");
+  const auto run = run_program(FELIS_BINARY,
+                               {"study", "seeds", "slow.json", "--seeds", "1..2", "--iterations",
+                                "3", "--method", "pso", "--out", "made/here"},
+                               folder_, false, std::chrono::seconds(120), 200, SIGTERM, "Ctrl-C");
+  ASSERT_FALSE(run.timed_out) << run.err;
+  EXPECT_EQ(run.exit_code, 143) << run.err;
+  EXPECT_NE(run.err.find("study seeds: interrupted before a point finished; nothing written"),
+            std::string::npos)
+      << run.err;
+  EXPECT_FALSE(fs::exists(folder_ / "made"));
+  EXPECT_EQ(felis::dump_session(felis::load_session(folder_ / "slow.json")),
+            felis::dump_session(slow));
+}
 
 // Ctrl-C in the middle of an iteration that takes minutes: felis stops within an evaluation and
 // saves the swarm as it was before that iteration (the unfinished one is discarded), so the

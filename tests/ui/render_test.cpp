@@ -564,10 +564,11 @@ TEST(Animation, WritesOneFramePerStepBothEndsIncluded) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "felis_anim_test";
   std::filesystem::remove_all(dir);
   int calls = 0;
-  EXPECT_EQ(write_animation(renderer, view, options, dir, {}, [&](int, int) {
-              ++calls;
-              return true;
-            }),
+  EXPECT_EQ(write_animation(renderer, view, options, dir, {},
+                            [&](int, int) {
+                              ++calls;
+                              return true;
+                            }),
             6);
   EXPECT_EQ(calls, 6);
   EXPECT_TRUE(std::filesystem::exists(dir / "frame_00000.png"));

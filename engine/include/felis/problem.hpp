@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -75,6 +76,8 @@ class FlipProblem {
     std::vector<double> lane_inputs;  // the same for up to kMaxLanes candidates, interleaved
   };
   static constexpr int kMaxLanes = 4;
+  // What one Workspace holds for this problem's steps (both tables, in bytes).
+  [[nodiscard]] std::size_t workspace_bytes() const;
 
   FlipProblem(const ModelParams& model, const ProblemSettings& settings,
               std::shared_ptr<const ControlBasis> basis);

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <mutex>
@@ -48,5 +49,14 @@ class ThreadPool {
 
 // Number of threads actually used for a requested count (0 → hardware concurrency).
 int resolve_threads(int requested);
+
+// The most scratch memory the evaluations running at once may hold together: 1 GiB. A thread's
+// scratch grows with the trajectory's steps (the PSO's input table is 240 MB at T/dt = 10⁶), so
+// many threads on a long trajectory run as fewer threads instead (16 threads took 3.9 GB). A result
+// never depends on the number of threads.
+inline constexpr std::size_t kMaxScratchBytes = std::size_t{1} << 30;
+
+// The most of `wanted` threads whose scratch of `bytes_each` each fits in kMaxScratchBytes; ≥ 1.
+int threads_within_scratch(int wanted, std::size_t bytes_each);
 
 }  // namespace felis

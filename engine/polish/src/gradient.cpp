@@ -159,6 +159,12 @@ DomainViolation violation_at(const State& x, double time) {
 
 }  // namespace
 
+std::size_t sensitivity_workspace_bytes(const FlipProblem& problem) {
+  const auto d = static_cast<std::size_t>(problem.dimension());
+  return (static_cast<std::size_t>(2 * problem.steps() + 1) * kInputDim + 4 * kStateDim * d) *
+         sizeof(double);
+}
+
 SensitivityWorkspace make_sensitivity_workspace(const FlipProblem& problem) {
   if (problem.settings().integrator != Integrator::kRk4) {
     throw std::invalid_argument(

@@ -206,12 +206,19 @@ bool MethodDriver::advance(const FlipProblem& problem, MethodState& state,
   for (std::size_t k : pending) next.push_back(state.polishes[k]);
   std::vector<std::string> errors(pending.size());
   std::vector<char> ended(pending.size(), 0);
-  pso_.pool().parallel_for(static_cast<int>(pending.size()), [&](int i) {
-    const auto k = static_cast<std::size_t>(i);
-    try {
-      ended[k] = polish_.step(problem, next[k], stop) ? 1 : 0;
-    } catch (const std::exception& e) {
-      errors[k] = e.what();
+  // At most as many at once as their scratch fits in kMaxScratchBytes (each thread takes every
+  // lanes-th unit).
+  const int units = static_cast<int>(pending.size());
+  const int lanes = threads_within_scratch(std::min(units, pso_.pool().size()),
+                                           sensitivity_workspace_bytes(problem));
+  pso_.pool().parallel_for(lanes, [&](int lane) {
+    for (int i = lane; i < units; i += lanes) {
+      const auto k = static_cast<std::size_t>(i);
+      try {
+        ended[k] = polish_.step(problem, next[k], stop) ? 1 : 0;
+      } catch (const std::exception& e) {
+        errors[k] = e.what();
+      }
     }
   });
   for (const std::string& e : errors) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <optional>
 
 #include "felis/model.hpp"
@@ -43,6 +44,8 @@ struct TerminalSensitivity {
 // is not RK4: the exact gradient is that of the fixed-step discretisation FlipProblem::fitness
 // uses.
 SensitivityWorkspace make_sensitivity_workspace(const FlipProblem& problem);
+// What make_sensitivity_workspace(problem) holds, in bytes (it grows with the steps).
+std::size_t sensitivity_workspace_bytes(const FlipProblem& problem);
 
 // Runs the problem's RK4 from its initial state with the controls of `decision`
 // (problem.dimension() values) and propagates ∂x/∂c alongside; on success `jacobian` (9 × D) holds
