@@ -2,6 +2,9 @@
 // iteration, size changes ask for a restart, and the UI's snapshot never waits for an iteration.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
 #include "felis/parameters.hpp"
 #include "felis/polish_session.hpp"
 #include "felis/workbench/runner.hpp"
@@ -148,6 +151,68 @@ TEST(Runner, StopAndReset) {
   run = runner.snapshot();
   EXPECT_FALSE(run->has_swarm());
   EXPECT_EQ(run->commands_done, 3u);
+}
+
+// Settings under which one evaluation takes a sizeable fraction of a second (dopri5 near
+// round-off over T = 1000 s, controls small enough to stay in the domain): 400 particles need
+// minutes for an initialisation or an iteration.
+Session slow_session() {
+  Session s;
+  for (const char* setting :
+       {"problem.integrator=dopri5", "problem.T=1000", "problem.dopri5.rtol=1e-16",
+        "problem.dopri5.atol=1e-20", "optimizer.pso.init_low=-0.001",
+        "optimizer.pso.init_high=0.001", "optimizer.warm_start=false",
+        "optimizer.pso.particles=400", "optimizer.pso.threads=2", "optimizer.method=pso"}) {
+    apply_setting(s, setting);
+  }
+  return s;
+}
+
+// Stop is honoured within an evaluation, during a swarm's initialisation and in the middle of an
+// iteration (it used to wait for the iteration's end: minutes here); the unfinished work is
+// discarded, so the run is as it was before it.
+TEST(Runner, StopEndsAnInitialisationOrAnIterationAtOnce) {
+  const Session session = slow_session();
+  using std::chrono::steady_clock;
+  {
+    OptimiserRunner runner(session);
+    runner.send(command(RunCommandKind::kOptimise, 5));
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    const auto stop = steady_clock::now();
+    runner.send(command(RunCommandKind::kStop));
+    ASSERT_TRUE(runner.wait_idle(30.0)) << "Stop waited for the whole initialisation";
+    EXPECT_LT(steady_clock::now() - stop, std::chrono::seconds(30));
+    EXPECT_FALSE(runner.snapshot()->has_swarm());
+  }
+  // A swarm at iteration 3 (made up: the PSO only compares costs), then one more iteration.
+  const int d = 12, m = session.optimizer.pso.particles;
+  Swarm swarm;
+  swarm.iteration = 3;
+  swarm.seed = session.optimizer.pso.seed;
+  swarm.positions = 1e-3 * Eigen::MatrixXd::Random(d, m);
+  swarm.velocities = 0.1 * swarm.positions;
+  swarm.best_positions = swarm.positions;
+  swarm.costs = Eigen::VectorXd::LinSpaced(m, 1e4, 2e4);
+  swarm.best_costs = swarm.costs;
+  swarm.global_best = swarm.positions.col(0);
+  swarm.global_best_cost = swarm.costs[0];
+  swarm.history.assign(4, swarm.global_best_cost);
+  swarm.evaluations = 4L * m;
+  OptimiserRunner runner(session);
+  RunCommand load = command(RunCommandKind::kLoad);
+  load.state.method = Method::kPso;
+  load.state.swarm = swarm;
+  load.state.pso_target = swarm.iteration;
+  runner.send(load);
+  runner.send(command(RunCommandKind::kStep, 1));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_TRUE(runner.snapshot()->running) << "the iteration ended before Stop: not a test";
+  runner.send(command(RunCommandKind::kStop));
+  ASSERT_TRUE(runner.wait_idle(30.0)) << "Stop waited for the whole iteration";
+  const auto run = runner.snapshot();
+  ASSERT_TRUE(run->has_swarm());
+  EXPECT_TRUE(*run->swarm() == swarm);  // the unfinished iteration left nothing behind
+  EXPECT_FALSE(run->running);
 }
 
 TEST(Runner, BadSettingsAreReportedNotThrown) {

@@ -48,6 +48,7 @@ OptimiserRunner::~OptimiserRunner() {
   {
     std::lock_guard lock(mutex_);
     quit_ = true;
+    interrupt_ = true;
   }
   wake_.notify_all();
   thread_.join();
@@ -65,6 +66,7 @@ void OptimiserRunner::update_session(const Session& session) {
 void OptimiserRunner::send(RunCommand command) {
   {
     std::lock_guard lock(mutex_);
+    if (command.kind != RunCommandKind::kStep) interrupt_ = true;
     queue_.push_back(std::move(command));
     ++sent_;
   }
@@ -108,6 +110,7 @@ void OptimiserRunner::loop() {
                       std::make_move_iterator(queue_.end()));
       queue_.clear();
       session = session_;
+      interrupt_ = false;
     }
     // Settings first, so that a command sent after an edit sees the edit.
     prepare(session);
@@ -115,6 +118,8 @@ void OptimiserRunner::loop() {
       take(command);
       ++taken_;
     }
+    // What the commands did is shown before an iteration that may take long (running, at once).
+    if (active_ && !commands.empty()) publish();
     if (active_) iterate();
     publish();
   }
@@ -177,8 +182,13 @@ void OptimiserRunner::begin(int iterations, bool fresh) {
   }
   try {
     const auto clock = Clock::now();
-    begin_run(*problem_, method_, state_, iterations + pending, start);
+    const bool begun =
+        begin_run(*problem_, method_, state_, iterations + pending, start, &interrupt_);
     seconds_ += seconds_since(clock);
+    if (!begun) {  // a new swarm's initialisation was interrupted: the next command decides
+      active_ = false;
+      return;
+    }
   } catch (const std::exception& e) {
     error_ = e.what();
     active_ = false;
@@ -234,9 +244,11 @@ void OptimiserRunner::take(RunCommand& command) {
         return;
       }
       const auto clock = Clock::now();
+      Swarm seeded = driver_->pso().initialize(*problem_, command.decision, &interrupt_);
+      if (seeded.empty()) return;  // interrupted: the run is as it was; the next command decides
       state_ = MethodState{};
       state_.method = method_.method;
-      state_.swarm = driver_->pso().initialize(*problem_, command.decision);
+      state_.swarm = std::move(seeded);
       seconds_ = seconds_since(clock);
       active_ = false;
       goal_ = done_ = 0;
@@ -285,12 +297,14 @@ void OptimiserRunner::iterate() {
   bool more = true;
   const bool pso_phase = uses_pso(state_.method) && state_.swarm.iteration < state_.pso_target;
   try {
-    more = driver_->advance(*problem_, state_);
+    more = driver_->advance(*problem_, state_, &interrupt_);
   } catch (const std::exception& e) {
     error_ = e.what();
     active_ = false;
     return;
   }
+  // Interrupted: the unit was discarded whole; the queued command (Stop, Optimise…) decides next.
+  if (!more && interrupt_.load(std::memory_order_relaxed)) return;
   const double elapsed = seconds_since(start);
   seconds_ += elapsed;
   if (pso_phase) {

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -25,7 +26,7 @@ enum class RunCommandKind {
   kOptimise,       // a new run of optimizer.method: `iterations` PSO iterations (warm-started
                    // when optimizer.warm_start), the polish from the current controls, or both
   kStep,           // `iterations` more on the current run (a new one when there is none)
-  kStop,           // stop after the unit of work in progress
+  kStop,           // stop now: the unit of work in progress is discarded (the state as before it)
   kResetSwarm,     // discard the run; the next one starts anew
   kSeedFromKnots,  // a new swarm at iteration 0 with particle 0 at `decision`
   kLoad,           // take `state` (e.g. from a loaded session) as the current run
@@ -68,7 +69,7 @@ struct RunSnapshot {
 class OptimiserRunner {
  public:
   explicit OptimiserRunner(const Session& session);
-  ~OptimiserRunner();  // stops the thread after the iteration in progress
+  ~OptimiserRunner();  // stops the thread within an evaluation (the unit in progress discarded)
   OptimiserRunner(const OptimiserRunner&) = delete;
   OptimiserRunner& operator=(const OptimiserRunner&) = delete;
 
@@ -102,6 +103,11 @@ class OptimiserRunner {
   std::shared_ptr<const RunSnapshot> snapshot_;  // guarded by mutex_
   std::uint64_t sent_ = 0;                       // guarded by mutex_
   bool quit_ = false;                            // guarded by mutex_
+  // Raised (under mutex_) by a command that ends what the worker is doing — Stop, Optimise, Reset,
+  // Seed, Load — and on quit; the engine looks at it between evaluations and discards the
+  // unfinished unit, so Stop on a swarm whose iteration takes minutes is honoured at once. Lowered
+  // by the worker when it takes the queue.
+  std::atomic<bool> interrupt_{false};
 
   // The worker's own state.
   std::shared_ptr<const Session> used_session_;
