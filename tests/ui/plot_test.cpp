@@ -102,6 +102,27 @@ TEST(Figures, TargetsAreTheProblemsTerminalState) {
   EXPECT_TRUE(convergence.series.empty());
 }
 
+// The convergence figure is kept between frames (copying a 400,000-iteration history into a new
+// one took 45 ms a frame) and made again when what it shows changes.
+TEST(Figures, TheConvergenceFigureFollowsItsHistoryAndReference) {
+  ViewModel view = test::paper_view({50.0, 40.0, 30.0});
+  const PlotSpec& first = convergence_figure(view);
+  ASSERT_EQ(first.series.size(), 1u);
+  EXPECT_EQ(first.series[0].y, (std::vector<double>{50.0, 40.0, 30.0}));
+  EXPECT_EQ(first.series[0].x, (std::vector<double>{0.0, 1.0, 2.0}));
+  EXPECT_EQ(&convergence_figure(view), &first);  // the same figure while nothing changed
+  view.cost_history.back() = 20.0;               // a value changed in place
+  EXPECT_EQ(convergence_figure(view).series[0].y.back(), 20.0);
+  view.cost_history.push_back(10.0);
+  EXPECT_EQ(convergence_figure(view).series[0].y.size(), 4u);
+  view.reference_cost = 0.0;
+  EXPECT_TRUE(convergence_figure(view).targets.empty());
+  const ViewModel copy = view;  // a copy shows its own history
+  view.cost_history.assign(1, 5.0);
+  EXPECT_EQ(convergence_figure(copy).series[0].y.size(), 4u);
+  EXPECT_EQ(convergence_figure(view).series[0].y, (std::vector<double>{5.0}));
+}
+
 // [SECTION] Samples to draw
 
 // The screen column display_samples assigns to a sample, computed here on its own: before the

@@ -175,7 +175,17 @@ PlotSpec rate_figure(const ViewModel& view, AngleUnit unit) {
       degrees ? ValueFormat::kAngle : ValueFormat::kNumber, unit, degrees ? "deg/s" : "rad/s");
 }
 
-PlotSpec convergence_figure(const ViewModel& view) {
+struct ConvergenceFigureCache {
+  const double* history = nullptr;  // what it was made from
+  std::size_t size = 0;
+  double last = 0.0;
+  double reference = 0.0;
+  PlotSpec spec;
+};
+
+namespace {
+
+PlotSpec make_convergence_figure(const ViewModel& view) {
   PlotSpec spec;
   spec.title = "best J per iteration";
   spec.x_label = "iteration";
@@ -185,10 +195,9 @@ PlotSpec convergence_figure(const ViewModel& view) {
     PlotSeries s;
     s.label = "best J";
     s.colour = kCostColour;
-    for (std::size_t i = 0; i < view.cost_history.size(); ++i) {
-      s.x.push_back(static_cast<double>(i));
-      s.y.push_back(view.cost_history[i]);
-    }
+    s.x.resize(view.cost_history.size());
+    for (std::size_t i = 0; i < s.x.size(); ++i) s.x[i] = static_cast<double>(i);
+    s.y = view.cost_history;
     spec.series.push_back(std::move(s));
   }
   if (view.reference_cost > 0.0) {
@@ -197,6 +206,25 @@ PlotSpec convergence_figure(const ViewModel& view) {
                             IM_COL32(200, 60, 40, 255)});
   }
   return spec;
+}
+
+}  // namespace
+
+const PlotSpec& convergence_figure(const ViewModel& view) {
+  const ConvergenceFigureCache* cache = view.convergence_cache.get();
+  const std::vector<double>& history = view.cost_history;
+  if (cache == nullptr || cache->history != history.data() || cache->size != history.size() ||
+      (!history.empty() && cache->last != history.back()) ||
+      cache->reference != view.reference_cost) {
+    auto made = std::make_shared<ConvergenceFigureCache>();
+    made->history = history.data();
+    made->size = history.size();
+    made->last = history.empty() ? 0.0 : history.back();
+    made->reference = view.reference_cost;
+    made->spec = make_convergence_figure(view);
+    view.convergence_cache = std::move(made);
+  }
+  return view.convergence_cache->spec;
 }
 
 // [SECTION] 3D view

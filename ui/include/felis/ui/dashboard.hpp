@@ -48,7 +48,9 @@ PlotSpec torque_figure(const ViewModel& view);
 PlotSpec angle_figure(const ViewModel& view, AngleUnit unit);
 PlotSpec euler_figure(const ViewModel& view, AngleUnit unit);
 PlotSpec rate_figure(const ViewModel& view, AngleUnit unit);
-PlotSpec convergence_figure(const ViewModel& view);
+// The convergence figure is made once per view and history (see ViewModel::convergence_cache): the
+// reference lives as long as the view and its history stay unchanged.
+const PlotSpec& convergence_figure(const ViewModel& view);
 
 // The 3D scene for the state's time (or the ghost strip), without drawing it.
 SceneSpec scene_for(const ViewModel& view, const DashboardState& state, double aspect);

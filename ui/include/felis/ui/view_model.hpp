@@ -19,6 +19,8 @@ namespace felis::ui {
 // |χ2(T) − π| (modulo 2π) below this counts as landed on the feet [rad] (≈ 8.6°).
 inline constexpr double kLandingTolerance = 0.15;
 
+struct ConvergenceFigureCache;  // dashboard.cpp
+
 struct ViewModel {
   std::string title;     // e.g. the session's file name
   std::string subtitle;  // e.g. its description
@@ -38,6 +40,10 @@ struct ViewModel {
   std::array<std::vector<double>, kStateDim> states;
   std::vector<double> knot_times;  // spline only
   std::array<std::vector<double>, kInputDim> knot_values;
+
+  // convergence_figure() of this view, made on first use and kept while cost_history and
+  // reference_cost stay as they were (a 400,000-iteration history took 45 ms a frame to copy).
+  mutable std::shared_ptr<const ConvergenceFigureCache> convergence_cache;
 
   [[nodiscard]] double duration() const { return settings.duration; }
   // Last time the motion is known (T, or the instant it left the domain).
