@@ -8,6 +8,8 @@
 #include <random>
 #include <sstream>
 
+#include "felis/parameters.hpp"
+#include "felis/pso.hpp"
 #include "felis/session.hpp"
 
 namespace felis {
@@ -365,6 +367,33 @@ TEST(SessionErrors, ResultMustFitTheSession) {
   doc = good;
   doc["result"]["swarm"]["history"].erase(0);
   expect_error(doc, "/result/swarm/history", "one per iteration");
+}
+
+// Sessions written before the limits of round two (same format version) still load: a dopri5 step
+// limit or an iteration count above today's limit becomes the limit, and a stored swarm past
+// 1,000,000 iterations loads as it is; an edit beyond the limits is refused.
+TEST(SessionCompatibility, SessionsFromBeforeTheRunLimitsStillLoad) {
+  Json doc = Json::parse(dump_session(optimized_session(2)));
+  doc["optimizer"]["iterations"] = 5000000;
+  doc["problem"]["dopri5"]["max_steps"] = 1000000000;
+  const Session relaxed = parse_session(doc.dump(), "old.json");
+  EXPECT_EQ(relaxed.optimizer.iterations, kMaxIterations);
+  EXPECT_EQ(relaxed.problem.dopri5.max_steps, kMaxDopri5Steps);
+  Session edited = relaxed;
+  EXPECT_THROW(apply_setting(edited, "optimizer.iterations=1000001"), SessionError);
+  EXPECT_THROW(apply_setting(edited, "problem.dopri5.max_steps=1000001"), SessionError);
+  // Values that were never valid are still named.
+  doc["optimizer"]["iterations"] = -5;
+  expect_error(doc, "/optimizer/iterations", "expected an integer in [0, 1000000]");
+  doc["optimizer"]["iterations"] = 500;
+
+  Json swarm_doc = doc;
+  const double best = swarm_doc["result"]["swarm"]["history"].back().get<double>();
+  swarm_doc["result"]["swarm"]["iteration"] = kMaxIterations + 5;
+  swarm_doc["result"]["swarm"]["history"] = std::vector<double>(kMaxIterations + 6, best);
+  const Session long_run = parse_session(swarm_doc.dump(), "old.json");
+  ASSERT_TRUE(long_run.result && long_run.result->swarm);
+  EXPECT_EQ(long_run.result->swarm->iteration, kMaxIterations + 5);
 }
 
 TEST(SessionFiles, LoadReportsMissingFiles) {

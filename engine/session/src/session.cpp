@@ -488,6 +488,36 @@ Json migrate(Json document, int from_version) {
   return document;
 }
 
+// Sessions written before the limits of 2026-12-16 (the same format version) may ask for more
+// than a run now does: a dopri5 step limit above kMaxDopri5Steps, or more iterations a run than
+// kMaxIterations. They load with the limit in its place — a run that needed more steps ends as a
+// step underflow, one that asked for more iterations stops at the limit — while an edit (--set,
+// the workbench) beyond it is refused. Values that were never valid (not an integer) stay for
+// the checks to name.
+void relax_earlier_limits(Json& document) {
+  const auto clamp_at = [&](const char* pointer, std::int64_t limit) {
+    const Json::json_pointer at(pointer);
+    Json* found = nullptr;
+    try {  // a document of another shape is for check_shape to name
+      if (document.contains(at)) found = &document[at];
+    } catch (const Json::exception&) {
+      return;
+    }
+    if (found == nullptr) return;
+    Json& value = *found;
+    if (value.is_number_unsigned() ||
+        (value.is_number_integer() && value.get<std::int64_t>() > 0)) {
+      if (value.is_number_unsigned()
+              ? value.get<std::uint64_t>() > static_cast<std::uint64_t>(limit)
+              : value.get<std::int64_t>() > limit) {
+        value = limit;
+      }
+    }
+  };
+  clamp_at("/problem/dopri5/max_steps", kMaxDopri5Steps);
+  clamp_at("/optimizer/iterations", kMaxIterations);
+}
+
 Session read_current(const Json& doc, const Reader& reader) {
   check_shape(doc, "", reader);
   Session session;
@@ -752,7 +782,9 @@ Session parse_session(std::string_view text, std::string source_name) {
                                 " is newer than this felis understands (" +
                                 std::to_string(kSessionFormatVersion) + "): update felis");
   }
-  return read_current(migrate(std::move(doc), static_cast<int>(version)), reader);
+  Json current = migrate(std::move(doc), static_cast<int>(version));
+  relax_earlier_limits(current);
+  return read_current(current, reader);
 }
 
 Session load_session(const std::filesystem::path& path) {
@@ -984,11 +1016,8 @@ void validate_session(const Session& session, const std::string& source_name) {
   if (session.result && session.result->swarm) {
     const Swarm& s = *session.result->swarm;
     const std::string path = "/result/swarm";
-    if (s.iteration > kMaxIterations) {
-      reader.fail(path + "/iteration", "expected at most " + std::to_string(kMaxIterations) +
-                                           " iterations (the most a session keeps), got " +
-                                           std::to_string(s.iteration));
-    }
+    // A swarm past kMaxIterations (written before that limit) loads, within the size a read
+    // accepts; optimize and the workbench refuse to take it further.
     const int dimension = kInputDim * free_values_per_input(c);
     if (s.dimension() != dimension) {
       reader.fail(path + "/positions/0",
