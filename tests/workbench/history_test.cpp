@@ -4,10 +4,12 @@
 
 #include <sys/stat.h>
 
+#include <array>
 #include <climits>
 #include <fstream>
 
 #include "felis/parameters.hpp"
+#include "felis/workbench/document.hpp"
 #include "felis/workbench/history.hpp"
 #include "felis/workbench/script.hpp"
 #include "fixture.hpp"
@@ -21,51 +23,89 @@ double penalty(const Session& s) {
   return s.problem.penalty;
 }
 
-TEST(EditHistory, UndoRedoRoundTrip) {
+TEST(Document, UndoRedoRoundTrip) {
   Session s;
-  EditHistory history(s);
-  EXPECT_FALSE(history.can_undo());
-  EXPECT_FALSE(history.modified());
+  Document document(s);
+  EXPECT_FALSE(document.can_undo());
+  EXPECT_FALSE(document.modified());
   Session a = s;
   a.problem.penalty = 10;
-  history.commit(a, "τ = 10");
+  document.commit(a, {}, "τ = 10");
   Session b = a;
   b.problem.penalty = 20;
-  history.commit(b, "τ = 20");
-  EXPECT_TRUE(history.modified());
-  EXPECT_EQ(history.undo_label(), "τ = 20");
-  EXPECT_EQ(penalty(history.undo()), 10);
-  EXPECT_EQ(penalty(history.undo()), s.problem.penalty);
-  EXPECT_FALSE(history.can_undo());
-  EXPECT_FALSE(history.modified());  // back at what was saved
-  EXPECT_EQ(history.redo_label(), "τ = 10");
-  EXPECT_EQ(penalty(history.redo()), 10);
-  EXPECT_EQ(penalty(history.redo()), 20);
-  EXPECT_FALSE(history.can_redo());
+  document.commit(b, {}, "τ = 20");
+  EXPECT_TRUE(document.modified());
+  EXPECT_EQ(penalty(document.session()), 20);
+  EXPECT_EQ(document.undo_label(), "τ = 20");
+  EXPECT_EQ(penalty(document.undo().session), 10);
+  EXPECT_EQ(penalty(document.session()), 10);
+  EXPECT_EQ(penalty(document.undo().session), s.problem.penalty);
+  EXPECT_FALSE(document.can_undo());
+  EXPECT_FALSE(document.modified());  // back at what was saved
+  EXPECT_EQ(document.redo_label(), "τ = 10");
+  EXPECT_EQ(penalty(document.redo().session), 10);
+  EXPECT_EQ(penalty(document.redo().session), 20);
+  EXPECT_FALSE(document.can_redo());
 
   // A new edit after an undo drops the redo branch.
-  history.undo();
+  document.undo();
   Session c = a;
   c.problem.penalty = 30;
-  history.commit(c, "τ = 30");
-  EXPECT_FALSE(history.can_redo());
-  EXPECT_EQ(penalty(history.current()), 30);
-  EXPECT_EQ(penalty(history.undo()), 10);
+  document.commit(c, {}, "τ = 30");
+  EXPECT_FALSE(document.can_redo());
+  EXPECT_EQ(penalty(document.current().session), 30);
+  EXPECT_EQ(penalty(document.undo().session), 10);
 }
 
-TEST(EditHistory, SavedMarkerOnAnAbandonedBranchStaysModified) {
+TEST(Document, SavedMarkerOnAnAbandonedBranchStaysModified) {
   Session s;
-  EditHistory history(s);
+  Document document(s);
   Session a = s;
   a.problem.penalty = 10;
-  history.commit(a, "a");
-  history.mark_saved();
-  history.undo();
-  EXPECT_TRUE(history.modified());
-  history.commit(s, "b");  // the saved entry is gone from the history
-  EXPECT_TRUE(history.modified());
-  history.undo();
-  EXPECT_TRUE(history.modified());
+  document.commit(a, {}, "a");
+  document.mark_saved("a.json");
+  EXPECT_FALSE(document.modified());
+  EXPECT_EQ(document.path(), "a.json");
+  document.undo();
+  EXPECT_TRUE(document.modified());
+  document.commit(s, {}, "b");  // the saved state is gone from the history
+  EXPECT_TRUE(document.modified());
+  document.undo();
+  EXPECT_TRUE(document.modified());
+}
+
+// A run's outcome is a state: undo goes back to the run before it with the knots before it, redo
+// brings the run back, and an edit after the run keeps it (issue 12, defect 1).
+TEST(Document, ARunsOutcomeIsAStateOfItsOwn) {
+  Session s;
+  Document document(s);
+  const auto first = std::make_shared<const MethodState>();
+  Session best = s;
+  best.controls.coefficients[0][1] = 1.5;  // the run's best knots
+  document.live() = best;                  // shown while it ran: no state yet
+  EXPECT_EQ(document.size(), 1u);
+  EXPECT_TRUE(document.modified());
+  document.record_run(best, RunRecord{first, 2.0}, "optimisation to iteration 40");
+  EXPECT_EQ(document.size(), 2u);
+  EXPECT_EQ(document.current().run.state, first);
+  // An edit after the run keeps the run with it.
+  Session edited = document.session();
+  edited.problem.penalty = 100;
+  document.commit(edited, document.current().run, "τ = 100");
+  EXPECT_EQ(document.current().run.state, first);
+  // Undo the edit: the run is still there, with its knots.
+  const DocumentState& after_run = document.undo();
+  EXPECT_EQ(after_run.run.state, first);
+  EXPECT_EQ(after_run.session.controls.coefficients[0][1], 1.5);
+  // Undo the run: no run, the knots before it.
+  const DocumentState& before = document.undo();
+  EXPECT_EQ(before.run.state, nullptr);
+  EXPECT_EQ(before.session.controls.coefficients[0][1], 0.0);
+  EXPECT_EQ(document.redo().run.state, first);
+  // The same run and knots again make no new state.
+  document.record_run(best, RunRecord{first, 2.0}, "again");
+  EXPECT_EQ(document.size(), 3u);
+  EXPECT_EQ(document.undo_label(), "optimisation to iteration 40");
 }
 
 TEST(RecentFiles, NewestFirstWithoutDuplicatesAndPersistent) {
@@ -194,7 +234,7 @@ TEST_F(WorkbenchFixture, UndoRedoOfParameterAndKnotEdits) {
   EXPECT_EQ(bench->session().problem.penalty, 100.0);
   bench->undo();
   EXPECT_EQ(dump_session(bench->session()), dump_session(original));
-  EXPECT_FALSE(bench->history().can_undo());
+  EXPECT_FALSE(bench->document().can_undo());
   bench->redo();
   bench->redo();
   bench->redo();
@@ -217,7 +257,7 @@ TEST_F(WorkbenchFixture, RefusedEditsChangeNothingAndSayWhy) {
   EXPECT_FALSE(bench->set_knot(0, 9, 1.0));
   EXPECT_FALSE(bench->set_parameter(*find_parameter("model.I1"), -1.0));
   EXPECT_EQ(dump_session(bench->session()), before);
-  EXPECT_FALSE(bench->history().can_undo());
+  EXPECT_FALSE(bench->document().can_undo());
   EXPECT_FALSE(bench->modified());
 }
 
@@ -244,11 +284,79 @@ TEST_F(WorkbenchFixture, UnsavedChangesArePromptedBeforeTheyAreLost) {
                           "prompt.json"));
   EXPECT_EQ(bench->session().controls.basis, BasisKind::kFourier);
   EXPECT_TRUE(bench->path().empty());  // a new session: Save as gives it a file
-  EXPECT_FALSE(bench->history().can_undo());
+  EXPECT_FALSE(bench->document().can_undo());
   std::filesystem::remove_all(out);
 }
 
 // A size change after a run asks for a restart, and Restart starts a run that fits.
+// Issue 12, defect 1: run, step, edit, undo, redo — each state's J, knots and run agree, and no
+// computed result is lost (undo used to drop the steps, or keep the run panel of a later state).
+TEST_F(WorkbenchFixture, UndoAndRedoKeepEveryRunsResultWithItsKnots) {
+  const auto out = testing::scratch_dir("undo-runs");
+  frames(1);
+  ScriptPlayer player(*bench, *renderer, {out, 120.0, "undo-runs.json"});
+  struct Seen {
+    int iteration;
+    double best;
+    double shown;  // J of the knots on screen
+    std::array<std::vector<double>, kInputDim> knots;
+    double penalty;
+  };
+  const auto seen = [&] {
+    const auto run = bench->runner().snapshot();
+    return Seen{run->iteration(), run->best_cost(), bench->view_model().evaluation.cost,
+                bench->session().controls.coefficients, bench->session().problem.penalty};
+  };
+  player.run(parse_script(R"([{"set": "optimizer.iterations", "value": 30}, {"click": "Optimise"},
+                              {"wait": "idle"}, {"frames": 2}])",
+                          "undo-runs.json"));
+  const Seen optimised = seen();
+  player.run(parse_script(R"([{"click": "Step 10"}, {"wait": "idle"}, {"frames": 2}])",
+                          "undo-runs.json"));
+  const Seen stepped = seen();
+  ASSERT_EQ(optimised.iteration, 30);
+  ASSERT_EQ(stepped.iteration, 40);
+  EXPECT_LE(stepped.best, optimised.best);
+  EXPECT_DOUBLE_EQ(stepped.shown, stepped.best);  // the knots shown are the run's best
+  player.run(parse_script(R"([{"set": "problem.penalty", "value": 100}, {"frames": 2}])",
+                          "undo-runs.json"));
+  const Seen edited = seen();
+  EXPECT_EQ(edited.penalty, 100);
+  EXPECT_EQ(edited.iteration, 40);  // the edit kept the run
+  // Undo the edit: the stepped state whole — its run (iteration 40), knots and J.
+  player.run(parse_script(R"([{"key": "ctrl+z"}, {"frames": 2}])", "undo-runs.json"));
+  Seen now = seen();
+  EXPECT_EQ(now.iteration, 40);
+  EXPECT_EQ(now.knots, stepped.knots);
+  EXPECT_DOUBLE_EQ(now.shown, stepped.shown);
+  EXPECT_EQ(now.penalty, stepped.penalty);
+  // Undo the steps: the run at iteration 30 with its knots, the run panel agreeing.
+  player.run(parse_script(R"([{"key": "ctrl+z"}, {"frames": 2}])", "undo-runs.json"));
+  now = seen();
+  EXPECT_EQ(now.iteration, 30);
+  EXPECT_EQ(now.knots, optimised.knots);
+  EXPECT_DOUBLE_EQ(now.shown, optimised.shown);
+  EXPECT_DOUBLE_EQ(now.best, optimised.best);
+  // Undo the optimisation: no run and the knots before it.
+  player.run(parse_script(R"([{"key": "ctrl+z"}, {"frames": 2}])", "undo-runs.json"));
+  now = seen();
+  EXPECT_EQ(now.iteration, 0);
+  EXPECT_FALSE(bench->runner().snapshot()->has_run());
+  // Redo all three: each result comes back, nothing was recomputed or lost.
+  player.run(parse_script(R"([{"key": "ctrl+shift+z"}, {"key": "ctrl+shift+z"},
+                              {"key": "ctrl+shift+z"}, {"frames": 2}])",
+                          "undo-runs.json"));
+  now = seen();
+  EXPECT_EQ(now.iteration, 40);
+  EXPECT_EQ(now.knots, stepped.knots);
+  EXPECT_EQ(now.penalty, 100);
+  // And the run continues from the restored swarm exactly as from the original.
+  player.run(parse_script(R"([{"key": "ctrl+z"}, {"click": "Step 1"}, {"wait": "idle"}])",
+                          "undo-runs.json"));
+  EXPECT_EQ(bench->runner().snapshot()->iteration(), 41);
+  std::filesystem::remove_all(out);
+}
+
 TEST_F(WorkbenchFixture, SizeChangeAfterARunAsksForARestart) {
   const auto out = testing::scratch_dir("restart");
   frames(1);

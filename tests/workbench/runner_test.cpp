@@ -205,7 +205,12 @@ TEST(Runner, StopEndsAnInitialisationOrAnIterationAtOnce) {
   load.state.pso_target = swarm.iteration;
   runner.send(load);
   runner.send(command(RunCommandKind::kStep, 1));
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // Until the runner shows the iteration under way (its thread runs at a lower priority).
+  const auto give_up = steady_clock::now() + std::chrono::seconds(30);
+  while (!runner.snapshot()->running && steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
   ASSERT_TRUE(runner.snapshot()->running) << "the iteration ended before Stop: not a test";
   runner.send(command(RunCommandKind::kStop));
   ASSERT_TRUE(runner.wait_idle(30.0)) << "Stop waited for the whole iteration";

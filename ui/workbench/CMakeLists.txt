@@ -2,6 +2,7 @@
 # the script player that drives it headless. Builds on felis_ui (drawing) and felis_session.
 add_library(felis_workbench
   src/runner.cpp
+  src/document.cpp
   src/history.cpp
   src/out_dir.cpp
   src/workbench.cpp

@@ -1,4 +1,4 @@
-// Undo/redo entries, the saved marker and the recent-files list.
+// The recent-files list.
 #include "felis/workbench/history.hpp"
 
 #include <fcntl.h>
@@ -11,44 +11,6 @@
 #include <system_error>
 
 namespace felis::workbench {
-
-EditHistory::EditHistory(const Session& initial) {
-  reset(initial);
-}
-
-void EditHistory::reset(const Session& initial) {
-  entries_.clear();
-  entries_.push_back({initial, ""});
-  index_ = 0;
-  saved_ = 0;
-}
-
-void EditHistory::commit(const Session& edited, std::string what) {
-  entries_.resize(index_ + 1);
-  // An edit that leaves the redo branch behind makes the saved state unreachable by undo alone
-  // when it was on that branch.
-  if (saved_ > index_) saved_ = static_cast<std::size_t>(-1);
-  entries_.push_back({edited, std::move(what)});
-  ++index_;
-}
-
-const Session& EditHistory::undo() {
-  if (index_ > 0) --index_;
-  return entries_[index_].session;
-}
-
-const Session& EditHistory::redo() {
-  if (index_ + 1 < entries_.size()) ++index_;
-  return entries_[index_].session;
-}
-
-std::string EditHistory::undo_label() const {
-  return can_undo() ? entries_[index_].what : std::string();
-}
-
-std::string EditHistory::redo_label() const {
-  return can_redo() ? entries_[index_ + 1].what : std::string();
-}
 
 RecentFiles::RecentFiles(std::filesystem::path storage, std::size_t capacity)
     : storage_(std::move(storage)), capacity_(capacity) {

@@ -178,9 +178,8 @@ ViewSettings view_settings_from_json(const Json& ui) {
 Workbench::Workbench(ui::Renderer& renderer, WorkbenchOptions options)
     : renderer_(renderer),
       options_(std::move(options)),
-      history_(session_),
       recent_(options_.recent_file),
-      runner_(std::make_unique<OptimiserRunner>(session_)),
+      runner_(std::make_unique<OptimiserRunner>(document_.session())),
       snapshot_(runner_->snapshot()) {
   // The workbench's grey is the cleared frame itself, not a full-screen window background drawn
   // over it: on llvmpipe that blend of every pixel is a tenth of a frame.
@@ -229,11 +228,8 @@ void Workbench::open(Session session, std::filesystem::path path) {
   session.result.reset();
   view_settings_ = view_settings_from_json(session.ui);
   select_tab_ = true;
-  session_ = std::move(session);
-  path_ = file_for(path);
-  history_.reset(session_);
   loaded_history_ = result ? result->history : std::vector<double>{};
-  runner_->update_session(session_);
+  runner_->update_session(session);
   runner_->send(std::move(load));
   // The loaded knots are what the file says, even where they differ from the swarm's best.
   ignore_best_until_ = runner_->commands_sent();
@@ -241,28 +237,27 @@ void Workbench::open(Session session, std::filesystem::path path) {
   snapshot_ = runner_->snapshot();
   applied_best_revision_ = snapshot_->best_revision;
   was_running_ = false;
-  saved_run_ = {snapshot_->iteration(), snapshot_->best_revision};
-  run_saved_ = true;
+  document_.reset(session, current_run(), file_for(path));
   dragging_knot_.reset();
   edit_error_.clear();
   view_dirty_ = true;
 }
 
 Session Workbench::session_with_run() const {
-  Session out = session_;
+  Session out = document_.session();
   const RunSnapshot& run = *snapshot_;
   if (run.has_run() && run.restart_reason.empty()) {
     try {
       store_method_state(out, make_problem(out), *run.state, run.seconds);
       // The knots are the user's (they may have been dragged after the run); the result is the
       // run's.
-      out.controls = session_.controls;
+      out.controls = document_.session().controls;
       validate_session(out);
     } catch (const std::exception&) {
       // The settings were edited after this snapshot so that the run no longer fits: it is not
       // part of the session any more (the UI asks for a restart).
       out.result.reset();
-      out.controls = session_.controls;
+      out.controls = document_.session().controls;
     }
   }
   if (!out.ui.is_object()) out.ui = Json::object();
@@ -281,18 +276,17 @@ void Workbench::save_as(const std::filesystem::path& path) {
   const Session out = session_with_run();
   save_session_atomic(out, path);
   if (out_.confined()) written_.push_back(path);
-  path_ = path;
+  document_.mark_saved(path);
   view_dirty_ = true;  // the title names the file
-  history_.mark_saved();
-  saved_run_ = {snapshot_->iteration(), snapshot_->best_revision};
-  run_saved_ = true;
   status_ = "saved " + path.string();
   remember(path);
 }
 
 void Workbench::save() {
-  if (path_.empty()) throw SessionError("", "", "the session has no file yet: use Save as");
-  save_as(path_);
+  if (document_.path().empty()) {
+    throw SessionError("", "", "the session has no file yet: use Save as");
+  }
+  save_as(document_.path());
 }
 
 bool Workbench::save_from_ui(const std::filesystem::path& path) {
@@ -328,7 +322,7 @@ std::filesystem::path Workbench::file_for(const std::filesystem::path& path) con
 
 void Workbench::confine_writes(OutDir out) {
   out_ = std::move(out);
-  path_ = file_for(path_);
+  document_.set_path(file_for(document_.path()));
   view_dirty_ = true;
 }
 
@@ -341,8 +335,8 @@ std::string Workbench::take_write_error() {
 }
 
 bool Workbench::modified() const {
-  const std::pair<int, std::uint64_t> run{snapshot_->iteration(), snapshot_->best_revision};
-  return history_.modified() || run != saved_run_ || !run_saved_;
+  // A run in progress has moved on from every state (its outcome becomes one when it ends).
+  return document_.modified() || (snapshot_->running && snapshot_->has_run());
 }
 
 void Workbench::open_path(const std::filesystem::path& path) {
@@ -409,15 +403,49 @@ std::optional<float> Workbench::torque_plot_y(double value) const {
 // [SECTION] Edits and undo
 
 void Workbench::commit(const Session& edited, const std::string& what) {
-  session_ = edited;
-  history_.commit(session_, what);
-  runner_->update_session(session_);
+  document_.commit(edited, current_run(), what);
+  runner_->update_session(document_.session());
   view_dirty_ = true;
 }
 
-void Workbench::replace_session(const Session& session) {
-  session_ = session;
-  runner_->update_session(session_);
+RunRecord Workbench::current_run() const {
+  const RunSnapshot& run = *snapshot_;
+  if (!run.has_run()) return {};
+  return RunRecord{run.state, run.seconds};
+}
+
+void Workbench::end_run() {
+  if (!snapshot_->running && runner_->idle()) return;
+  send(RunCommandKind::kStop);
+  runner_->wait_idle(30.0);
+  sync_now_ = true;
+  sync_with_runner();  // takes up the stopped run: its outcome becomes a state
+}
+
+void Workbench::stop_run_for_knot_edit() {
+  if (!snapshot_->running) return;
+  end_run();
+  status_ = "the run was stopped: a knot edit ends it (its result is kept: Undo goes back to it, "
+            "Continue goes on from its swarm)";
+}
+
+void Workbench::show_state(const DocumentState& state) {
+  runner_->update_session(state.session);
+  if (!state.run.same_as(current_run())) {
+    // The state's run goes back into the runner (the swarm to continue from, its history), with
+    // the state's knots shown, not the swarm's best.
+    RunCommand load;
+    load.kind = RunCommandKind::kLoad;
+    if (state.run.state) load.state = *state.run.state;
+    load.seconds = state.run.seconds;
+    runner_->send(std::move(load));
+    ignore_best_until_ = runner_->commands_sent();
+    runner_->wait_idle(10.0);
+    snapshot_ = runner_->snapshot();
+    applied_best_revision_ = snapshot_->best_revision;
+    was_running_ = false;
+  }
+  dragging_knot_.reset();
   view_dirty_ = true;
   edit_error_.clear();
 }
@@ -427,11 +455,11 @@ bool Workbench::set_parameter(const Parameter& parameter, const ParameterValue& 
     edit_error_ = parameter.key + ": " + *problem;
     return false;
   }
-  if (format_value(parameter.get(session_)) == format_value(value)) {
+  if (format_value(parameter.get(document_.session())) == format_value(value)) {
     edit_error_.clear();
     return true;
   }
-  Session edited = session_;
+  Session edited = document_.session();
   try {
     parameter.set(edited, value);
     validate_session(edited);
@@ -448,7 +476,7 @@ bool Workbench::set_parameter(const Parameter& parameter, const ParameterValue& 
 }
 
 bool Workbench::set_knot(int input, int knot, double value) {
-  const ControlsConfig& c = session_.controls;
+  const ControlsConfig& c = document_.session().controls;
   if (c.basis != BasisKind::kSpline) {
     edit_error_ = "the controls are a Fourier series: knots exist only for splines";
     return false;
@@ -465,7 +493,8 @@ bool Workbench::set_knot(int input, int knot, double value) {
     edit_error_ = "a knot value must be a finite number";
     return false;
   }
-  Session edited = session_;
+  stop_run_for_knot_edit();
+  Session edited = document_.session();
   edited.controls.coefficients[static_cast<std::size_t>(input)][static_cast<std::size_t>(knot)] =
       value;
   edit_error_.clear();
@@ -475,7 +504,7 @@ bool Workbench::set_knot(int input, int knot, double value) {
 }
 
 bool Workbench::set_coefficient(int input, int index, double value) {
-  const ControlsConfig& c = session_.controls;
+  const ControlsConfig& c = document_.session().controls;
   if (c.basis == BasisKind::kSpline) return set_knot(input, index, value);
   if (input < 0 || input >= kInputDim || index < 0 || index >= c.values_per_input() ||
       !std::isfinite(value)) {
@@ -483,7 +512,8 @@ bool Workbench::set_coefficient(int input, int index, double value) {
                   std::to_string(input + 1) + ", or the value is not finite";
     return false;
   }
-  Session edited = session_;
+  stop_run_for_knot_edit();
+  Session edited = document_.session();
   edited.controls.coefficients[static_cast<std::size_t>(input)][static_cast<std::size_t>(index)] =
       value;
   edit_error_.clear();
@@ -492,13 +522,15 @@ bool Workbench::set_coefficient(int input, int index, double value) {
 }
 
 void Workbench::undo() {
-  if (!history_.can_undo()) return;
-  replace_session(history_.undo());
+  end_run();
+  if (!document_.can_undo()) return;
+  show_state(document_.undo());
 }
 
 void Workbench::redo() {
-  if (!history_.can_redo()) return;
-  replace_session(history_.redo());
+  end_run();
+  if (!document_.can_redo()) return;
+  show_state(document_.redo());
 }
 
 bool Workbench::request_quit() {
@@ -548,11 +580,11 @@ void Workbench::finish_pending() {
 // [SECTION] Runner and view model
 
 void Workbench::send(RunCommandKind kind, int iterations) {
-  runner_->update_session(session_);  // a warm start uses the knots as they are now
+  runner_->update_session(document_.session());  // a warm start uses the knots as they are now
   RunCommand command;
   command.kind = kind;
   command.iterations = iterations;
-  if (kind == RunCommandKind::kSeedFromKnots) command.decision = decision_vector(session_);
+  if (kind == RunCommandKind::kSeedFromKnots) command.decision = decision_vector(document_.session());
   runner_->send(std::move(command));
 }
 
@@ -574,13 +606,21 @@ void Workbench::sync_with_runner() {
   if (run.best_revision != applied_best_revision_) {
     applied_best_revision_ = run.best_revision;
     if (run.commands_done > ignore_best_until_ && run.has_run() && run.restart_reason.empty() &&
-        run.best_decision.size() == decision_vector(session_).size() && !dragging_knot_) {
-      set_decision_vector(session_, run.best_decision);
+        run.best_decision.size() == decision_vector(document_.session()).size() &&
+        !dragging_knot_) {
+      set_decision_vector(document_.live(), run.best_decision);
     }
   }
-  if (was_running_ && !run.running &&
-      session_.controls.coefficients != history_.current().controls.coefficients) {
-    history_.commit(session_, "optimisation to iteration " + std::to_string(run.iteration()));
+  // The run's outcome is a state of its own (document.hpp): undo goes back to before it, redo
+  // brings it back.
+  // A fast run can start and end between two frames: what counts is a stopped run that is not
+  // the current state's (nor one just loaded from a file or a state).
+  if (!run.running && run.has_run() && run.restart_reason.empty() &&
+      run.commands_done > ignore_best_until_ && !current_run().same_as(document_.current().run)) {
+    char what[96];
+    std::snprintf(what, sizeof what, "optimisation to iteration %d, J = %.6g", run.iteration(),
+                  run.best.cost);
+    document_.record_run(document_.session(), current_run(), what);
   }
   if (run.has_run()) loaded_history_.clear();
   was_running_ = run.running;
@@ -589,14 +629,14 @@ void Workbench::sync_with_runner() {
 
 void Workbench::rebuild_view() {
   view_dirty_ = false;
-  const FlipProblem problem = make_problem(session_);
+  const FlipProblem problem = make_problem(document_.session());
   std::vector<double> history =
       snapshot_ && snapshot_->swarm() ? snapshot_->swarm()->history : loaded_history_;
-  std::string title = path_.empty() ? "unsaved session" : path_.filename().string();
-  view_ = std::make_unique<ui::ViewModel>(ui::make_view_model(problem, decision_vector(session_),
+  std::string title = document_.path().empty() ? "unsaved session" : document_.path().filename().string();
+  view_ = std::make_unique<ui::ViewModel>(ui::make_view_model(problem, decision_vector(document_.session()),
                                                               std::move(history), std::move(title),
-                                                              session_.description));
-  view_->reference_cost = is_table_one(session_) ? kPaperCost : 0.0;
+                                                              document_.session().description));
+  view_->reference_cost = is_table_one(document_.session()) ? kPaperCost : 0.0;
   if (!dragging_knot_) {
     torque_plot_.fit = true;
     dashboard_.angles.fit = true;
@@ -619,11 +659,11 @@ void Workbench::handle_shortcuts() {
   }
   if (ctrl && ImGui::IsKeyPressed('Y', false)) redo();
   if (ctrl && ImGui::IsKeyPressed('S', false)) {
-    if (path_.empty()) {
+    if (document_.path().empty()) {
       open_path_prompt_ = true;
       path_prompt_saves_ = true;
     } else {
-      save_from_ui(path_);
+      save_from_ui(document_.path());
     }
   }
   if (ctrl && ImGui::IsKeyPressed('O', false)) {
@@ -634,7 +674,7 @@ void Workbench::handle_shortcuts() {
     view_settings_.playing = !view_settings_.playing;
   }
   if (ImGui::IsKeyPressed(keys::kF5, false)) {
-    send(RunCommandKind::kOptimise, session_.optimizer.iterations);
+    send(RunCommandKind::kOptimise, document_.session().optimizer.iterations);
   }
   if (ImGui::IsKeyPressed(keys::kEscape, false)) send(RunCommandKind::kStop);
   if (ImGui::IsKeyPressed(keys::kF1, false)) {
@@ -787,7 +827,7 @@ void Workbench::draw_toolbar(float height) {
   }
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("Open a session file (Ctrl+O)");
   ImGui::SameLine();
-  if (button("Save", ImVec2(0, 0), !path_.empty())) save_from_ui(path_);
+  if (button("Save", ImVec2(0, 0), !document_.path().empty())) save_from_ui(document_.path());
   if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) {
     ImGui::SetTooltip("Save to the session's file (Ctrl+S)");
   }
@@ -797,19 +837,19 @@ void Workbench::draw_toolbar(float height) {
     path_prompt_saves_ = true;
   }
   ImGui::SameLine(0, 18);
-  if (button("Undo", ImVec2(0, 0), history_.can_undo())) undo();
+  if (button("Undo", ImVec2(0, 0), document_.can_undo())) undo();
   if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) {
-    ImGui::SetTooltip("Undo %s (Ctrl+Z)", history_.undo_label().c_str());
+    ImGui::SetTooltip("Undo %s (Ctrl+Z)", document_.undo_label().c_str());
   }
   ImGui::SameLine();
-  if (button("Redo", ImVec2(0, 0), history_.can_redo())) redo();
+  if (button("Redo", ImVec2(0, 0), document_.can_redo())) redo();
   if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) {
-    ImGui::SetTooltip("Redo %s (Ctrl+Shift+Z)", history_.redo_label().c_str());
+    ImGui::SetTooltip("Redo %s (Ctrl+Shift+Z)", document_.redo_label().c_str());
   }
   ImGui::SameLine(0, 18);
   ImGui::AlignTextToFramePadding();
   ImGui::PushFont(renderer_.fonts().heading);
-  ImGui::TextUnformatted(path_.empty() ? "unsaved session" : path_.filename().string().c_str());
+  ImGui::TextUnformatted(document_.path().empty() ? "unsaved session" : document_.path().filename().string().c_str());
   ImGui::PopFont();
   if (modified()) {
     ImGui::SameLine();
@@ -882,7 +922,7 @@ void Workbench::draw_left_panel(ImVec2 size) {
 
 void Workbench::draw_run_tab() {
   const RunSnapshot& run = *snapshot_;
-  const int iterations = session_.optimizer.iterations;
+  const int iterations = document_.session().optimizer.iterations;
   if (!run.has_run()) {
     ImGui::PushTextWrapPos(0.0f);
     ImGui::TextColored(kMuted,
@@ -897,7 +937,7 @@ void Workbench::draw_run_tab() {
   ImGui::PushStyleColor(ImGuiCol_ButtonActive, IM_COL32(30, 105, 55, 255));
   ImGui::PushStyleColor(ImGuiCol_Text, IM_COL32(255, 255, 255, 255));
   const std::string optimise_tip = "A new swarm (seed " +
-                                   std::to_string(session_.optimizer.pso.seed) + "), then " +
+                                   std::to_string(document_.session().optimizer.pso.seed) + "), then " +
                                    std::to_string(iterations) + " iterations (F5)";
   if (button("Optimise", ImVec2(-FLT_MIN, ImGui::GetFrameHeight() * 1.6f))) {
     send(RunCommandKind::kOptimise, iterations);
@@ -1026,7 +1066,7 @@ void Workbench::draw_help_tab() {
 
 void Workbench::draw_parameter(const Parameter& p, const char* label) {
   ImGui::PushID(p.key.c_str());
-  const ParameterValue value = p.get(session_);
+  const ParameterValue value = p.get(document_.session());
   const std::string name = "param:" + p.key;
   switch (p.type) {
     case ParameterType::kBoolean: {
@@ -1092,12 +1132,12 @@ void Workbench::draw_parameter_rows(const std::string& prefix,
     // Tolerances of dopri5 only matter with that integrator; harmonics only for Fourier, N and
     // zero ends only for splines.
     if (starts_with(p.key, "problem.dopri5.") &&
-        session_.problem.integrator != Integrator::kDopri5) {
+        document_.session().problem.integrator != Integrator::kDopri5) {
       continue;
     }
-    if (p.key == "controls.harmonics" && session_.controls.basis != BasisKind::kFourier) continue;
+    if (p.key == "controls.harmonics" && document_.session().controls.basis != BasisKind::kFourier) continue;
     if ((p.key == "controls.intervals" || p.key == "controls.zero_ends") &&
-        session_.controls.basis != BasisKind::kSpline) {
+        document_.session().controls.basis != BasisKind::kSpline) {
       continue;
     }
     ImGui::TableNextRow();
@@ -1143,7 +1183,7 @@ void Workbench::draw_state_table() {
 }
 
 void Workbench::draw_knot_table() {
-  const ControlsConfig& c = session_.controls;
+  const ControlsConfig& c = document_.session().controls;
   const bool spline = c.basis == BasisKind::kSpline;
   ImGui::PushTextWrapPos(0.0f);
   ImGui::TextColored(kMuted, spline ? "Knot values ζ [N·m] per input; drag the rings on the torque "
@@ -1167,7 +1207,7 @@ void Workbench::draw_knot_table() {
     ImGui::TableNextColumn();
     ImGui::AlignTextToFramePadding();
     if (spline) {
-      ImGui::Text("%.3f", session_.problem.duration * k / c.intervals);
+      ImGui::Text("%.3f", document_.session().problem.duration * k / c.intervals);
     } else {
       ImGui::Text("%s%d", k == 0 ? "a" : (k % 2 == 1 ? "a" : "b"), k == 0 ? 0 : (k + 1) / 2);
     }
@@ -1274,7 +1314,7 @@ void Workbench::draw_robot_panel(ImVec2 size) {
 }
 
 void Workbench::draw_torque_panel(ImVec2 size) {
-  const ControlsConfig& c = session_.controls;
+  const ControlsConfig& c = document_.session().controls;
   const ImVec2 origin = ImGui::GetCursorScreenPos();
   // Knot handles go in before the plot, so that they, not the plot's pan, take the mouse.
   if (c.basis == BasisKind::kSpline && torque_plot_.area_max.x > torque_plot_.area_min.x) {
@@ -1285,7 +1325,7 @@ void Workbench::draw_torque_panel(ImVec2 size) {
     for (int j = 0; j < kInputDim; ++j) {
       for (int k = 0; k <= c.intervals; ++k) {
         if (c.zero_ends && (k == 0 || k == c.intervals)) continue;
-        const double t = session_.problem.duration * k / c.intervals;
+        const double t = document_.session().problem.duration * k / c.intervals;
         const double v = c.coefficients[static_cast<std::size_t>(j)][static_cast<std::size_t>(k)];
         const ImVec2 centre(s.area_min.x + static_cast<float>((t - s.x_min) / xr) * w,
                             *torque_plot_y(v));
@@ -1298,8 +1338,9 @@ void Workbench::draw_torque_panel(ImVec2 size) {
         const std::string name = "knot:" + std::to_string(j + 1) + ":" + std::to_string(k);
         widgets_.add_last_item(name);
         if (ImGui::IsItemActivated()) {
+          stop_run_for_knot_edit();
           dragging_knot_ = std::make_pair(j, k);
-          drag_start_ = session_;
+          drag_start_ = document_.session();
         }
         if (ImGui::IsItemActive() && dragging_knot_) {
           const ImVec2 moved = ImGui::GetMouseDragDelta(ImGuiMouseButton_Left, 0.0f);
@@ -1309,7 +1350,7 @@ void Workbench::draw_torque_panel(ImVec2 size) {
             const double value =
                 s.y_min + (s.area_max.y - mouse_y) / (s.area_max.y - s.area_min.y) * yr;
             shown = snap_to_step(value, torque_drag_step());
-            session_.controls
+            document_.live().controls
                 .coefficients[static_cast<std::size_t>(j)][static_cast<std::size_t>(k)] = shown;
             view_dirty_ = true;
           }
@@ -1321,8 +1362,8 @@ void Workbench::draw_torque_panel(ImVec2 size) {
               centre, r, kInputColours[static_cast<std::size_t>(j)], 16, 3.0f);
         }
         if (ImGui::IsItemDeactivated() && dragging_knot_) {
-          const Session edited = session_;
-          session_ = drag_start_;
+          const Session edited = document_.session();
+          document_.revert_live();
           dragging_knot_.reset();
           if (edited.controls.coefficients != drag_start_.controls.coefficients) {
             const double v_new =
@@ -1365,7 +1406,7 @@ void Workbench::draw_results_panel(ImVec2 /*size*/) {
   } else {
     ImGui::TextColored(kBad, "NOT LANDED: χ2(T) = %.3f, target π", e.final_state[kEuler2]);
   }
-  const double terminal = session_.problem.penalty * e.terminal_error.squaredNorm();
+  const double terminal = document_.session().problem.penalty * e.terminal_error.squaredNorm();
   ImGui::Text("energy ∫u·u dt = %.5g   τ‖x(T) − x_f‖² = %.5g", e.energy, terminal);
   if (view_->reference_cost > 0.0) {
     ImGui::SameLine();
@@ -1393,7 +1434,7 @@ void Workbench::draw_results_panel(ImVec2 /*size*/) {
     }
   };
   row("x(T)", e.final_state, false);
-  row("x_f", session_.problem.target, false);
+  row("x_f", document_.session().problem.target, false);
   row("error", e.terminal_error, true);
   ImGui::EndTable();
   ImGui::TextColored(kMuted, "error = x(T) − x_f per component; green < 0.05, red ≥ 0.3");
@@ -1404,7 +1445,7 @@ void Workbench::draw_results_panel(ImVec2 /*size*/) {
 void Workbench::draw_popups() {
   if (open_path_prompt_) {
     ImGui::OpenPopup(path_prompt_saves_ ? "Save session as" : "Open session");
-    path_buffer_ = path_.empty() ? std::string() : path_.string();
+    path_buffer_ = document_.path().empty() ? std::string() : document_.path().string();
     open_path_prompt_ = false;
   }
   for (const bool saves : {false, true}) {
@@ -1447,11 +1488,11 @@ void Workbench::draw_popups() {
   }
   if (ImGui::BeginPopupModal("Unsaved changes", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
     ImGui::Text("%s has unsaved changes (edits or optimiser progress).",
-                path_.empty() ? "This session" : path_.filename().string().c_str());
+                document_.path().empty() ? "This session" : document_.path().filename().string().c_str());
     ImGui::TextUnformatted(pending_ == Pending::kQuit ? "Save them before quitting?"
                                                       : "Save them before they are replaced?");
-    const bool can_save = !path_.empty();
-    if (button("Save", ImVec2(110, 0), can_save) && save_from_ui(path_)) {
+    const bool can_save = !document_.path().empty();
+    if (button("Save", ImVec2(110, 0), can_save) && save_from_ui(document_.path())) {
       ImGui::CloseCurrentPopup();
       finish_pending();
     }

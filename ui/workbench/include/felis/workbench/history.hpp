@@ -1,5 +1,4 @@
-// Undo and redo of the workbench's edits as a list of session values (a session is a few kB
-// without its run), the unsaved-changes marker, and the list of recently used files.
+// The list of recently used session files (undo, redo and the saved marker are the Document's).
 #pragma once
 
 #include <cstddef>
@@ -10,41 +9,6 @@
 #include "felis/session.hpp"
 
 namespace felis::workbench {
-
-class EditHistory {
- public:
-  explicit EditHistory(const Session& initial);
-
-  // Records the session after an edit (what = e.g. "τ = 100"); drops everything redo would bring.
-  void commit(const Session& edited, std::string what);
-  // Starts over from this session (after opening a file); it counts as saved.
-  void reset(const Session& initial);
-
-  [[nodiscard]] bool can_undo() const { return index_ > 0; }
-  [[nodiscard]] bool can_redo() const { return index_ + 1 < entries_.size(); }
-  // The session before the last edit / after the next one. Call only when can_undo / can_redo.
-  const Session& undo();
-  const Session& redo();
-  // What the next undo / redo changes ("" when none).
-  [[nodiscard]] std::string undo_label() const;
-  [[nodiscard]] std::string redo_label() const;
-
-  [[nodiscard]] const Session& current() const { return entries_[index_].session; }
-  [[nodiscard]] std::size_t size() const { return entries_.size(); }
-
-  // The current entry is what the file on disk holds.
-  void mark_saved() { saved_ = index_; }
-  [[nodiscard]] bool modified() const { return saved_ != index_; }
-
- private:
-  struct Entry {
-    Session session;
-    std::string what;
-  };
-  std::vector<Entry> entries_;
-  std::size_t index_ = 0;
-  std::size_t saved_ = 0;
-};
 
 // The most recently opened or saved session files, newest first, kept in a small text file (one
 // absolute path a line). A missing or unreadable file is an empty list. A file that is not one

@@ -20,6 +20,7 @@
 #include "felis/session.hpp"
 #include "felis/ui/dashboard.hpp"
 #include "felis/ui/view_model.hpp"
+#include "felis/workbench/document.hpp"
 #include "felis/workbench/history.hpp"
 #include "felis/workbench/out_dir.hpp"
 #include "felis/workbench/runner.hpp"
@@ -111,15 +112,16 @@ class Workbench {
   void take_up_run_now() { sync_now_ = true; }
 
   // The edited session (controls follow the optimiser's best while it runs), without its run.
-  [[nodiscard]] const Session& session() const { return session_; }
+  [[nodiscard]] const Session& session() const { return document_.session(); }
   // What saving writes: the session, its run (swarm, history) and the view settings.
   [[nodiscard]] Session session_with_run() const;
-  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+  [[nodiscard]] const std::filesystem::path& path() const { return document_.path(); }
   [[nodiscard]] bool modified() const;
   [[nodiscard]] const ui::ViewModel& view_model() const { return *view_; }
   [[nodiscard]] const ViewSettings& view_settings() const { return view_settings_; }
   [[nodiscard]] OptimiserRunner& runner() { return *runner_; }
-  [[nodiscard]] const EditHistory& history() const { return history_; }
+  // The states for undo and redo, the file and the saved marker (rules in document.hpp).
+  [[nodiscard]] const Document& document() const { return document_; }
   [[nodiscard]] const RecentFiles& recent_files() const { return recent_; }
   [[nodiscard]] const WidgetRegistry& widgets() const { return widgets_; }
   // The last edit that was refused, and why ("" when the last edit was accepted).
@@ -140,6 +142,8 @@ class Workbench {
   bool set_parameter(const Parameter& parameter, const ParameterValue& value);
   bool set_knot(int input, int knot, double value);  // input 0..2, knot 0..N (spline)
   bool set_coefficient(int input, int index, double value);
+  // Undo and redo restore a state's session and its run (the runner loads it); during a run they
+  // first end it, recording its outcome (document.hpp).
   void undo();
   void redo();
 
@@ -151,7 +155,15 @@ class Workbench {
  private:
   enum class Pending { kNone, kOpen, kNew, kQuit };
   void commit(const Session& edited, const std::string& what);
-  void replace_session(const Session& session);
+  // The runner's run now, as a document state holds it.
+  [[nodiscard]] RunRecord current_run() const;
+  // Ends a run in progress and records its outcome as a state (before undo, redo, a knot edit).
+  void end_run();
+  // A knot edit (typed or dragged) while the optimiser runs: the run ends first and says so; its
+  // next update would otherwise overwrite the edit.
+  void stop_run_for_knot_edit();
+  // Shows a state: its session, and its run loaded into the runner when it is not the one there.
+  void show_state(const DocumentState& state);
   void sync_with_runner();
   void rebuild_view();
   void handle_shortcuts();
@@ -185,9 +197,7 @@ class Workbench {
 
   ui::Renderer& renderer_;
   WorkbenchOptions options_;
-  Session session_;
-  std::filesystem::path path_;
-  EditHistory history_;
+  Document document_;
   RecentFiles recent_;
   std::unique_ptr<OptimiserRunner> runner_;
   std::shared_ptr<const RunSnapshot> snapshot_;
@@ -199,9 +209,6 @@ class Workbench {
   std::uint64_t ignore_best_until_ = 0;  // snapshots up to this command count keep the knots
   bool was_running_ = false;
   std::vector<double> loaded_history_;  // a loaded result's history when it holds no swarm
-  // The run as saved: (iteration, best revision) of the snapshot written last.
-  std::pair<int, std::uint64_t> saved_run_{0, 0};
-  bool run_saved_ = true;
 
   std::unique_ptr<ui::ViewModel> view_;
   bool view_dirty_ = true;
