@@ -311,8 +311,8 @@ TEST_F(WorkbenchFixture, UndoAndRedoKeepEveryRunsResultWithItsKnots) {
                               {"wait": "idle"}, {"frames": 2}])",
                           "undo-runs.json"));
   const Seen optimised = seen();
-  player.run(parse_script(R"([{"click": "Step 10"}, {"wait": "idle"}, {"frames": 2}])",
-                          "undo-runs.json"));
+  player.run(
+      parse_script(R"([{"click": "Step 10"}, {"wait": "idle"}, {"frames": 2}])", "undo-runs.json"));
   const Seen stepped = seen();
   ASSERT_EQ(optimised.iteration, 30);
   ASSERT_EQ(stepped.iteration, 40);

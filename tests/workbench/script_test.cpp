@@ -304,6 +304,47 @@ TEST_F(WorkbenchFixture, ScriptSavesThroughTheWidgetsStayInsideOut) {
   std::filesystem::remove_all(dir);
 }
 
+// Issue 12, defect 3: Save as onto another file that exists asks first; Cancel keeps the file, and
+// Replace writes the session over it. Save as onto the session's own file is Save.
+TEST_F(WorkbenchFixture, SaveAsOntoAnotherFileAsksFirst) {
+  const auto dir = testing::scratch_dir("replace");
+  const auto out = dir / "out";
+  std::filesystem::create_directories(out);
+  const auto own = out / "paper.json";
+  std::filesystem::copy_file(testing::source_dir() / "sessions" / "paper.json", own);
+  const auto other = out / "paper";
+  { std::ofstream(other) << "keep me"; }
+  bench->open(load_session(own), own);
+  ScriptPlayer player(*bench, *renderer, {out, 60.0, "s.json"});
+  // The box holds OUT/paper.json; five Backspaces make it OUT/paper, the other file.
+  std::string to_other = R"([{"set": "problem.penalty", "value": 10}, {"click": "Save as"},
+                             {"frames": 2}, {"key": "end"})";
+  for (int i = 0; i < 5; ++i) to_other += R"(, {"key": "backspace"})";
+  to_other += R"(, {"key": "enter"}, {"frames": 2}])";
+  player.run(parse_script(to_other, "s.json"));
+  EXPECT_EQ(bytes_of(other), "keep me");
+  ASSERT_NE(bench->widgets().find("Replace"), nullptr) << "no question asked";
+  player.run(parse_script(R"([{"click": "Cancel"}, {"frames": 2}])", "s.json"));
+  EXPECT_EQ(bytes_of(other), "keep me");
+  EXPECT_EQ(bench->widgets().find("Replace"), nullptr);
+  EXPECT_TRUE(bench->modified());
+  EXPECT_EQ(bench->path(), own);
+
+  player.run(parse_script(to_other, "s.json"));
+  player.run(parse_script(R"([{"click": "Replace"}, {"frames": 1}])", "s.json"));
+  EXPECT_EQ(load_session(other).problem.penalty, 10.0);
+  EXPECT_EQ(bench->path(), other);
+  EXPECT_FALSE(bench->modified());
+
+  // Its own file: saved at once.
+  player.run(parse_script(R"([{"set": "problem.penalty", "value": 11}, {"click": "Save as"},
+                              {"frames": 2}, {"key": "enter"}, {"frames": 2}])",
+                          "s.json"));
+  EXPECT_EQ(bench->widgets().find("Replace"), nullptr);
+  EXPECT_EQ(load_session(other).problem.penalty, 11.0);
+  std::filesystem::remove_all(dir);
+}
+
 // The files that snapshot and save name resolve inside --out through symlinks (also dangling
 // ones), are refused before anything is written when they lead out, and are never the same file
 // twice.

@@ -30,7 +30,8 @@ void Document::commit(const Session& edited, RunRecord run, std::string what) {
 
 void Document::record_run(const Session& with_best, RunRecord run, std::string what) {
   const DocumentState& now = current();
-  if (run.same_as(now.run) && with_best.controls.coefficients == now.session.controls.coefficients) {
+  if (run.same_as(now.run) &&
+      with_best.controls.coefficients == now.session.controls.coefficients) {
     live_ = with_best;
     return;
   }

@@ -289,6 +289,20 @@ void Workbench::save() {
   save_as(document_.path());
 }
 
+void Workbench::save_as_from_prompt(const std::filesystem::path& path) {
+  // Another file that exists is replaced only when the user says so (its own file is Save).
+  std::error_code ec;
+  const bool exists = std::filesystem::exists(std::filesystem::symlink_status(path, ec));
+  const bool own =
+      !document_.path().empty() && std::filesystem::equivalent(path, document_.path(), ec);
+  if (exists && !own) {
+    replace_path_ = path;
+    open_replace_prompt_ = true;
+    return;
+  }
+  save_from_ui(path);
+}
+
 bool Workbench::save_from_ui(const std::filesystem::path& path) {
   try {
     save_as(path);
@@ -425,8 +439,9 @@ void Workbench::end_run() {
 void Workbench::stop_run_for_knot_edit() {
   if (!snapshot_->running) return;
   end_run();
-  status_ = "the run was stopped: a knot edit ends it (its result is kept: Undo goes back to it, "
-            "Continue goes on from its swarm)";
+  status_ =
+      "the run was stopped: a knot edit ends it (its result is kept: Undo goes back to it, "
+      "Continue goes on from its swarm)";
 }
 
 void Workbench::show_state(const DocumentState& state) {
@@ -584,7 +599,8 @@ void Workbench::send(RunCommandKind kind, int iterations) {
   RunCommand command;
   command.kind = kind;
   command.iterations = iterations;
-  if (kind == RunCommandKind::kSeedFromKnots) command.decision = decision_vector(document_.session());
+  if (kind == RunCommandKind::kSeedFromKnots)
+    command.decision = decision_vector(document_.session());
   runner_->send(std::move(command));
 }
 
@@ -632,10 +648,11 @@ void Workbench::rebuild_view() {
   const FlipProblem problem = make_problem(document_.session());
   std::vector<double> history =
       snapshot_ && snapshot_->swarm() ? snapshot_->swarm()->history : loaded_history_;
-  std::string title = document_.path().empty() ? "unsaved session" : document_.path().filename().string();
-  view_ = std::make_unique<ui::ViewModel>(ui::make_view_model(problem, decision_vector(document_.session()),
-                                                              std::move(history), std::move(title),
-                                                              document_.session().description));
+  std::string title =
+      document_.path().empty() ? "unsaved session" : document_.path().filename().string();
+  view_ = std::make_unique<ui::ViewModel>(
+      ui::make_view_model(problem, decision_vector(document_.session()), std::move(history),
+                          std::move(title), document_.session().description));
   view_->reference_cost = is_table_one(document_.session()) ? kPaperCost : 0.0;
   if (!dragging_knot_) {
     torque_plot_.fit = true;
@@ -849,7 +866,8 @@ void Workbench::draw_toolbar(float height) {
   ImGui::SameLine(0, 18);
   ImGui::AlignTextToFramePadding();
   ImGui::PushFont(renderer_.fonts().heading);
-  ImGui::TextUnformatted(document_.path().empty() ? "unsaved session" : document_.path().filename().string().c_str());
+  ImGui::TextUnformatted(document_.path().empty() ? "unsaved session"
+                                                  : document_.path().filename().string().c_str());
   ImGui::PopFont();
   if (modified()) {
     ImGui::SameLine();
@@ -937,8 +955,8 @@ void Workbench::draw_run_tab() {
   ImGui::PushStyleColor(ImGuiCol_ButtonActive, IM_COL32(30, 105, 55, 255));
   ImGui::PushStyleColor(ImGuiCol_Text, IM_COL32(255, 255, 255, 255));
   const std::string optimise_tip = "A new swarm (seed " +
-                                   std::to_string(document_.session().optimizer.pso.seed) + "), then " +
-                                   std::to_string(iterations) + " iterations (F5)";
+                                   std::to_string(document_.session().optimizer.pso.seed) +
+                                   "), then " + std::to_string(iterations) + " iterations (F5)";
   if (button("Optimise", ImVec2(-FLT_MIN, ImGui::GetFrameHeight() * 1.6f))) {
     send(RunCommandKind::kOptimise, iterations);
   }
@@ -1135,7 +1153,8 @@ void Workbench::draw_parameter_rows(const std::string& prefix,
         document_.session().problem.integrator != Integrator::kDopri5) {
       continue;
     }
-    if (p.key == "controls.harmonics" && document_.session().controls.basis != BasisKind::kFourier) continue;
+    if (p.key == "controls.harmonics" && document_.session().controls.basis != BasisKind::kFourier)
+      continue;
     if ((p.key == "controls.intervals" || p.key == "controls.zero_ends") &&
         document_.session().controls.basis != BasisKind::kSpline) {
       continue;
@@ -1350,8 +1369,9 @@ void Workbench::draw_torque_panel(ImVec2 size) {
             const double value =
                 s.y_min + (s.area_max.y - mouse_y) / (s.area_max.y - s.area_min.y) * yr;
             shown = snap_to_step(value, torque_drag_step());
-            document_.live().controls
-                .coefficients[static_cast<std::size_t>(j)][static_cast<std::size_t>(k)] = shown;
+            document_.live()
+                .controls.coefficients[static_cast<std::size_t>(j)][static_cast<std::size_t>(k)] =
+                shown;
             view_dirty_ = true;
           }
           ImGui::SetTooltip("u%d knot %d (t = %.2f s): %s N·m", j + 1, k, t,
@@ -1473,7 +1493,7 @@ void Workbench::draw_popups() {
     if (ok && !path_buffer_.empty()) {
       ImGui::CloseCurrentPopup();
       if (saves) {
-        save_from_ui(path_buffer_);
+        save_as_from_prompt(path_buffer_);
       } else {
         start_pending(Pending::kOpen, path_buffer_);
       }
@@ -1482,13 +1502,33 @@ void Workbench::draw_popups() {
     ImGui::EndPopup();
   }
 
+  if (open_replace_prompt_) {
+    ImGui::OpenPopup("Replace file?");
+    open_replace_prompt_ = false;
+  }
+  if (ImGui::BeginPopupModal("Replace file?", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+    ImGui::Text("%s already exists.", replace_path_.string().c_str());
+    ImGui::TextUnformatted("Replace it with this session? What it holds now is lost.");
+    if (button("Replace", ImVec2(110, 0))) {
+      ImGui::CloseCurrentPopup();
+      save_from_ui(replace_path_);
+    }
+    ImGui::SameLine();
+    if (button("Cancel", ImVec2(110, 0)) || ImGui::IsKeyPressed(keys::kEscape, false)) {
+      ImGui::CloseCurrentPopup();
+      status_ = "not saved: " + replace_path_.string() + " was kept";
+    }
+    ImGui::EndPopup();
+  }
+
   if (open_unsaved_prompt_) {
     ImGui::OpenPopup("Unsaved changes");
     open_unsaved_prompt_ = false;
   }
   if (ImGui::BeginPopupModal("Unsaved changes", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
-    ImGui::Text("%s has unsaved changes (edits or optimiser progress).",
-                document_.path().empty() ? "This session" : document_.path().filename().string().c_str());
+    ImGui::Text(
+        "%s has unsaved changes (edits or optimiser progress).",
+        document_.path().empty() ? "This session" : document_.path().filename().string().c_str());
     ImGui::TextUnformatted(pending_ == Pending::kQuit ? "Save them before quitting?"
                                                       : "Save them before they are replaced?");
     const bool can_save = !document_.path().empty();

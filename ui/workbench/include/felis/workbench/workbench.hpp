@@ -188,6 +188,8 @@ class Workbench {
   void open_path(const std::filesystem::path& path);
   // save_as for the widgets: a failure goes to the status line (and to take_write_error()).
   bool save_from_ui(const std::filesystem::path& path);
+  // The Save as box's OK: a different file that exists asks first ("Replace file?").
+  void save_as_from_prompt(const std::filesystem::path& path);
   // Puts path first in the recent list and writes the list (inside out_ while confined).
   void remember(const std::filesystem::path& path);
   // The file a session read from path is saved to (path itself unless confined elsewhere).
@@ -231,6 +233,8 @@ class Workbench {
   std::filesystem::path pending_path_;
   bool open_unsaved_prompt_ = false;
   bool open_path_prompt_ = false;
+  bool open_replace_prompt_ = false;
+  std::filesystem::path replace_path_;  // what "Replace file?" asks about
   bool path_prompt_saves_ = false;
   std::string path_buffer_;
   bool quit_confirmed_ = false;
