@@ -5,8 +5,11 @@
 #include <sys/stat.h>
 
 #include <array>
+#include <chrono>
 #include <climits>
 #include <fstream>
+#include <functional>
+#include <thread>
 
 #include "felis/parameters.hpp"
 #include "felis/workbench/document.hpp"
@@ -355,6 +358,54 @@ TEST_F(WorkbenchFixture, UndoAndRedoKeepEveryRunsResultWithItsKnots) {
                           "undo-runs.json"));
   EXPECT_EQ(bench->runner().snapshot()->iteration(), 41);
   std::filesystem::remove_all(out);
+}
+
+// Issue 12, defect 6: a value typed into a field counts when the field is left by a click
+// elsewhere, not only by Enter (20000 typed into iterations, then Optimise, ran 500); Escape
+// gives the typed value up.
+TEST_F(WorkbenchFixture, ATypedValueCountsWhenTheFieldIsLeft) {
+  frames(2);
+  const auto centre = [&](const std::string& name) {
+    const WidgetRegistry::Rect* rect = bench->widgets().find(name);
+    EXPECT_NE(rect, nullptr) << name;
+    return rect != nullptr ? rect->centre() : ImVec2(0, 0);
+  };
+  const auto input = [&](const std::function<void(ImGuiIO&)>& feed) {
+    bench->frame(feed);
+    bench->end_frame();
+  };
+  const auto click = [&](ImVec2 at) {
+    input([&](ImGuiIO& io) {
+      io.MousePos = at;
+      io.MouseDown[0] = true;
+    });
+    input([&](ImGuiIO& io) {
+      io.MousePos = at;
+      io.MouseDown[0] = false;
+    });
+  };
+  const auto type = [&](const char* text) {
+    input([&](ImGuiIO& io) { io.AddInputCharactersUTF8(text); });
+    input([](ImGuiIO&) {});
+  };
+  click(centre("param:optimizer.iterations"));
+  type("20000");
+  EXPECT_EQ(bench->session().optimizer.iterations, 500);  // still typing
+  click(centre("Optimise"));
+  input([](ImGuiIO&) {});
+  EXPECT_EQ(bench->session().optimizer.iterations, 20000);
+  OptimiserRunner& runner = bench->runner();
+  for (int i = 0; i < 2000 && runner.snapshot()->commands_done < runner.commands_sent(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_EQ(runner.snapshot()->goal, 20000) << "the run did not use the typed value";
+  click(centre("Stop"));
+  // Escape gives up what was typed.
+  click(centre("param:optimizer.iterations"));
+  type("7");
+  input([](ImGuiIO& io) { io.KeysDown[keys::kEscape] = true; });
+  input([](ImGuiIO&) {});
+  EXPECT_EQ(bench->session().optimizer.iterations, 20000);
 }
 
 TEST_F(WorkbenchFixture, SizeChangeAfterARunAsksForARestart) {

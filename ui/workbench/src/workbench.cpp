@@ -290,7 +290,12 @@ void Workbench::save() {
 }
 
 void Workbench::save_as_from_prompt(const std::filesystem::path& path) {
-  // Another file that exists is replaced only when the user says so (its own file is Save).
+  // Another file that exists is replaced only when the user says so (its own file is Save). A
+  // path a script may not write is refused at once, without a question.
+  if (!out_.outside(path).empty()) {
+    save_from_ui(path);
+    return;
+  }
   std::error_code ec;
   const bool exists = std::filesystem::exists(std::filesystem::symlink_status(path, ec));
   const bool own =
@@ -1105,14 +1110,19 @@ void Workbench::draw_parameter(const Parameter& p, const char* label) {
       break;
     }
     default: {
+      // What is typed counts when the field is left, by Enter, Tab or a click elsewhere (a value
+      // typed and left without Enter was lost); Escape gives it up. While the field is active its
+      // text is kept here: the frame that sees it left draws it from the value again.
       char buffer[96];
       std::snprintf(buffer, sizeof(buffer), "%s", parameter_text(p, value).c_str());
       ImGui::SetNextItemWidth(-FLT_MIN);
-      if (ImGui::InputText(
-              label, buffer, sizeof(buffer),
-              ImGuiInputTextFlags_AutoSelectAll | ImGuiInputTextFlags_EnterReturnsTrue)) {
+      ImGui::InputText(label, buffer, sizeof(buffer), ImGuiInputTextFlags_AutoSelectAll);
+      if (ImGui::IsItemActive()) typed_ = {p.key, buffer};
+      if (ImGui::IsItemDeactivatedAfterEdit() && typed_.first == p.key &&
+          !ImGui::IsKeyPressed(keys::kEscape, false)) {
+        const std::string text = std::exchange(typed_, {}).second;
         try {
-          set_parameter(p, parse_parameter_text(p, buffer));
+          set_parameter(p, parse_parameter_text(p, text));
         } catch (const SessionError& e) {
           edit_error_ = p.key + ": " + e.message();
         }

@@ -223,8 +223,9 @@ class Workbench {
 
   WidgetRegistry widgets_;
   std::string edit_error_;
-  std::string status_;  // the last file operation's result
-  OutDir out_;          // confine_writes()
+  std::pair<std::string, std::string> typed_;  // (parameter, text) of the field being typed in
+  std::string status_;                         // the last file operation's result
+  OutDir out_;                                 // confine_writes()
   std::vector<std::filesystem::path> written_;
   std::string write_error_;
   std::uint64_t frames_ = 0;
