@@ -2,6 +2,9 @@
 // parses, checks and applies values through it.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdlib>
+#include <random>
 #include <set>
 
 #include "felis/parameters.hpp"
@@ -64,6 +67,28 @@ TEST(ParameterTable, ChecksRangesAndTypes) {
   const Parameter& basis = *find_parameter("controls.basis");
   EXPECT_FALSE(check_value(basis, std::string("fourier")).has_value());
   EXPECT_TRUE(check_value(basis, std::string("wavelet")).has_value());
+}
+
+// Numbers are shown as a person types them and read back exactly (issue 12, defect 8: τ = 100
+// showed as "1e+02", 150 as "1.5e+02").
+TEST(FormatValue, PlainDigitsInTheUsualRangeAndEveryValueReadsBackExactly) {
+  EXPECT_EQ(format_value(100.0), "100");
+  EXPECT_EQ(format_value(150.0), "150");
+  EXPECT_EQ(format_value(194.85), "194.85");
+  EXPECT_EQ(format_value(1e6), "1000000");
+  EXPECT_EQ(format_value(0.05), "0.05");
+  EXPECT_EQ(format_value(0.0), "0");
+  EXPECT_EQ(format_value(-2.5), "-2.5");
+  EXPECT_EQ(format_value(1e-12), "1e-12");
+  EXPECT_EQ(format_value(1e9), "1e+09");
+  std::mt19937_64 random(5);
+  for (int i = 0; i < 20000; ++i) {
+    const double x = std::ldexp(std::uniform_real_distribution<double>(-1.0, 1.0)(random),
+                                static_cast<int>(random() % 120) - 60);
+    const std::string text = format_value(x);
+    EXPECT_EQ(std::strtod(text.c_str(), nullptr), x) << text;
+    EXPECT_LE(text.size(), 24u) << text;
+  }
 }
 
 TEST(ApplySetting, ParsesTextOfEveryType) {

@@ -482,6 +482,23 @@ TEST(FitText, CutsAtACharacterBoundaryToTheRoomAndStopsAtTheFirstLineBreak) {
   renderer.end_frame();
 }
 
+// A number in a narrow cell shows the digits that fit (issue 12, defect 8: knot cells showed 9–10
+// digits cut off): the longest such text, close to the value; the whole value where it fits.
+TEST(FitText, ANumberKeepsTheDigitsThatFit) {
+  Renderer renderer = headless(320, 200);
+  renderer.new_frame();
+  const double v = -1.2345678901234567;
+  EXPECT_EQ(fit_number(v, 1000.0f), "-1.2345678901234567");
+  EXPECT_EQ(fit_number(150.0, 1000.0f), "150");
+  const float room = ImGui::CalcTextSize("-1.23456").x + 1.0f;
+  const std::string cut = fit_number(v, room);
+  EXPECT_LE(ImGui::CalcTextSize(cut.c_str()).x, room);
+  EXPECT_EQ(cut, "-1.23457");  // the longest %g that fits, rounded
+  EXPECT_NEAR(std::strtod(cut.c_str(), nullptr), v, 1e-5);
+  renderer.render();
+  renderer.end_frame();
+}
+
 TEST(Snapshot, DashboardAtFullSize) {
   const ViewModel view = paper_view({3000.0, 900.0, 400.0, 120.0, 80.0, 70.0});
   SnapshotOptions options;

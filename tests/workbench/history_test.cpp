@@ -22,6 +22,12 @@ namespace {
 
 using testing::WorkbenchFixture;
 
+// Shows a tab of the left panel the way a person does (a click on it).
+void player_tab(Workbench& bench, ui::Renderer& renderer, const std::string& tab) {
+  ScriptPlayer player(bench, renderer, {std::filesystem::temp_directory_path(), 30.0, "tab.json"});
+  player.run(parse_script("[{\"click\": \"tab:" + tab + "\"}, {\"frames\": 2}]", "tab.json"));
+}
+
 double penalty(const Session& s) {
   return s.problem.penalty;
 }
@@ -406,6 +412,50 @@ TEST_F(WorkbenchFixture, ATypedValueCountsWhenTheFieldIsLeft) {
   input([](ImGuiIO& io) { io.KeysDown[keys::kEscape] = true; });
   input([](ImGuiIO&) {});
   EXPECT_EQ(bench->session().optimizer.iterations, 20000);
+}
+
+// Issue 12, defect 8: a knot cell shows the digits that fit, and editing starts from all of them
+// (End, Backspace, Enter on 1.2345678901234567 gives 1.234567890123456, not a cut-off display);
+// a value typed into a cell counts when the cell is left.
+TEST_F(WorkbenchFixture, AKnotCellIsEditedFromItsFullValue) {
+  ASSERT_TRUE(bench->set_knot(0, 2, 1.2345678901234567));
+  frames(2);
+  const auto input = [&](const std::function<void(ImGuiIO&)>& feed) {
+    bench->frame(feed);
+    bench->end_frame();
+  };
+  const auto click = [&](const std::string& name) {
+    const WidgetRegistry::Rect* rect = bench->widgets().find(name);
+    ASSERT_NE(rect, nullptr) << name;
+    const ImVec2 at = rect->centre();
+    input([&](ImGuiIO& io) {
+      io.MousePos = at;
+      io.MouseDown[0] = true;
+    });
+    input([&](ImGuiIO& io) {
+      io.MousePos = at;
+      io.MouseDown[0] = false;
+    });
+  };
+  const auto key = [&](int index) {
+    input([&](ImGuiIO& io) { io.KeysDown[index] = true; });
+    input([](ImGuiIO&) {});
+  };
+  player_tab(*bench, *renderer, "Controls");
+  click("knot-value:1:2");
+  key(keys::kEnd);
+  key(keys::kBackspace);
+  key(keys::kEnter);
+  frames(1);
+  EXPECT_EQ(bench->session().controls.coefficients[0][2], 1.234567890123456)
+      << format_value(bench->session().controls.coefficients[0][2]);
+  // Typed and left by a click on another cell.
+  click("knot-value:2:3");
+  input([](ImGuiIO& io) { io.AddInputCharactersUTF8("2.5"); });
+  input([](ImGuiIO&) {});
+  click("knot-value:3:3");
+  frames(1);
+  EXPECT_EQ(bench->session().controls.coefficients[1][3], 2.5);
 }
 
 TEST_F(WorkbenchFixture, SizeChangeAfterARunAsksForARestart) {

@@ -9,6 +9,7 @@
 #include "felis/ui/dashboard.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -258,6 +259,21 @@ SceneSpec scene_for(const ViewModel& view, const DashboardState& state, double a
     spec.poses.push_back(pose);
   }
   return spec;
+}
+
+std::string fit_number(double value, float room) {
+  char shortest[64];
+  const auto written = std::to_chars(shortest, shortest + sizeof shortest - 1, value);
+  *written.ptr = '\0';
+  if (ImGui::CalcTextSize(shortest).x <= room) return shortest;
+  for (int digits = 16; digits >= 1; --digits) {
+    char text[64];
+    std::snprintf(text, sizeof text, "%.*g", digits, value);
+    if (ImGui::CalcTextSize(text).x <= room) return text;
+  }
+  char text[64];
+  std::snprintf(text, sizeof text, "%.0e", value);
+  return text;
 }
 
 std::string fit_text(const std::string& text, float width) {

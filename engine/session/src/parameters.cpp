@@ -642,15 +642,17 @@ std::string format_value(const ParameterValue& value) {
     std::string operator()(std::int64_t v) const { return std::to_string(v); }
     std::string operator()(std::uint64_t v) const { return std::to_string(v); }
     std::string operator()(double v) const {
-      char buffer[32];
-      std::snprintf(buffer, sizeof buffer, "%.17g", v);
-      // Shortest text that reads back exactly.
-      for (int precision = 1; precision <= 17; ++precision) {
-        char shorter[32];
-        std::snprintf(shorter, sizeof shorter, "%.*g", precision, v);
-        if (std::strtod(shorter, nullptr) == v) return shorter;
-      }
-      return buffer;
+      // The shortest text that reads back exactly: plain digits from 1e-4 to 1e7 (100 is "100",
+      // 150 "150" and 1000000 "1000000": the shortest %g wrote "1e+02", "1.5e+02", "1e+06"),
+      // scientific outside (1e-12, 1e+09).
+      char buffer[400];
+      const double magnitude = std::abs(v);
+      const bool plain = magnitude == 0.0 || (magnitude >= 1e-4 && magnitude <= 1e7);
+      const auto [end, error] =
+          std::to_chars(buffer, buffer + sizeof buffer, v,
+                        plain ? std::chars_format::fixed : std::chars_format::scientific);
+      if (error != std::errc()) return std::to_string(v);
+      return std::string(buffer, end);
     }
     std::string operator()(const std::string& v) const { return v; }
   };

@@ -1110,24 +1110,14 @@ void Workbench::draw_parameter(const Parameter& p, const char* label) {
       break;
     }
     default: {
-      // What is typed counts when the field is left, by Enter, Tab or a click elsewhere (a value
-      // typed and left without Enter was lost); Escape gives it up. While the field is active its
-      // text is kept here: the frame that sees it left draws it from the value again.
-      char buffer[96];
-      std::snprintf(buffer, sizeof(buffer), "%s", parameter_text(p, value).c_str());
-      ImGui::SetNextItemWidth(-FLT_MIN);
-      ImGui::InputText(label, buffer, sizeof(buffer), ImGuiInputTextFlags_AutoSelectAll);
-      if (ImGui::IsItemActive()) typed_ = {p.key, buffer};
-      if (ImGui::IsItemDeactivatedAfterEdit() && typed_.first == p.key &&
-          !ImGui::IsKeyPressed(keys::kEscape, false)) {
-        const std::string text = std::exchange(typed_, {}).second;
+      const std::string text = parameter_text(p, value);
+      if (const auto typed = edit_field(label, name, text, text, 0)) {
         try {
-          set_parameter(p, parse_parameter_text(p, text));
+          set_parameter(p, parse_parameter_text(p, *typed));
         } catch (const SessionError& e) {
           edit_error_ = p.key + ": " + e.message();
         }
       }
-      widgets_.add_last_item(name);
       break;
     }
   }
@@ -1138,6 +1128,33 @@ void Workbench::draw_parameter(const Parameter& p, const char* label) {
                                    : "Applies from the next iteration.");
   }
   ImGui::PopID();
+}
+
+std::optional<std::string> Workbench::edit_field(const char* label, const std::string& name,
+                                                 const std::string& shown, const std::string& full,
+                                                 ImGuiInputTextFlags flags) {
+  // Editing starts from `full`: ImGui copies the text of the frame the field is clicked in, so
+  // a click on where the field is about to be drawn gets the full text.
+  const ImVec2 min = ImGui::GetCursorScreenPos();
+  const ImVec2 max(min.x + ImGui::GetContentRegionAvail().x, min.y + ImGui::GetFrameHeight());
+  const bool clicked_now = ImGui::IsMouseClicked(ImGuiMouseButton_Left) &&
+                           ImGui::IsWindowHovered() && ImGui::IsMouseHoveringRect(min, max);
+  char buffer[400];
+  std::snprintf(buffer, sizeof(buffer), "%s",
+                (clicked_now || typed_.first == name ? full : shown).c_str());
+  ImGui::SetNextItemWidth(-FLT_MIN);
+  ImGui::InputText(label, buffer, sizeof(buffer), ImGuiInputTextFlags_AutoSelectAll | flags);
+  widgets_.add_last_item(name);
+  // What is typed counts when the field is left, by Enter, Tab or a click elsewhere (a value
+  // typed and left without Enter was lost); Escape gives it up. While the field is active its
+  // text is kept here: the frame that sees it left draws it from the value again.
+  if (ImGui::IsItemActive()) typed_ = {name, buffer};
+  if (!ImGui::IsItemDeactivated() || typed_.first != name) return std::nullopt;
+  std::string text = std::exchange(typed_, {}).second;
+  if (!ImGui::IsItemDeactivatedAfterEdit() || ImGui::IsKeyPressed(keys::kEscape, false)) {
+    return std::nullopt;
+  }
+  return text;
 }
 
 void Workbench::draw_parameter_rows(const std::string& prefix,
@@ -1216,7 +1233,7 @@ void Workbench::draw_knot_table() {
   const bool spline = c.basis == BasisKind::kSpline;
   ImGui::PushTextWrapPos(0.0f);
   ImGui::TextColored(kMuted, spline ? "Knot values ζ [N·m] per input; drag the rings on the torque "
-                                      "plot, or type a value and press Enter."
+                                      "plot, or type a value (it counts when you leave the cell)."
                                     : "Fourier coefficients [a0, a1, b1, …] per input [N·m].");
   ImGui::PopTextWrapPos();
   if (!edit_error_.empty() &&
@@ -1248,23 +1265,23 @@ void Workbench::draw_knot_table() {
         continue;
       }
       ImGui::PushID(j * 100000 + k);
-      char buffer[64];
-      std::snprintf(buffer, sizeof(buffer), "%s", format_value(v).c_str());
-      ImGui::SetNextItemWidth(-FLT_MIN);
-      if (ImGui::InputText("##knot", buffer, sizeof(buffer),
-                           ImGuiInputTextFlags_AutoSelectAll |
-                               ImGuiInputTextFlags_EnterReturnsTrue |
-                               ImGuiInputTextFlags_CharsScientific)) {
+      // The cell shows as many digits as fit; hovering shows, and editing starts from, them all.
+      const std::string full = format_value(v);
+      const float room = ImGui::GetContentRegionAvail().x - 2.0f * ImGui::GetStyle().FramePadding.x;
+      const std::string name = "knot-value:" + std::to_string(j + 1) + ":" + std::to_string(k);
+      if (const auto typed = edit_field("##knot", name, ui::fit_number(v, room), full,
+                                        ImGuiInputTextFlags_CharsScientific)) {
         char* end = nullptr;
-        const double typed = std::strtod(buffer, &end);
-        if (end != buffer && *end == '\0') {
-          set_coefficient(j, k, typed);
+        const double number = std::strtod(typed->c_str(), &end);
+        if (end != typed->c_str() && *end == '\0') {
+          set_coefficient(j, k, number);
         } else {
           edit_error_ =
-              std::string("u") + std::to_string(j + 1) + ": \"" + buffer + "\" is not a number";
+              std::string("u") + std::to_string(j + 1) + ": \"" + *typed + "\" is not a number";
         }
       }
-      widgets_.add_last_item("knot-value:" + std::to_string(j + 1) + ":" + std::to_string(k));
+      if (ImGui::IsItemHovered() && !ImGui::IsItemActive())
+        ImGui::SetTooltip("%s N·m", full.c_str());
       ImGui::PopID();
     }
   }

@@ -62,6 +62,10 @@ void draw_view(Renderer& renderer, const ViewModel& view, DashboardState& state,
 // text's first line, cut at a UTF-8 character boundary and ended with "…" where it does not fit in
 // `width` pixels of the current font (whole when it fits). One pass, whatever its length.
 std::string fit_text(const std::string& text, float width);
+// value in as many significant digits as fit in `room` pixels of the current font (the shortest
+// exact text when it fits, else fewer digits, at least one, then scientific), the way a
+// spreadsheet shows a number in a narrow cell.
+std::string fit_number(double value, float room);
 
 // The instant a state shows, clamped to the motion.
 double shown_time(const ViewModel& view, const DashboardState& state);

@@ -177,6 +177,11 @@ class Workbench {
   void draw_controls_tab();
   void draw_help_tab();
   void draw_parameter(const Parameter& parameter, const char* label);
+  // A text field (widget `name`) showing `shown`, edited from `full`: returns what was typed when
+  // the field was left after an edit (Enter, Tab, a click elsewhere), nothing on Escape.
+  std::optional<std::string> edit_field(const char* label, const std::string& name,
+                                        const std::string& shown, const std::string& full,
+                                        ImGuiInputTextFlags flags);
   void draw_parameter_rows(const std::string& prefix, const std::vector<std::string>& skip = {});
   void draw_state_table();
   void draw_knot_table();
@@ -223,7 +228,7 @@ class Workbench {
 
   WidgetRegistry widgets_;
   std::string edit_error_;
-  std::pair<std::string, std::string> typed_;  // (parameter, text) of the field being typed in
+  std::pair<std::string, std::string> typed_;  // (widget, text) of the field being typed in
   std::string status_;                         // the last file operation's result
   OutDir out_;                                 // confine_writes()
   std::vector<std::filesystem::path> written_;
