@@ -7,11 +7,14 @@
 #include <array>
 #include <chrono>
 #include <climits>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <thread>
 
 #include "felis/parameters.hpp"
+#include "felis/ui/renderer.hpp"
+#include "felis/ui/snapshot.hpp"
 #include "felis/workbench/document.hpp"
 #include "felis/workbench/history.hpp"
 #include "felis/workbench/script.hpp"
@@ -456,6 +459,68 @@ TEST_F(WorkbenchFixture, AKnotCellIsEditedFromItsFullValue) {
   click("knot-value:3:3");
   frames(1);
   EXPECT_EQ(bench->session().controls.coefficients[1][3], 2.5);
+}
+
+// Issue 12, defect 7: a refused value is shown at its field and moves nothing ("abc" in the
+// penalty printed the error above the fields and pushed every row down, so the next click set dt
+// to −5).
+TEST_F(WorkbenchFixture, ARefusedValueIsShownAtItsFieldWithoutMovingTheRows) {
+  player_tab(*bench, *renderer, "Model & problem");
+  frames(1);
+  const auto rect = [&](const std::string& name) {
+    const WidgetRegistry::Rect* r = bench->widgets().find(name);
+    return r != nullptr ? *r : WidgetRegistry::Rect{ImVec2(-1, -1), ImVec2(-1, -1)};
+  };
+  const std::vector<std::string> rows = {"param:model.I1", "param:problem.penalty",
+                                         "param:problem.dt", "param:problem.T"};
+  std::vector<float> before;
+  for (const std::string& name : rows) before.push_back(rect(name).min.y);
+  ASSERT_GE(before[1], 0.0f);
+  const ImVec2 field = rect("param:problem.penalty").centre();
+  const auto input = [&](const std::function<void(ImGuiIO&)>& feed) {
+    bench->frame(feed);
+    bench->end_frame();
+  };
+  input([&](ImGuiIO& io) {
+    io.MousePos = field;
+    io.MouseDown[0] = true;
+  });
+  input([&](ImGuiIO& io) {
+    io.MousePos = field;
+    io.MouseDown[0] = false;
+  });
+  input([](ImGuiIO& io) { io.AddInputCharactersUTF8("abc"); });
+  input([](ImGuiIO& io) { io.KeysDown[keys::kEnter] = true; });
+  input([](ImGuiIO& io) { io.KeysDown[keys::kEnter] = false; });
+  frames(2);
+  EXPECT_FALSE(bench->edit_error().empty());
+  EXPECT_EQ(bench->session().problem.penalty, Session().problem.penalty);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rect(rows[i]).min.y, before[i]) << rows[i] << " moved";
+  }
+  if (const char* dir = std::getenv("FELIS_UI_TEST_OUTPUT"); dir != nullptr && *dir != '\0') {
+    bench->frame();
+    ui::write_png(std::filesystem::path(dir) / "refused_value.png", renderer->read_pixels());
+    bench->end_frame();
+  }
+  // The reason is drawn just below the refused field.
+  const WidgetRegistry::Rect error = rect("field-error");
+  EXPECT_NEAR(error.min.y, rect("param:problem.penalty").max.y, 4.0f);
+  // A good value clears it.
+  input([&](ImGuiIO& io) {
+    io.MousePos = field;
+    io.MouseDown[0] = true;
+  });
+  input([&](ImGuiIO& io) {
+    io.MousePos = field;
+    io.MouseDown[0] = false;
+  });
+  input([](ImGuiIO& io) { io.AddInputCharactersUTF8("120"); });
+  input([](ImGuiIO& io) { io.KeysDown[keys::kEnter] = true; });
+  input([](ImGuiIO& io) { io.KeysDown[keys::kEnter] = false; });
+  frames(2);
+  EXPECT_EQ(bench->session().problem.penalty, 120.0);
+  EXPECT_EQ(bench->widgets().find("field-error"), nullptr);
 }
 
 TEST_F(WorkbenchFixture, SizeChangeAfterARunAsksForARestart) {

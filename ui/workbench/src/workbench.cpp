@@ -1117,6 +1117,7 @@ void Workbench::draw_parameter(const Parameter& p, const char* label) {
         } catch (const SessionError& e) {
           edit_error_ = p.key + ": " + e.message();
         }
+        error_widget_ = edit_error_.empty() ? std::string() : name;
       }
       break;
     }
@@ -1142,9 +1143,21 @@ std::optional<std::string> Workbench::edit_field(const char* label, const std::s
   char buffer[400];
   std::snprintf(buffer, sizeof(buffer), "%s",
                 (clicked_now || typed_.first == name ? full : shown).c_str());
+  // A refused value is shown at its field: a red frame, and the reason over the rows below (the
+  // layout does not move, so the next click lands where it was aimed).
+  const bool refused = !edit_error_.empty() && error_widget_ == name;
+  if (refused) {
+    ImGui::PushStyleColor(ImGuiCol_Border, kBad);
+    ImGui::PushStyleVar(ImGuiStyleVar_FrameBorderSize, 2.0f);
+  }
   ImGui::SetNextItemWidth(-FLT_MIN);
   ImGui::InputText(label, buffer, sizeof(buffer), ImGuiInputTextFlags_AutoSelectAll | flags);
   widgets_.add_last_item(name);
+  if (refused) {
+    ImGui::PopStyleVar();
+    ImGui::PopStyleColor();
+    draw_field_error(ImGui::GetItemRectMax());
+  }
   // What is typed counts when the field is left, by Enter, Tab or a click elsewhere (a value
   // typed and left without Enter was lost); Escape gives it up. While the field is active its
   // text is kept here: the frame that sees it left draws it from the value again.
@@ -1157,13 +1170,25 @@ std::optional<std::string> Workbench::edit_field(const char* label, const std::s
   return text;
 }
 
+void Workbench::draw_field_error(ImVec2 field_max) {
+  // Below the field, ending where it ends, as wide as the panel allows, over everything.
+  const float left = ImGui::GetWindowPos().x + 4.0f;
+  const float width = std::max(200.0f, field_max.x - left - 12.0f);
+  const ImVec2 padding(6.0f, 3.0f);
+  const ImVec2 text = ImGui::CalcTextSize(edit_error_.c_str(), nullptr, false, width);
+  const ImVec2 min(std::max(left, field_max.x - text.x - 2 * padding.x), field_max.y + 2.0f);
+  const ImVec2 max(min.x + text.x + 2 * padding.x, min.y + text.y + 2 * padding.y);
+  ImDrawList* draw = ImGui::GetForegroundDrawList();
+  draw->AddRectFilled(min, max, IM_COL32(255, 240, 240, 245), 3.0f);
+  draw->AddRect(min, max, ImGui::GetColorU32(kBad), 3.0f);
+  draw->AddText(ImGui::GetFont(), ImGui::GetFontSize(),
+                ImVec2(min.x + padding.x, min.y + padding.y), ImGui::GetColorU32(kBad),
+                edit_error_.c_str(), nullptr, width);
+  widgets_.add("field-error", min, max);
+}
+
 void Workbench::draw_parameter_rows(const std::string& prefix,
                                     const std::vector<std::string>& skip) {
-  if (!edit_error_.empty() && starts_with(edit_error_, prefix)) {
-    ImGui::PushTextWrapPos(0.0f);
-    ImGui::TextColored(kBad, "%s", edit_error_.c_str());
-    ImGui::PopTextWrapPos();
-  }
   const ImGuiTableFlags flags = ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_RowBg;
   if (!ImGui::BeginTable(("rows_" + prefix).c_str(), 2, flags)) return;
   ImGui::TableSetupColumn("name", ImGuiTableColumnFlags_WidthStretch, 0.36f);
@@ -1236,11 +1261,6 @@ void Workbench::draw_knot_table() {
                                       "plot, or type a value (it counts when you leave the cell)."
                                     : "Fourier coefficients [a0, a1, b1, …] per input [N·m].");
   ImGui::PopTextWrapPos();
-  if (!edit_error_.empty() &&
-      (starts_with(edit_error_, "u") || starts_with(edit_error_, "knot") ||
-       starts_with(edit_error_, "no ") || starts_with(edit_error_, "a knot"))) {
-    ImGui::TextColored(kBad, "%s", edit_error_.c_str());
-  }
   const ImGuiTableFlags flags =
       ImGuiTableFlags_SizingStretchSame | ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerH;
   if (!ImGui::BeginTable("knots", 1 + kInputDim, flags)) return;
@@ -1279,6 +1299,7 @@ void Workbench::draw_knot_table() {
           edit_error_ =
               std::string("u") + std::to_string(j + 1) + ": \"" + *typed + "\" is not a number";
         }
+        error_widget_ = edit_error_.empty() ? std::string() : name;
       }
       if (ImGui::IsItemHovered() && !ImGui::IsItemActive())
         ImGui::SetTooltip("%s N·m", full.c_str());

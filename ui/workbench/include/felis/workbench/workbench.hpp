@@ -177,6 +177,8 @@ class Workbench {
   void draw_controls_tab();
   void draw_help_tab();
   void draw_parameter(const Parameter& parameter, const char* label);
+  // edit_error_ under the field that ends at field_max, over the rows below (no layout change).
+  void draw_field_error(ImVec2 field_max);
   // A text field (widget `name`) showing `shown`, edited from `full`: returns what was typed when
   // the field was left after an edit (Enter, Tab, a click elsewhere), nothing on Escape.
   std::optional<std::string> edit_field(const char* label, const std::string& name,
@@ -228,6 +230,7 @@ class Workbench {
 
   WidgetRegistry widgets_;
   std::string edit_error_;
+  std::string error_widget_;  // the field whose value edit_error_ refused ("" when none)
   std::pair<std::string, std::string> typed_;  // (widget, text) of the field being typed in
   std::string status_;                         // the last file operation's result
   OutDir out_;                                 // confine_writes()
