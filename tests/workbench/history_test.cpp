@@ -523,6 +523,48 @@ TEST_F(WorkbenchFixture, ARefusedValueIsShownAtItsFieldWithoutMovingTheRows) {
   EXPECT_EQ(bench->widgets().find("field-error"), nullptr);
 }
 
+// Issue 12, defect 11: the file given on the command line is in Open's recent list, and Ctrl+Q
+// quits — at once when nothing is unsaved, through the unsaved-changes prompt otherwise.
+TEST_F(WorkbenchFixture, TheStartFileIsRecentAndCtrlQQuits) {
+  const auto dir = testing::scratch_dir("quit");
+  const auto file = dir / "paper.json";
+  std::filesystem::copy_file(testing::source_dir() / "sessions" / "paper.json", file);
+  WorkbenchOptions options;
+  options.presets_dir = testing::source_dir() / "sessions";
+  options.recent_file = dir / "recent.txt";
+  options.window = true;
+  {
+    Workbench window(*renderer, options);
+    window.open(load_session(file), file);
+    ASSERT_EQ(window.recent_files().paths().size(), 1u);
+    EXPECT_EQ(window.recent_files().paths()[0], std::filesystem::absolute(file).string());
+    const auto press_ctrl_q = [&] {
+      window.frame([](ImGuiIO& io) {
+        io.KeyCtrl = true;
+        io.KeysDown['Q'] = true;
+      });
+      window.end_frame();
+      window.frame([](ImGuiIO& io) {
+        io.KeyCtrl = false;
+        io.KeysDown['Q'] = false;
+      });
+      window.end_frame();
+    };
+    ASSERT_TRUE(window.set_parameter(*find_parameter("problem.penalty"), 120.0));
+    press_ctrl_q();
+    EXPECT_FALSE(window.quit_confirmed());  // unsaved: the prompt asks first
+    EXPECT_NE(window.widgets().find("Discard"), nullptr);
+    window.undo();
+    window.frame([](ImGuiIO& io) { io.KeysDown[keys::kEscape] = true; });  // closes the prompt
+    window.end_frame();
+    window.frame([](ImGuiIO& io) { io.KeysDown[keys::kEscape] = false; });
+    window.end_frame();
+    press_ctrl_q();
+    EXPECT_TRUE(window.quit_confirmed());
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST_F(WorkbenchFixture, SizeChangeAfterARunAsksForARestart) {
   const auto out = testing::scratch_dir("restart");
   frames(1);

@@ -190,6 +190,7 @@ PlotSpec make_convergence_figure(const ViewModel& view) {
   PlotSpec spec;
   spec.title = "best J per iteration";
   spec.x_label = "iteration";
+  spec.x_whole = true;
   spec.y_scale = AxisScale::kLog;
   spec.note = "no optimisation history in this session";
   if (!view.cost_history.empty()) {

@@ -522,7 +522,12 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
     draw->AddLine(ImVec2(io.MousePos.x, area_min.y), ImVec2(io.MousePos.x, area_max.y),
                   IM_COL32(120, 120, 130, 90));
     ImGui::BeginTooltip();
-    ImGui::Text("%s  x = %.3f", spec.title.c_str(), mx);
+    if (spec.x_whole) {
+      ImGui::Text("%s  %s %.0f", spec.title.c_str(), spec.x_label.c_str(),
+                  std::max(0.0, std::round(mx)));
+    } else {
+      ImGui::Text("%s  x = %.3f", spec.title.c_str(), mx);
+    }
     for (const PlotSeries& s : spec.series) {
       const std::size_t n = std::min(s.x.size(), s.y.size());
       if (n == 0 || s.label.empty()) continue;
@@ -531,8 +536,9 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
       std::size_t i = static_cast<std::size_t>(std::distance(s.x.begin(), it));
       if (i == n || (i > 0 && mx - s.x[i - 1] < s.x[i] - mx)) i = i == 0 ? 0 : i - 1;
       const std::string value = format_value(s.y[i], spec.y_format, spec.angle_unit);
-      ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(s.colour), "%s(%.3f) = %s", s.label.c_str(),
-                         s.x[i], value.c_str());
+      ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(s.colour),
+                         spec.x_whole ? "%s(%.0f) = %s" : "%s(%.3f) = %s", s.label.c_str(), s.x[i],
+                         value.c_str());
       const double y = to_plot(s.y[i], spec.y_scale, spec.y_format, spec.angle_unit);
       if (std::isfinite(y)) draw->AddCircleFilled(ImVec2(px(s.x[i]), py(y)), 3.5f, s.colour);
     }

@@ -238,6 +238,9 @@ void Workbench::open(Session session, std::filesystem::path path) {
   applied_best_revision_ = snapshot_->best_revision;
   was_running_ = false;
   document_.reset(session, current_run(), file_for(path));
+  // A file opened by any way (the command line too) is offered again by Open's recent list; a
+  // script keeps a list only once its writes are confined (its --out).
+  if (!path.empty() && (options_.window || out_.confined())) remember(path);
   dragging_knot_.reset();
   edit_error_.clear();
   view_dirty_ = true;
@@ -363,7 +366,7 @@ void Workbench::open_path(const std::filesystem::path& path) {
     Session loaded = load_session(path);
     open(std::move(loaded), path);
     status_ = "opened " + path.string();
-    remember(path);
+    if (!options_.window && !out_.confined()) remember(path);
   } catch (const SessionError& e) {
     status_ = std::string("could not open: ") + e.what();
   }
@@ -680,6 +683,7 @@ void Workbench::handle_shortcuts() {
     }
   }
   if (ctrl && ImGui::IsKeyPressed('Y', false)) redo();
+  if (ctrl && ImGui::IsKeyPressed('Q', false)) request_quit();  // asks about unsaved changes
   if (ctrl && ImGui::IsKeyPressed('S', false)) {
     if (document_.path().empty()) {
       open_path_prompt_ = true;
@@ -1066,6 +1070,7 @@ void Workbench::draw_help_tab() {
                            {"Ctrl+Shift+Z, Ctrl+Y", "redo"},
                            {"Ctrl+S", "save"},
                            {"Ctrl+O", "open"},
+                           {"Ctrl+Q", "quit (asks about unsaved changes)"},
                            {"F5", "optimise"},
                            {"Esc", "stop the optimiser"},
                            {"Space", "play / pause"},

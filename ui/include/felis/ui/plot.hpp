@@ -44,6 +44,7 @@ struct PlotSpec {
   ValueFormat y_format = ValueFormat::kNumber;
   AngleUnit angle_unit = AngleUnit::kRadians;  // only for ValueFormat::kAngle
   std::string note;                            // shown centred when there is nothing to plot
+  bool x_whole = false;  // x counts something (iterations): the hover readout shows whole numbers
 };
 
 // Data range shown; owned by the caller so zoom and pan persist across frames (no statics).
