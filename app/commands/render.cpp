@@ -9,6 +9,7 @@
 
 #include "cli_support.hpp"
 #include "commands/commands.hpp"
+#include "felis/polish_session.hpp"
 #include "felis/ui/dashboard.hpp"
 #include "felis/ui/renderer.hpp"
 #include "felis/ui/snapshot.hpp"
@@ -156,6 +157,16 @@ void run_render(const RenderOptions& options, Context& context) {
       problem, decision_vector(session), std::move(history),
       std::filesystem::path(options.session_path).filename().string(), session.description);
   if (is_table_one(session)) view.reference_cost = kPaperCost;
+  if (session.result) {
+    view.polish_history = polish_cost_history(method_state(session, options.session_path),
+                                              method_settings(session).polish.algorithm);
+    // Drawn as its own phase: the PSO's curve is the swarm's (result.history ends with the
+    // polished J).
+    if (!view.polish_history.empty() && session.result->swarm) {
+      view.cost_history = session.result->swarm->history;
+      view.convergence_cache.reset();
+    }
+  }
 
   ui::RendererOptions renderer_options;
   try {

@@ -123,6 +123,21 @@ TEST(Figures, TheConvergenceFigureFollowsItsHistoryAndReference) {
   EXPECT_EQ(convergence_figure(view).series[0].y, (std::vector<double>{5.0}));
 }
 
+// Issue 12, defect 5: the polish is drawn as its own phase after the PSO's iterations, so the
+// curve ends at the J the headline shows (it ended at the PSO's 155 where pso+polish said 34.48).
+TEST(Figures, TheConvergenceFigureDrawsThePolishAfterThePso) {
+  ViewModel view = test::paper_view({300.0, 200.0, 155.0});
+  view.polish_history = {155.0, 40.0, 34.48};
+  const PlotSpec& spec = convergence_figure(view);
+  ASSERT_EQ(spec.series.size(), 2u);
+  EXPECT_EQ(spec.series[1].label, "polish");
+  EXPECT_EQ(spec.series[1].x, (std::vector<double>{2.0, 3.0, 4.0}));  // from the PSO's last
+  EXPECT_EQ(spec.series[1].y, view.polish_history);
+  EXPECT_EQ(spec.x_label, "iteration, then polish round");
+  view.polish_history.clear();  // made again without it
+  EXPECT_EQ(convergence_figure(view).series.size(), 1u);
+}
+
 // [SECTION] Samples to draw
 
 // The screen column display_samples assigns to a sample, computed here on its own: before the

@@ -565,6 +565,23 @@ TEST_F(WorkbenchFixture, TheStartFileIsRecentAndCtrlQQuits) {
   std::filesystem::remove_all(dir);
 }
 
+// Issue 12, defect 5 in the workbench: after pso+polish the convergence plot's polish phase ends
+// at the J the headline shows.
+TEST_F(WorkbenchFixture, ThePolishPhaseEndsAtTheShownJ) {
+  const auto out = testing::scratch_dir("polish-curve");
+  frames(1);
+  ScriptPlayer player(*bench, *renderer, {out, 120.0, "p.json"});
+  player.run(parse_script(R"([{"set": "optimizer.method", "value": "pso+polish"},
+                              {"set": "optimizer.iterations", "value": 40}, {"click": "Optimise"},
+                              {"wait": "idle"}, {"frames": 2}])",
+                          "p.json"));
+  const ui::ViewModel& view = bench->view_model();
+  ASSERT_FALSE(view.polish_history.empty());
+  EXPECT_NEAR(view.polish_history.back(), view.evaluation.cost, 1e-9 * view.evaluation.cost);
+  EXPECT_LT(view.polish_history.back(), view.cost_history.back());
+  std::filesystem::remove_all(out);
+}
+
 TEST_F(WorkbenchFixture, SizeChangeAfterARunAsksForARestart) {
   const auto out = testing::scratch_dir("restart");
   frames(1);

@@ -180,6 +180,7 @@ struct ConvergenceFigureCache {
   const double* history = nullptr;  // what it was made from
   std::size_t size = 0;
   double last = 0.0;
+  std::vector<double> polish;
   double reference = 0.0;
   PlotSpec spec;
 };
@@ -202,6 +203,21 @@ PlotSpec make_convergence_figure(const ViewModel& view) {
     s.y = view.cost_history;
     spec.series.push_back(std::move(s));
   }
+  if (!view.polish_history.empty()) {
+    // The polish goes on where the PSO ended (its start is the PSO's best, or the controls).
+    PlotSeries s;
+    s.label = "polish";
+    s.colour = kFrontColour;
+    const double first =
+        view.cost_history.empty() ? 0.0 : static_cast<double>(view.cost_history.size() - 1);
+    for (std::size_t r = 0; r < view.polish_history.size(); ++r) {
+      s.x.push_back(first + static_cast<double>(r));
+      s.y.push_back(view.polish_history[r]);
+    }
+    s.markers = true;
+    spec.series.push_back(std::move(s));
+    spec.x_label = view.cost_history.empty() ? "polish round" : "iteration, then polish round";
+  }
   if (view.reference_cost > 0.0) {
     spec.targets.push_back({view.reference_cost,
                             printf_string("paper J = %.2f", view.reference_cost),
@@ -216,13 +232,14 @@ const PlotSpec& convergence_figure(const ViewModel& view) {
   const ConvergenceFigureCache* cache = view.convergence_cache.get();
   const std::vector<double>& history = view.cost_history;
   if (cache == nullptr || cache->history != history.data() || cache->size != history.size() ||
-      (!history.empty() && cache->last != history.back()) ||
+      (!history.empty() && cache->last != history.back()) || cache->polish != view.polish_history ||
       cache->reference != view.reference_cost) {
     auto made = std::make_shared<ConvergenceFigureCache>();
     made->history = history.data();
     made->size = history.size();
     made->last = history.empty() ? 0.0 : history.back();
     made->reference = view.reference_cost;
+    made->polish = view.polish_history;
     made->spec = make_convergence_figure(view);
     view.convergence_cache = std::move(made);
   }

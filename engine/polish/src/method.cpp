@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 
@@ -227,6 +228,19 @@ bool MethodDriver::advance(const FlipProblem& problem, MethodState& state,
   if (std::find(ended.begin(), ended.end(), 0) != ended.end()) return false;
   for (std::size_t k = 0; k < pending.size(); ++k) state.polishes[pending[k]] = std::move(next[k]);
   return true;
+}
+
+std::vector<double> polish_cost_history(const MethodState& state, PolishAlgorithm algorithm) {
+  if (algorithm != PolishAlgorithm::kLbfgs) return {};
+  std::size_t rounds = 0;
+  for (const PolishState& p : state.polishes) rounds = std::max(rounds, p.history.size());
+  std::vector<double> best(rounds, std::numeric_limits<double>::infinity());
+  for (const PolishState& p : state.polishes) {
+    for (std::size_t r = 0; r < rounds && !p.history.empty(); ++r) {
+      best[r] = std::min(best[r], p.history[std::min(r, p.history.size() - 1)]);
+    }
+  }
+  return best;
 }
 
 bool advance(const FlipProblem& problem, const MethodSettings& settings, MethodState& state) {

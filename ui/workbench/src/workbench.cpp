@@ -662,6 +662,14 @@ void Workbench::rebuild_view() {
       ui::make_view_model(problem, decision_vector(document_.session()), std::move(history),
                           std::move(title), document_.session().description));
   view_->reference_cost = is_table_one(document_.session()) ? kPaperCost : 0.0;
+  if (snapshot_ && snapshot_->state) {
+    try {
+      view_->polish_history = polish_cost_history(
+          *snapshot_->state, method_settings(document_.session()).polish.algorithm);
+    } catch (const SessionError&) {
+      // settings the runner refuses too (it says why): no polish curve
+    }
+  }
   if (!dragging_knot_) {
     torque_plot_.fit = true;
     dashboard_.angles.fit = true;

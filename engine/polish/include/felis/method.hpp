@@ -109,6 +109,12 @@ class MethodDriver {
 // MethodDriver(settings).advance(problem, state): one unit with workers started for it alone.
 bool advance(const FlipProblem& problem, const MethodSettings& settings, MethodState& state);
 
+// The best J after the polish's start and each of its rounds, over every polish of the state
+// (a polish that stopped earlier keeps its last value): the curve the convergence plot draws after
+// the PSO's iterations. Empty when nothing was polished, or when the polish minimises the energy
+// (kConstrained: its rounds hold energies, not J).
+std::vector<double> polish_cost_history(const MethodState& state, PolishAlgorithm algorithm);
+
 // begin_run, then advance until complete, calling progress (when set) after every unit.
 void run_method(const FlipProblem& problem, const MethodSettings& settings, MethodState& state,
                 int iterations, const std::optional<Eigen::VectorXd>& start,

@@ -32,7 +32,10 @@ struct ViewModel {
   std::vector<State> derivatives;  // ẋ at every trajectory sample, for Hermite interpolation
   Evaluation evaluation;
   std::vector<double> cost_history;  // best J after the initialisation and each iteration
-  double reference_cost = 0.0;       // a J to compare with (the paper's 64.81), 0 for none
+  // pso+polish, polish: best J at the polish's start and after each round, drawn on the same axis
+  // after the PSO's iterations (one round a step).
+  std::vector<double> polish_history;
+  double reference_cost = 0.0;  // a J to compare with (the paper's 64.81), 0 for none
 
   // Dense samples for the plots: `time` spans [0, end of the trajectory].
   std::vector<double> time;
