@@ -8,6 +8,7 @@
 #include "felis/parameters.hpp"
 #include "felis/polish_session.hpp"
 #include "felis/workbench/runner.hpp"
+#include "felis/workbench/workbench.hpp"
 
 namespace felis::workbench {
 namespace {
@@ -218,6 +219,38 @@ TEST(Runner, StopEndsAnInitialisationOrAnIterationAtOnce) {
   ASSERT_TRUE(run->has_swarm());
   EXPECT_TRUE(*run->swarm() == swarm);  // the unfinished iteration left nothing behind
   EXPECT_FALSE(run->running);
+}
+
+// Issue 12, defect 9: the run's statistics add up (its rate is its evaluations over its own
+// time), Stop reads "stopped at K of N" (it read "idle (N / N)"), and a finished run "done".
+TEST(Runner, RunStatisticsAddUpAndStopIsNotDone) {
+  const Session session = small_session();
+  OptimiserRunner runner(session);
+  runner.send(command(RunCommandKind::kOptimise, 20));
+  ASSERT_TRUE(runner.wait_idle(60.0));
+  auto run = runner.snapshot();
+  EXPECT_FALSE(run->stopped);
+  EXPECT_EQ(run->done, 20);
+  EXPECT_EQ(run->goal, 20);
+  EXPECT_EQ(progress_text(*run), "done (20 / 20)");
+  // 20 iterations of 8 particles (the initialisation is counted with the swarm, before the run).
+  EXPECT_EQ(run->run_evaluations, 20 * 8);
+  ASSERT_GT(run->run_seconds, 0.0);
+  EXPECT_DOUBLE_EQ(run->evaluations_per_second,
+                   static_cast<double>(run->run_evaluations) / run->run_seconds);
+  EXPECT_LE(run->run_seconds, run->seconds);
+
+  runner.send(command(RunCommandKind::kStep, kMaxIterations - 20));
+  runner.send(command(RunCommandKind::kStop));
+  ASSERT_TRUE(runner.wait_idle(60.0));
+  run = runner.snapshot();
+  EXPECT_TRUE(run->stopped);
+  EXPECT_LT(run->done, run->goal);
+  EXPECT_EQ(progress_text(*run),
+            "stopped at " + std::to_string(run->done) + " of " + std::to_string(run->goal));
+  runner.send(command(RunCommandKind::kStep, 1));
+  ASSERT_TRUE(runner.wait_idle(60.0));
+  EXPECT_FALSE(runner.snapshot()->stopped);
 }
 
 TEST(Runner, BadSettingsAreReportedNotThrown) {

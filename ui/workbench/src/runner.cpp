@@ -23,6 +23,13 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
+// Every evaluation a run has made: the swarm's and the polishes'.
+std::int64_t total_evaluations(const MethodState& state) {
+  std::int64_t n = state.swarm.evaluations;
+  for (const PolishState& p : state.polishes) n += p.evaluations;
+  return n;
+}
+
 // Why the swarm cannot go on with these settings, or "" when it can.
 std::string incompatibility(const FlipProblem& problem, const Pso& pso, const Swarm& swarm) {
   try {
@@ -199,7 +206,12 @@ void OptimiserRunner::begin(int iterations, bool fresh) {
   if (!active_) {
     goal_ = 0;
     done_ = 0;
+    begin_seconds_ = seconds_;
+    begin_evaluations_ = total_evaluations(state_);
+    run_evaluations_ = 0;
+    rate_ = 0.0;
   }
+  stopped_ = false;
   goal_ += uses_pso(method_.method) ? iterations : 0;
   active_ = true;
   refresh_best(true);
@@ -207,6 +219,14 @@ void OptimiserRunner::begin(int iterations, bool fresh) {
 
 void OptimiserRunner::take(RunCommand& command) {
   const bool usable = problem_.has_value() && error_.empty();
+  // The counters of a new run (Reset, Seed, Load): nothing done yet, nothing stopped.
+  const auto fresh_counters = [&] {
+    begin_seconds_ = seconds_;
+    begin_evaluations_ = total_evaluations(state_);
+    run_evaluations_ = 0;
+    rate_ = 0.0;
+    stopped_ = false;
+  };
   switch (command.kind) {
     case RunCommandKind::kOptimise:
       if (!usable) return;
@@ -220,8 +240,8 @@ void OptimiserRunner::take(RunCommand& command) {
       begin(command.iterations, false);
       return;
     case RunCommandKind::kStop:
+      if (active_) stopped_ = true;  // the bar keeps its goal: "stopped at 41 of 500"
       active_ = false;
-      goal_ = done_;
       return;
     case RunCommandKind::kResetSwarm:
       state_ = MethodState{};
@@ -230,6 +250,7 @@ void OptimiserRunner::take(RunCommand& command) {
       seconds_ = 0.0;
       rate_ = 0.0;
       restart_reason_.clear();
+      fresh_counters();
       refresh_best(true);
       return;
     case RunCommandKind::kSeedFromKnots: {
@@ -253,6 +274,7 @@ void OptimiserRunner::take(RunCommand& command) {
       active_ = false;
       goal_ = done_ = 0;
       restart_reason_.clear();
+      fresh_counters();
       refresh_best(true);
       return;
     }
@@ -263,6 +285,7 @@ void OptimiserRunner::take(RunCommand& command) {
       goal_ = done_ = 0;
       rate_ = 0.0;
       restart_reason_.clear();
+      fresh_counters();
       if (!state_.swarm.empty() && usable) {
         restart_reason_ = incompatibility(*problem_, driver_->pso(), state_.swarm);
       }
@@ -292,7 +315,6 @@ void OptimiserRunner::iterate() {
     active_ = false;
     return;
   }
-  const std::int64_t evaluations_before = state_.swarm.evaluations;
   const auto start = Clock::now();
   bool more = true;
   const bool pso_phase = uses_pso(state_.method) && state_.swarm.iteration < state_.pso_target;
@@ -305,14 +327,11 @@ void OptimiserRunner::iterate() {
   }
   // Interrupted: the unit was discarded whole; the queued command (Stop, Optimise…) decides next.
   if (!more && interrupt_.load(std::memory_order_relaxed)) return;
-  const double elapsed = seconds_since(start);
-  seconds_ += elapsed;
-  if (pso_phase) {
-    ++done_;
-    if (elapsed > 0.0) {
-      rate_ = static_cast<double>(state_.swarm.evaluations - evaluations_before) / elapsed;
-    }
-  }
+  seconds_ += seconds_since(start);
+  if (pso_phase) ++done_;
+  run_evaluations_ = total_evaluations(state_) - begin_evaluations_;
+  const double run_seconds = seconds_ - begin_seconds_;
+  rate_ = run_seconds > 0.0 ? static_cast<double>(run_evaluations_) / run_seconds : 0.0;
   if (!more) active_ = false;
   refresh_best(true);
 }
@@ -328,6 +347,9 @@ void OptimiserRunner::publish() {
   next->best_decision = best_decision_;
   next->best = best_;
   next->evaluations_per_second = rate_;
+  next->stopped = stopped_;
+  next->run_evaluations = run_evaluations_;
+  next->run_seconds = seconds_ - begin_seconds_;
   next->seconds = seconds_;
   next->restart_reason = restart_reason_;
   next->error = error_;

@@ -102,6 +102,27 @@ std::string parameter_text(const Parameter& p, const ParameterValue& value) {
 
 }  // namespace
 
+std::string progress_text(const RunSnapshot& run) {
+  char text[96];
+  if (run.running && run.goal > 0 && run.done < run.goal) {
+    if (run.done > 0 && run.run_seconds > 0.0) {
+      const double left = (run.goal - run.done) * run.run_seconds / run.done;
+      std::snprintf(text, sizeof text, "%d / %d, %.0f s left", run.done, run.goal, std::ceil(left));
+    } else {
+      std::snprintf(text, sizeof text, "%d / %d", run.done, run.goal);
+    }
+  } else if (run.running) {
+    std::snprintf(text, sizeof text, "polishing");
+  } else if (run.stopped) {
+    std::snprintf(text, sizeof text, "stopped at %d of %d", run.done, run.goal);
+  } else if (run.goal > 0) {
+    std::snprintf(text, sizeof text, "done (%d / %d)", run.done, run.goal);
+  } else {
+    std::snprintf(text, sizeof text, "idle");
+  }
+  return text;
+}
+
 const char* tab_label(Tab tab) {
   switch (tab) {
     case Tab::kRun:
@@ -1007,17 +1028,18 @@ void Workbench::draw_run_tab() {
   // Progress.
   const float fraction =
       run.goal > 0 ? static_cast<float>(run.done) / static_cast<float>(run.goal) : 0.0f;
-  char overlay[64];
-  std::snprintf(overlay, sizeof(overlay), run.running ? "%d / %d" : "idle (%d / %d)", run.done,
-                run.goal);
-  ImGui::ProgressBar(fraction, ImVec2(-FLT_MIN, 0), overlay);
+  ImGui::ProgressBar(fraction, ImVec2(-FLT_MIN, 0), progress_text(run).c_str());
   if (run.has_run()) {
     ImGui::Text("iteration %d   best J = %.5g", run.iteration(), run.best_cost());
     std::int64_t evaluations = run.swarm() ? run.swarm()->evaluations : 0;
     for (const PolishState& p : run.state->polishes) evaluations += p.evaluations;
-    ImGui::TextColored(kMuted, "%.0f evaluations/s   %lld evaluations   %.3g s",
-                       run.evaluations_per_second, static_cast<long long>(evaluations),
-                       run.seconds);
+    // This run's rate over its whole time (evaluations ÷ seconds of this run); the totals below
+    // include earlier runs of the session.
+    ImGui::TextColored(kMuted, "this run: %lld evaluations in %.3g s, %.0f/s",
+                       static_cast<long long>(run.run_evaluations), run.run_seconds,
+                       run.evaluations_per_second);
+    ImGui::TextColored(kMuted, "in all: %lld evaluations, %.3g s",
+                       static_cast<long long>(evaluations), run.seconds);
     for (std::size_t k = 0; k < run.state->polishes.size(); ++k) {
       const PolishState& p = run.state->polishes[k];
       ImGui::TextColored(kMuted, "polish %zu: J = %.5g after %d rounds%s%s", k + 1, p.cost,

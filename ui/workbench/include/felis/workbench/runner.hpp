@@ -50,6 +50,12 @@ struct RunSnapshot {
   std::uint64_t best_revision = 0;  // changes whenever the best decision vector may have changed
   Eigen::VectorXd best_decision;    // the run's best point (empty without a run)
   Evaluation best;                  // its evaluation with the current settings
+  bool stopped = false;  // Stop ended the last command's run before its goal (else: done or idle)
+  // The last command's run alone (Optimise, or the Steps and Continue since it went idle): its
+  // evaluations (PSO and polish) and wall time, and their ratio — a steady rate, not the last
+  // iteration's.
+  std::int64_t run_evaluations = 0;
+  double run_seconds = 0.0;
   double evaluations_per_second = 0.0;
   double seconds = 0.0;  // wall time spent on this run, loaded time included [s]
   // The run does not fit the edited problem (size, particles or seed changed): a new run is
@@ -124,6 +130,10 @@ class OptimiserRunner {
   Evaluation best_;
   double seconds_ = 0.0;
   double rate_ = 0.0;
+  bool stopped_ = false;
+  double begin_seconds_ = 0.0;          // seconds_ when the current run went active
+  std::int64_t begin_evaluations_ = 0;  // evaluations then
+  std::int64_t run_evaluations_ = 0;
   std::string restart_reason_;
   std::string error_;
 

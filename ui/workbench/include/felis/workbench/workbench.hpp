@@ -75,6 +75,10 @@ Json view_settings_to_json(const ViewSettings& settings);
 // Unknown or malformed fields keep their defaults (the ui object is free-form).
 ViewSettings view_settings_from_json(const Json& ui);
 
+// The Run tab's progress bar text: "41 / 500, 12 s left" while it runs, "stopped at 41 of 500"
+// after Stop, "done (500 / 500)", "polishing", or "idle".
+std::string progress_text(const RunSnapshot& run);
+
 // value rounded to a multiple of step (1, 2 or 5 × 10^k), as close to decimal as doubles allow.
 double snap_to_step(double value, double step);
 
