@@ -5,5 +5,6 @@ felis_test(engine_tests
   problem_test.cpp
   pso_test.cpp
   thread_pool_test.cpp
+  pi_fraction_test.cpp
 )
 target_link_libraries(engine_tests PRIVATE felis_engine)

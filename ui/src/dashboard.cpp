@@ -24,9 +24,6 @@ namespace {
 
 // [SECTION] Names and formatting
 
-constexpr std::array<const char*, kStateDim> kStateLabels = {"ψ",  "θ1",    "θ2",     "χ1",    "χ2",
-                                                             "χ3", "dψ/dt", "dφ1/dt", "dφ2/dt"};
-
 constexpr std::array<View, 7> kViews = {View::kDashboard,  View::kRobot, View::kTorques,
                                         View::kAngles,     View::kEuler, View::kRates,
                                         View::kConvergence};

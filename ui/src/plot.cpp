@@ -6,6 +6,8 @@
 // [SECTION] Drawing
 #include "felis/ui/plot.hpp"
 
+#include "felis/pi_fraction.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -73,23 +75,9 @@ std::string format_value(double y, ValueFormat format, AngleUnit unit) {
 }  // namespace
 
 std::string format_pi_fraction(double value) {
-  const double turns = value / kPi;
-  for (int q : {1, 2, 3, 4, 6, 12}) {
-    const double p = turns * q;
-    const long rounded = std::lround(p);
-    if (std::abs(p - static_cast<double>(rounded)) > 1e-6) continue;
-    if (rounded == 0) return "0";
-    const long g = std::gcd(std::labs(rounded), static_cast<long>(q));
-    const long num = rounded / g;
-    const long den = q / g;
-    std::string s = num < 0 ? "\xE2\x88\x92" : "";
-    if (std::labs(num) != 1) s += std::to_string(std::labs(num));
-    s += "π";
-    if (den != 1) {
-      s += '/';
-      s += std::to_string(den);
-    }
-    return s;
+  if (std::abs(value / kPi) <= 1e-6) return "0";
+  if (const auto fraction = pi_fraction(value, 1e-6, std::numeric_limits<long>::max() / 16)) {
+    return pi_fraction_text(*fraction, "π", "\xE2\x88\x92");  // a true minus sign
   }
   return format_number(value, 0.01);
 }

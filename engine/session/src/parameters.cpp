@@ -1,6 +1,7 @@
 // The parameter table of a session and the checks and text conversions built on it.
 // [SECTION] value helpers   [SECTION] the table   [SECTION] checks and text
 #include "felis/parameters.hpp"
+#include "felis/pi_fraction.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -44,19 +45,7 @@ const char* basis_name(BasisKind kind) {
 std::string bound_text(double value) {
   if (value == kInf) return "∞";
   if (value == -kInf) return "-∞";
-  if (value != 0.0) {
-    for (int denominator : {1, 2, 3, 4, 6, 12}) {
-      const double k = value * denominator / kPi;
-      const double rounded = std::round(k);
-      if (std::abs(k - rounded) < 1e-12 && std::abs(rounded) <= 48) {
-        const long numerator = std::lround(rounded);
-        std::string text = numerator == 1 ? "" : numerator == -1 ? "-" : std::to_string(numerator);
-        text += "π";
-        if (denominator != 1) text += "/" + std::to_string(denominator);
-        return text;
-      }
-    }
-  }
+  if (const auto fraction = pi_fraction(value, 1e-12, 48)) return pi_fraction_text(*fraction);
   char buffer[32];
   if (value == std::round(value) && std::abs(value) < 1e15) {
     std::snprintf(buffer, sizeof buffer, "%.0f", value);

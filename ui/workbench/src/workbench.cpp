@@ -10,6 +10,8 @@
 // [SECTION] Popups
 #include "felis/workbench/workbench.hpp"
 
+#include "felis/pi_fraction.hpp"
+
 #include <GLFW/glfw3.h>
 
 #include <algorithm>
@@ -75,8 +77,6 @@ const ImVec4 kGood(0.10f, 0.52f, 0.22f, 1.0f);
 const ImVec4 kBad(0.80f, 0.15f, 0.15f, 1.0f);
 const ImVec4 kMuted(0.38f, 0.40f, 0.45f, 1.0f);
 
-constexpr std::array<const char*, kStateDim> kStateLabels = {"ψ",  "θ1",    "θ2",     "χ1",    "χ2",
-                                                             "χ3", "dψ/dt", "dφ1/dt", "dφ2/dt"};
 constexpr std::array<ImU32, kInputDim> kInputColours = {ui::kBendColour, ui::kFrontColour,
                                                         ui::kRearColour};
 
@@ -84,16 +84,10 @@ constexpr std::array<ImU32, kInputDim> kInputColours = {ui::kBendColour, ui::kFr
 // back to exactly the same number), everything else as its shortest exact decimal.
 std::string parameter_text(const Parameter& p, const ParameterValue& value) {
   if (p.type == ParameterType::kAngle && std::holds_alternative<double>(value)) {
+    // As typed ("7pi/12"), when that reads back as exactly this value.
     const double v = std::get<double>(value);
-    const double twelfths = v * 12.0 / kPi;
-    const long n = std::lround(twelfths);
-    if (v != 0.0 && std::abs(twelfths - static_cast<double>(n)) < 1e-9 && std::labs(n) <= 48) {
-      const long g = std::gcd(std::labs(n), 12L);
-      const long num = n / g;
-      const long den = 12 / g;
-      std::string text = num == 1 ? "" : (num == -1 ? "-" : std::to_string(num));
-      text += "pi";
-      if (den != 1) text += "/" + std::to_string(den);
+    if (const auto fraction = pi_fraction(v, 1e-8, 48)) {
+      const std::string text = pi_fraction_text(*fraction, "pi", "-");
       if (const auto back = parse_angle(text); back && *back == v) return text;
     }
   }
@@ -1277,7 +1271,7 @@ void Workbench::draw_state_table() {
     ImGui::TableNextRow();
     ImGui::TableNextColumn();
     ImGui::AlignTextToFramePadding();
-    ImGui::TextUnformatted(kStateLabels[static_cast<std::size_t>(i)]);
+    ImGui::TextUnformatted(ui::kStateLabels[static_cast<std::size_t>(i)]);
     for (const char* which : {"problem.x0.", "problem.xf."}) {
       ImGui::TableNextColumn();
       if (const Parameter* p = find_parameter(which + std::to_string(i))) {
@@ -1519,7 +1513,7 @@ void Workbench::draw_results_panel(ImVec2 /*size*/) {
       ImGuiTableFlags_SizingStretchSame | ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV;
   if (!ImGui::BeginTable("terminal", 1 + kStateDim, flags)) return;
   ImGui::TableSetupColumn("");
-  for (const char* label : kStateLabels) ImGui::TableSetupColumn(label);
+  for (const char* label : ui::kStateLabels) ImGui::TableSetupColumn(label);
   ImGui::TableHeadersRow();
   auto row = [&](const char* name, const State& x, bool coloured) {
     ImGui::TableNextRow();

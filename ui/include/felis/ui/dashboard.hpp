@@ -5,6 +5,7 @@
 
 #include <imgui.h>
 
+#include <array>
 #include <string>
 
 #include "felis/ui/plot.hpp"
@@ -32,6 +33,10 @@ inline constexpr ImU32 kEulerColours[3] = {IM_COL32(205, 40, 40, 255), IM_COL32(
 inline constexpr ImU32 kRateColours[3] = {IM_COL32(128, 60, 170, 255), IM_COL32(150, 90, 40, 255),
                                           IM_COL32(215, 70, 160, 255)};  // ψ̇, φ̇1, φ̇2
 inline constexpr ImU32 kCostColour = IM_COL32(30, 30, 36, 255);
+
+// The state's components as the figures, tables and the workbench name them (MODEL.md's order).
+inline constexpr std::array<const char*, kStateDim> kStateLabels = {
+    "ψ", "θ1", "θ2", "χ1", "χ2", "χ3", "dψ/dt", "dφ1/dt", "dφ2/dt"};
 
 struct DashboardState {
   double time =
