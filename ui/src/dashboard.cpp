@@ -449,13 +449,6 @@ void draw_robot(Renderer& renderer, const ViewModel& view, DashboardState& state
 
 // [SECTION] Summary and terminal state
 
-ImU32 error_colour(double error) {
-  const double e = std::abs(error);
-  if (e < 0.05) return IM_COL32(30, 140, 60, 255);
-  if (e < 0.3) return IM_COL32(190, 130, 20, 255);
-  return IM_COL32(200, 40, 40, 255);
-}
-
 void draw_summary(Renderer& renderer, const ViewModel& view, const DashboardState& state) {
   const Evaluation& e = view.evaluation;
   ImGui::PushFont(renderer.fonts().heading);
@@ -474,18 +467,7 @@ void draw_summary(Renderer& renderer, const ViewModel& view, const DashboardStat
   ImGui::Text("terminal ‖x(T) − x_f‖ = %.4g  (τ‖·‖² = %.4g, τ = %.5g)", e.terminal_error.norm(),
               penalty_term, view.settings.penalty);
   ImGui::SameLine(0, 24);
-  const double chi2 = e.final_state[kEuler2];
-  if (!e.feasible()) {
-    const std::string why =
-        e.violation ? e.violation->message() : "the integrator's step underflowed";
-    ImGui::TextColored(ImVec4(0.8f, 0.15f, 0.15f, 1.0f), "INFEASIBLE: %s", why.c_str());
-  } else if (landed(view)) {
-    ImGui::TextColored(ImVec4(0.1f, 0.55f, 0.2f, 1.0f), "LANDED: χ2(T) = %s ≈ π",
-                       angle_text(chi2, state.angle_unit).c_str());
-  } else {
-    ImGui::TextColored(ImVec4(0.8f, 0.15f, 0.15f, 1.0f), "NOT LANDED: χ2(T) = %s, target π",
-                       angle_text(chi2, state.angle_unit).c_str());
-  }
+  draw_verdict(view, state.angle_unit);
   ImGui::TextColored(ImVec4(0.35f, 0.37f, 0.42f, 1.0f),
                      "T = %.3g s, ΔT = %.3g s (%s), I1 = %.5g, ν = %.5g, λ = %.5g; controls: %s, "
                      "%d coefficients",
@@ -497,33 +479,7 @@ void draw_summary(Renderer& renderer, const ViewModel& view, const DashboardStat
 
 void draw_terminal_table(const ViewModel& view, const DashboardState& state) {
   ImGui::TextUnformatted("terminal state x(T) against the target x_f");
-  const ImGuiTableFlags flags =
-      ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerH | ImGuiTableFlags_SizingStretchProp;
-  if (!ImGui::BeginTable("terminal", 4, flags)) return;
-  ImGui::TableSetupColumn("state");
-  ImGui::TableSetupColumn("x(T)");
-  ImGui::TableSetupColumn("x_f");
-  ImGui::TableSetupColumn("error");
-  ImGui::TableHeadersRow();
-  const Evaluation& e = view.evaluation;
-  for (int i = 0; i < kStateDim; ++i) {
-    ImGui::TableNextRow();
-    ImGui::TableNextColumn();
-    ImGui::TextUnformatted(kStateLabels[static_cast<std::size_t>(i)]);
-    ImGui::TableNextColumn();
-    ImGui::TextUnformatted(state_value_text(i, e.final_state[i], state.angle_unit).c_str());
-    ImGui::TableNextColumn();
-    const double target = view.settings.target[i];
-    const std::string target_text = state.angle_unit == AngleUnit::kRadians && i < kBendRate
-                                        ? format_pi_fraction(target)
-                                        : state_value_text(i, target, state.angle_unit);
-    ImGui::TextUnformatted(target_text.c_str());
-    ImGui::TableNextColumn();
-    ImGui::PushStyleColor(ImGuiCol_Text, error_colour(e.terminal_error[i]));
-    ImGui::TextUnformatted(state_value_text(i, e.terminal_error[i], state.angle_unit).c_str());
-    ImGui::PopStyleColor();
-  }
-  ImGui::EndTable();
+  draw_terminal_state(view, state.angle_unit, TableLayout::kRows);
 }
 
 // [SECTION] Layout
@@ -540,6 +496,83 @@ void panel(const char* id, ImVec2 pos, ImVec2 size, const std::function<void(ImV
 }
 
 }  // namespace
+
+ImU32 error_colour(double error) {
+  const double e = std::abs(error);
+  if (e < 0.05) return kGoodColour;
+  if (e < 0.3) return IM_COL32(190, 130, 20, 255);
+  return kBadColour;
+}
+
+void draw_verdict(const ViewModel& view, AngleUnit unit) {
+  const Evaluation& e = view.evaluation;
+  const double chi2 = e.final_state[kEuler2];
+  const ImVec4 good = ImGui::ColorConvertU32ToFloat4(kGoodColour);
+  const ImVec4 bad = ImGui::ColorConvertU32ToFloat4(kBadColour);
+  if (!e.feasible()) {
+    const std::string why =
+        e.violation ? e.violation->message() : "the integrator's step underflowed";
+    ImGui::TextColored(bad, "INFEASIBLE: %s", why.c_str());
+  } else if (landed(view)) {
+    ImGui::TextColored(good, "LANDED on its feet: χ2(T) = %s ≈ π", angle_text(chi2, unit).c_str());
+  } else {
+    ImGui::TextColored(bad, "NOT LANDED: χ2(T) = %s, target π", angle_text(chi2, unit).c_str());
+  }
+}
+
+void draw_terminal_state(const ViewModel& view, AngleUnit unit, TableLayout layout) {
+  const Evaluation& e = view.evaluation;
+  const auto target_text = [&](int i) {
+    const double target = view.settings.target[i];
+    return unit == AngleUnit::kRadians && i < kBendRate ? format_pi_fraction(target)
+                                                        : state_value_text(i, target, unit);
+  };
+  const auto error_cell = [&](int i) {
+    ImGui::PushStyleColor(ImGuiCol_Text, error_colour(e.terminal_error[i]));
+    ImGui::TextUnformatted(state_value_text(i, e.terminal_error[i], unit).c_str());
+    ImGui::PopStyleColor();
+  };
+  if (layout == TableLayout::kRows) {
+    const ImGuiTableFlags flags =
+        ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerH | ImGuiTableFlags_SizingStretchProp;
+    if (!ImGui::BeginTable("terminal", 4, flags)) return;
+    for (const char* column : {"state", "x(T)", "x_f", "error"}) ImGui::TableSetupColumn(column);
+    ImGui::TableHeadersRow();
+    for (int i = 0; i < kStateDim; ++i) {
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      ImGui::TextUnformatted(kStateLabels[static_cast<std::size_t>(i)]);
+      ImGui::TableNextColumn();
+      ImGui::TextUnformatted(state_value_text(i, e.final_state[i], unit).c_str());
+      ImGui::TableNextColumn();
+      ImGui::TextUnformatted(target_text(i).c_str());
+      ImGui::TableNextColumn();
+      error_cell(i);
+    }
+    ImGui::EndTable();
+    return;
+  }
+  const ImGuiTableFlags flags =
+      ImGuiTableFlags_SizingStretchSame | ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV;
+  if (!ImGui::BeginTable("terminal", 1 + kStateDim, flags)) return;
+  ImGui::TableSetupColumn("");
+  for (const char* label : kStateLabels) ImGui::TableSetupColumn(label);
+  ImGui::TableHeadersRow();
+  const auto row = [&](const char* name, const std::function<void(int)>& cell) {
+    ImGui::TableNextRow();
+    ImGui::TableNextColumn();
+    ImGui::TextUnformatted(name);
+    for (int i = 0; i < kStateDim; ++i) {
+      ImGui::TableNextColumn();
+      cell(i);
+    }
+  };
+  row("x(T)",
+      [&](int i) { ImGui::TextUnformatted(state_value_text(i, e.final_state[i], unit).c_str()); });
+  row("x_f", [&](int i) { ImGui::TextUnformatted(target_text(i).c_str()); });
+  row("error", error_cell);
+  ImGui::EndTable();
+}
 
 void draw_view(Renderer& renderer, const ViewModel& view, DashboardState& state, View which,
                ImVec2 size) {

@@ -1494,46 +1494,14 @@ void Workbench::draw_results_panel(ImVec2 /*size*/) {
   ImGui::PopFont();
   ImGui::SameLine(0, 16);
   ImGui::AlignTextToFramePadding();
-  if (!e.feasible()) {
-    const std::string why =
-        e.violation ? e.violation->message() : "the integrator's step underflowed";
-    ImGui::TextColored(kBad, "INFEASIBLE: %s", why.c_str());
-  } else if (ui::landed(*view_)) {
-    ImGui::TextColored(kGood, "LANDED on its feet: χ2(T) = %.3f ≈ π", e.final_state[kEuler2]);
-  } else {
-    ImGui::TextColored(kBad, "NOT LANDED: χ2(T) = %.3f, target π", e.final_state[kEuler2]);
-  }
+  ui::draw_verdict(*view_, view_settings_.angle_unit);
   const double terminal = document_.session().problem.penalty * e.terminal_error.squaredNorm();
   ImGui::Text("energy ∫u·u dt = %.5g   τ‖x(T) − x_f‖² = %.5g", e.energy, terminal);
   if (view_->reference_cost > 0.0) {
     ImGui::SameLine();
     ImGui::TextColored(kMuted, "  (paper: J = %.2f)", view_->reference_cost);
   }
-  const ImGuiTableFlags flags =
-      ImGuiTableFlags_SizingStretchSame | ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV;
-  if (!ImGui::BeginTable("terminal", 1 + kStateDim, flags)) return;
-  ImGui::TableSetupColumn("");
-  for (const char* label : ui::kStateLabels) ImGui::TableSetupColumn(label);
-  ImGui::TableHeadersRow();
-  auto row = [&](const char* name, const State& x, bool coloured) {
-    ImGui::TableNextRow();
-    ImGui::TableNextColumn();
-    ImGui::TextUnformatted(name);
-    for (int i = 0; i < kStateDim; ++i) {
-      ImGui::TableNextColumn();
-      if (coloured) {
-        const double a = std::abs(x[i]);
-        ImGui::TextColored(a < 0.05 ? kGood : (a < 0.3 ? ImVec4(0.75f, 0.5f, 0.05f, 1.0f) : kBad),
-                           "%.2f", x[i]);
-      } else {
-        ImGui::Text("%.2f", x[i]);
-      }
-    }
-  };
-  row("x(T)", e.final_state, false);
-  row("x_f", document_.session().problem.target, false);
-  row("error", e.terminal_error, true);
-  ImGui::EndTable();
+  ui::draw_terminal_state(*view_, view_settings_.angle_unit, ui::TableLayout::kColumns);
   ImGui::TextColored(kMuted, "error = x(T) − x_f per component; green < 0.05, red ≥ 0.3");
 }
 

@@ -72,6 +72,17 @@ std::string fit_text(const std::string& text, float width);
 // spreadsheet shows a number in a narrow cell.
 std::string fit_number(double value, float room);
 
+// What the summary and the workbench's results say about a motion, in one way: its verdict
+// ("LANDED on its feet: χ2(T) = …", "NOT LANDED: …", "INFEASIBLE: …"), and x(T), x_f and the
+// error per component, the error coloured by error_colour (green < 0.05, red ≥ 0.3) — as rows
+// (the dashboard's narrow panel) or as columns (the workbench's wide one).
+inline constexpr ImU32 kGoodColour = IM_COL32(26, 140, 56, 255);
+inline constexpr ImU32 kBadColour = IM_COL32(200, 40, 40, 255);
+ImU32 error_colour(double error);
+void draw_verdict(const ViewModel& view, AngleUnit unit);
+enum class TableLayout { kRows, kColumns };
+void draw_terminal_state(const ViewModel& view, AngleUnit unit, TableLayout layout);
+
 // The instant a state shows, clamped to the motion.
 double shown_time(const ViewModel& view, const DashboardState& state);
 
