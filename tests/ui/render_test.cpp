@@ -499,6 +499,53 @@ TEST(FitText, ANumberKeepsTheDigitsThatFit) {
   renderer.end_frame();
 }
 
+// Issue 12, defect 11: the 3D view pans with the right button (the scene follows the mouse in the
+// view plane) and turns with the left; it could only turn and zoom.
+TEST(RobotView, RightDragPansInTheViewPlaneAndLeftDragTurns) {
+  const ViewModel view = paper_view();
+  Renderer renderer = headless(640, 400);
+  DashboardState state;
+  state.interactive = true;
+  const auto frame = [&](ImVec2 mouse, int button, bool down) {
+    renderer.new_frame([&](ImGuiIO& io) {
+      io.MousePos = mouse;
+      for (bool& b : io.MouseDown) b = false;
+      io.MouseDown[button] = down;
+    });
+    ImGui::SetNextWindowPos(ImVec2(0, 0));
+    ImGui::SetNextWindowSize(ImGui::GetIO().DisplaySize);
+    ImGui::Begin("view", nullptr, ImGuiWindowFlags_NoDecoration);
+    draw_view(renderer, view, state, View::kRobot, ImGui::GetContentRegionAvail());
+    ImGui::End();
+    renderer.render();
+    renderer.end_frame();
+  };
+  const auto drag = [&](int button) {
+    frame(ImVec2(300, 250), button, false);
+    frame(ImVec2(300, 250), button, true);
+    frame(ImVec2(312, 250), button, true);
+    frame(ImVec2(340, 230), button, true);
+    frame(ImVec2(340, 230), button, false);
+  };
+  const Camera before = state.camera;
+  drag(1);
+  const Eigen::Vector3d moved = state.camera.target - before.target;
+  const Eigen::Vector3d forward(std::cos(before.pitch) * std::cos(before.yaw),
+                                std::cos(before.pitch) * std::sin(before.yaw),
+                                std::sin(before.pitch));
+  const Eigen::Vector3d right(-std::sin(before.yaw), std::cos(before.yaw), 0.0);
+  EXPECT_GT(moved.norm(), 0.1);
+  EXPECT_NEAR(moved.dot(forward), 0.0, 1e-9 * moved.norm());  // in the view plane
+  EXPECT_LT(moved.dot(right), 0.0);  // the mouse went right: the scene followed it
+  EXPECT_LT(moved.z(), 0.0);         // and up: the target went down
+  EXPECT_EQ(state.camera.yaw, before.yaw);
+  EXPECT_EQ(state.camera.distance, before.distance);
+  const Eigen::Vector3d panned = state.camera.target;
+  drag(0);
+  EXPECT_NE(state.camera.yaw, before.yaw);
+  EXPECT_EQ(state.camera.target, panned);
+}
+
 TEST(Snapshot, DashboardAtFullSize) {
   const ViewModel view = paper_view({3000.0, 900.0, 400.0, 120.0, 80.0, 70.0});
   SnapshotOptions options;

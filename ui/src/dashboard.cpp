@@ -332,6 +332,17 @@ const char* posture(const State& x, double half_length) {
   return "turning over";
 }
 
+// Moves the camera's target in the view plane by a mouse move of (dx, dy) pixels on a view of
+// `height` pixels, so that the scene follows the mouse at the target's depth.
+void pan(Camera& camera, float dx, float dy, int height) {
+  const double per_pixel =
+      2.0 * camera.distance * std::tan(camera.field_of_view / 2.0) / std::max(1, height);
+  const Eigen::Vector3d right(-std::sin(camera.yaw), std::cos(camera.yaw), 0.0);
+  const Eigen::Vector3d up(-std::sin(camera.pitch) * std::cos(camera.yaw),
+                           -std::sin(camera.pitch) * std::sin(camera.yaw), std::cos(camera.pitch));
+  camera.target += per_pixel * (-static_cast<double>(dx) * right + static_cast<double>(dy) * up);
+}
+
 // The 3D view into render slot `slot`. Compact: a strip of small poses inside the dashboard, with
 // only the instants labelled.
 void draw_robot(Renderer& renderer, const ViewModel& view, DashboardState& state, ImVec2 size,
@@ -340,11 +351,18 @@ void draw_robot(Renderer& renderer, const ViewModel& view, DashboardState& state
   const int h = std::max(16, static_cast<int>(size.y));
   const ImVec2 origin = ImGui::GetCursorScreenPos();
   if (state.interactive && !compact) {
-    ImGui::InvisibleButton("robot_view", ImVec2(static_cast<float>(w), static_cast<float>(h)));
+    ImGui::InvisibleButton("robot_view", ImVec2(static_cast<float>(w), static_cast<float>(h)),
+                           ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight |
+                               ImGuiButtonFlags_MouseButtonMiddle);
     const ImGuiIO& io = ImGui::GetIO();
     if (ImGui::IsItemActive() && ImGui::IsMouseDragging(ImGuiMouseButton_Left)) {
       state.camera.yaw -= io.MouseDelta.x * 0.01;
       state.camera.pitch = std::clamp(state.camera.pitch + io.MouseDelta.y * 0.01, -1.5, 1.5);
+    }
+    // The right (or middle) button pans: the point under the mouse follows it.
+    if (ImGui::IsItemActive() && (ImGui::IsMouseDragging(ImGuiMouseButton_Right) ||
+                                  ImGui::IsMouseDragging(ImGuiMouseButton_Middle))) {
+      pan(state.camera, io.MouseDelta.x, io.MouseDelta.y, h);
     }
     if (ImGui::IsItemHovered() && io.MouseWheel != 0.0f) {
       state.camera.distance = std::clamp(

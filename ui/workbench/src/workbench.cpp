@@ -1100,6 +1100,7 @@ void Workbench::draw_help_tab() {
                            {"Space", "play / pause"},
                            {"F1", "this help"},
                            {"mouse wheel, drag", "zoom and pan a plot; turn the 3D view"},
+                           {"right drag", "move the 3D view (three-quarter resets it)"},
                            {"double click", "fit a plot to its data"}};
   if (ImGui::BeginTable("shortcuts", 2, ImGuiTableFlags_RowBg)) {
     for (const auto& row : rows) {
