@@ -452,11 +452,14 @@ RunRecord Workbench::current_run() const {
 }
 
 void Workbench::end_run() {
-  if (!snapshot_->running && runner_->idle()) return;
-  send(RunCommandKind::kStop);
-  runner_->wait_idle(30.0);
+  if (!runner_->idle()) {
+    send(RunCommandKind::kStop);
+    runner_->wait_idle(30.0);
+  }
+  // Also a run that ended since this frame took up the runner's snapshot: its outcome becomes a
+  // state before undo or redo moves away from it.
   sync_now_ = true;
-  sync_with_runner();  // takes up the stopped run: its outcome becomes a state
+  sync_with_runner();
 }
 
 void Workbench::stop_run_for_knot_edit() {
