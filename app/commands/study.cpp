@@ -156,6 +156,15 @@ struct PointsRun {
   [[nodiscard]] std::size_t count() const {
     return static_cast<std::size_t>(std::count(finished.begin(), finished.end(), 1));
   }
+  // The rows of the finished points, in their order.
+  template <typename Row>
+  [[nodiscard]] std::vector<Row> kept(const std::vector<Row>& rows) const {
+    std::vector<Row> out;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      if (finished[i]) out.push_back(rows[i]);
+    }
+    return out;
+  }
 };
 
 int point_threads(std::size_t n, int requested) {
@@ -583,10 +592,7 @@ void run_seeds_study(const StudyOptions& options, Context& context) {
                                finished, seeds.size(), static_cast<unsigned long long>(seeds[i]),
                                results[i].cost);
       });
-  std::vector<SeedResult> finished;
-  for (std::size_t i = 0; i < seeds.size(); ++i) {
-    if (run.finished[i]) finished.push_back(results[i]);
-  }
+  const std::vector<SeedResult> finished = run.kept(results);
   if (!report_interruption("seeds", run, finished.size(), seeds.size(), interrupt, context)) {
     return;
   }
@@ -753,10 +759,7 @@ void run_penalty_study(const PenaltyOptions& options, Context& context) {
         *context.err << format("study penalty: %zu of %zu points done (tau = %g: J = %.4f)\n",
                                finished, taus.size(), taus[i], points[i].cost);
       });
-  std::vector<PenaltyPoint> finished;
-  for (std::size_t i = 0; i < taus.size(); ++i) {
-    if (run.finished[i]) finished.push_back(points[i]);
-  }
+  const std::vector<PenaltyPoint> finished = run.kept(points);
   if (!report_interruption("penalty", run, finished.size(), taus.size(), interrupt, context)) {
     return;
   }

@@ -13,7 +13,6 @@
 #include <cstdint>
 #include <cstdio>
 #include <limits>
-#include <numeric>
 
 #include "felis/model.hpp"
 

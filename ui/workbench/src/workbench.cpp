@@ -19,7 +19,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <numeric>
 #include <stdexcept>
 #include <system_error>
 #include <utility>
@@ -245,13 +244,7 @@ void Workbench::open(Session session, std::filesystem::path path) {
   select_tab_ = true;
   loaded_history_ = result ? result->history : std::vector<double>{};
   runner_->update_session(session);
-  runner_->send(std::move(load));
-  // The loaded knots are what the file says, even where they differ from the swarm's best.
-  ignore_best_until_ = runner_->commands_sent();
-  runner_->wait_idle(10.0);
-  snapshot_ = runner_->snapshot();
-  applied_best_revision_ = snapshot_->best_revision;
-  was_running_ = false;
+  load_run(std::move(load));  // the knots shown are what the file says
   document_.reset(session, current_run(), file_for(path));
   // A file opened by any way (the command line too) is offered again by Open's recent list; a
   // script keeps a list only once its writes are confined (its --out).
@@ -470,6 +463,16 @@ void Workbench::stop_run_for_knot_edit() {
       "Continue goes on from its swarm)";
 }
 
+void Workbench::load_run(RunCommand load) {
+  runner_->send(std::move(load));
+  // The knots shown stay the caller's, even where they differ from the loaded swarm's best.
+  ignore_best_until_ = runner_->commands_sent();
+  runner_->wait_idle(10.0);
+  snapshot_ = runner_->snapshot();
+  applied_best_revision_ = snapshot_->best_revision;
+  was_running_ = false;
+}
+
 void Workbench::show_state(const DocumentState& state) {
   runner_->update_session(state.session);
   if (!state.run.same_as(current_run())) {
@@ -479,12 +482,7 @@ void Workbench::show_state(const DocumentState& state) {
     load.kind = RunCommandKind::kLoad;
     if (state.run.state) load.state = *state.run.state;
     load.seconds = state.run.seconds;
-    runner_->send(std::move(load));
-    ignore_best_until_ = runner_->commands_sent();
-    runner_->wait_idle(10.0);
-    snapshot_ = runner_->snapshot();
-    applied_best_revision_ = snapshot_->best_revision;
-    was_running_ = false;
+    load_run(std::move(load));
   }
   dragging_knot_.reset();
   view_dirty_ = true;

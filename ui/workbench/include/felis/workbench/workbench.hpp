@@ -166,6 +166,8 @@ class Workbench {
   // A knot edit (typed or dragged) while the optimiser runs: the run ends first and says so; its
   // next update would otherwise overwrite the edit.
   void stop_run_for_knot_edit();
+  // Puts a run (a kLoad command) into the runner and waits for it, keeping the knots shown.
+  void load_run(RunCommand load);
   // Shows a state: its session, and its run loaded into the runner when it is not the one there.
   void show_state(const DocumentState& state);
   void sync_with_runner();
