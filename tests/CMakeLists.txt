@@ -9,6 +9,7 @@ function(felis_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${FELIS_WARNINGS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/support)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 

@@ -19,6 +19,7 @@
 #include "felis/pso.hpp"
 #include "felis/session.hpp"
 #include "felis_process.hpp"
+#include "slow_problem.hpp"
 
 namespace {
 
@@ -48,41 +49,29 @@ class OptimizeRunTest : public ::testing::Test {
   fs::path folder_;
 };
 
-// Settings under which one evaluation takes a sizeable fraction of a second (dopri5 at tolerances
-// near round-off over T = 1000 s, with controls small enough that the cat stays in the domain), so
-// that a swarm of a few hundred particles needs minutes for one iteration or its initialisation.
-const std::vector<std::string> kSlowProblem = {
-    "--set", "problem.integrator=dopri5",     "--set", "problem.T=1000",
-    "--set", "problem.dopri5.rtol=1e-16",     "--set", "problem.dopri5.atol=1e-20",
-    "--set", "optimizer.pso.init_low=-0.001", "--set", "optimizer.pso.init_high=0.001",
-    "--set", "optimizer.warm_start=false",    "--set", "optimizer.pso.particles=400"};
+// The slow problem (slow_problem.hpp) as `--set` options, and as a session.
+std::vector<std::string> slow_problem_options() {
+  std::vector<std::string> options;
+  for (const std::string& setting : felis::test::kSlowProblemSettings) {
+    options.insert(options.end(), {"--set", setting});
+  }
+  return options;
+}
+const std::vector<std::string> kSlowProblem = slow_problem_options();
+
+felis::Session slow_session(const fs::path& folder) {
+  felis::Session session = felis::load_session(folder / "paper.json");
+  for (const std::string& setting : felis::test::kSlowProblemSettings) {
+    felis::apply_setting(session, setting);
+  }
+  return session;
+}
 
 // The slow problem with a stored swarm at iteration 3, written without running it (its costs are
 // made up: the PSO only compares them). Continuing it costs a whole slow iteration.
 void write_slow_session_with_swarm(const fs::path& folder) {
-  felis::Session session = felis::load_session(folder / "paper.json");
-  for (std::size_t k = 0; k + 1 < kSlowProblem.size(); k += 2) {
-    felis::apply_setting(session, kSlowProblem[k + 1]);
-  }
-  const int d = 12;
-  const int m = session.optimizer.pso.particles;
-  felis::Swarm swarm;
-  swarm.iteration = 3;
-  swarm.seed = session.optimizer.pso.seed;
-  swarm.positions.resize(d, m);
-  for (int i = 0; i < m; ++i) {
-    for (int j = 0; j < d; ++j) {
-      swarm.positions(j, i) = 1e-3 * (2.0 * felis::counter_uniform(7, 0, 0, i, j) - 1.0);
-    }
-  }
-  swarm.velocities = 0.1 * swarm.positions;
-  swarm.best_positions = swarm.positions;
-  swarm.costs = Eigen::VectorXd::LinSpaced(m, 1e4, 2e4);
-  swarm.best_costs = swarm.costs;
-  swarm.global_best = swarm.positions.col(0);
-  swarm.global_best_cost = swarm.costs[0];
-  swarm.history.assign(4, swarm.global_best_cost);
-  swarm.evaluations = 4L * m;
+  felis::Session session = slow_session(folder);
+  const felis::Swarm swarm = felis::test::made_up_swarm(session, 12, 3);
   felis::RunResult result;
   result.cost = swarm.global_best_cost;
   result.history = swarm.history;
@@ -293,10 +282,7 @@ TEST_F(OptimizeRunTest, AStudyStoppedByCtrlCKeepsItsFinishedPoints) {
 
 // SIGTERM before any point finished: nothing written, and the --out folder the study made is gone.
 TEST_F(OptimizeRunTest, AStudyStoppedBeforeAPointFinishedLeavesNoFolder) {
-  felis::Session slow = felis::load_session(folder_ / "paper.json");
-  for (std::size_t k = 0; k + 1 < kSlowProblem.size(); k += 2) {
-    felis::apply_setting(slow, kSlowProblem[k + 1]);
-  }
+  const felis::Session slow = slow_session(folder_);
   felis::save_session_atomic(slow, folder_ / "slow.json");
   const auto run = run_program(FELIS_BINARY,
                                {"study", "seeds", "slow.json", "--seeds", "1..2", "--iterations",

@@ -6,10 +6,12 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 
 #include "felis/ui/renderer.hpp"
+#include "felis/workbench/script_format.hpp"
 #include "felis/workbench/workbench.hpp"
 
 namespace felis::workbench::testing {
@@ -25,6 +27,49 @@ inline std::filesystem::path scratch_dir(const std::string& name) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+// Input the way a person gives it, one frame at a time (ImGui keeps what a frame set until another
+// sets it again, so every press is released).
+inline void input(Workbench& bench, const std::function<void(ImGuiIO&)>& feed) {
+  bench.frame(feed);
+  bench.end_frame();
+}
+
+// The centre of a widget as last drawn; a failure (and the corner) when it was not drawn.
+inline ImVec2 centre_of(const Workbench& bench, const std::string& widget) {
+  const WidgetRegistry::Rect* rect = bench.widgets().find(widget);
+  EXPECT_NE(rect, nullptr) << widget;
+  return rect != nullptr ? rect->centre() : ImVec2(0, 0);
+}
+
+inline void click_at(Workbench& bench, ImVec2 at) {
+  for (const bool down : {true, false}) {
+    input(bench, [&](ImGuiIO& io) {
+      io.MousePos = at;
+      io.MouseDown[0] = down;
+    });
+  }
+}
+
+inline void click(Workbench& bench, const std::string& widget) {
+  click_at(bench, centre_of(bench, widget));
+}
+
+// Characters typed into the focused field, then a frame that takes them in.
+inline void type_text(Workbench& bench, const char* text) {
+  input(bench, [&](ImGuiIO& io) { io.AddInputCharactersUTF8(text); });
+  input(bench, [](ImGuiIO&) {});
+}
+
+// A key (an index of ImGuiIO::KeysDown: keys:: or an upper-case letter) pressed and released.
+inline void press(Workbench& bench, int key, bool ctrl = false) {
+  for (const bool down : {true, false}) {
+    input(bench, [&](ImGuiIO& io) {
+      io.KeyCtrl = down && ctrl;
+      io.KeysDown[key] = down;
+    });
+  }
 }
 
 class WorkbenchFixture : public ::testing::Test {

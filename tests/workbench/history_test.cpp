@@ -9,7 +9,6 @@
 #include <climits>
 #include <cstdlib>
 #include <fstream>
-#include <functional>
 #include <thread>
 
 #include "felis/parameters.hpp"
@@ -374,46 +373,22 @@ TEST_F(WorkbenchFixture, UndoAndRedoKeepEveryRunsResultWithItsKnots) {
 // gives the typed value up.
 TEST_F(WorkbenchFixture, ATypedValueCountsWhenTheFieldIsLeft) {
   frames(2);
-  const auto centre = [&](const std::string& name) {
-    const WidgetRegistry::Rect* rect = bench->widgets().find(name);
-    EXPECT_NE(rect, nullptr) << name;
-    return rect != nullptr ? rect->centre() : ImVec2(0, 0);
-  };
-  const auto input = [&](const std::function<void(ImGuiIO&)>& feed) {
-    bench->frame(feed);
-    bench->end_frame();
-  };
-  const auto click = [&](ImVec2 at) {
-    input([&](ImGuiIO& io) {
-      io.MousePos = at;
-      io.MouseDown[0] = true;
-    });
-    input([&](ImGuiIO& io) {
-      io.MousePos = at;
-      io.MouseDown[0] = false;
-    });
-  };
-  const auto type = [&](const char* text) {
-    input([&](ImGuiIO& io) { io.AddInputCharactersUTF8(text); });
-    input([](ImGuiIO&) {});
-  };
-  click(centre("param:optimizer.iterations"));
-  type("20000");
+  testing::click(*bench, "param:optimizer.iterations");
+  testing::type_text(*bench, "20000");
   EXPECT_EQ(bench->session().optimizer.iterations, 500);  // still typing
-  click(centre("Optimise"));
-  input([](ImGuiIO&) {});
+  testing::click(*bench, "Optimise");
+  frames(1);
   EXPECT_EQ(bench->session().optimizer.iterations, 20000);
   OptimiserRunner& runner = bench->runner();
   for (int i = 0; i < 2000 && runner.snapshot()->commands_done < runner.commands_sent(); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   EXPECT_EQ(runner.snapshot()->goal, 20000) << "the run did not use the typed value";
-  click(centre("Stop"));
+  testing::click(*bench, "Stop");
   // Escape gives up what was typed.
-  click(centre("param:optimizer.iterations"));
-  type("7");
-  input([](ImGuiIO& io) { io.KeysDown[keys::kEscape] = true; });
-  input([](ImGuiIO&) {});
+  testing::click(*bench, "param:optimizer.iterations");
+  testing::type_text(*bench, "7");
+  testing::press(*bench, keys::kEscape);
   EXPECT_EQ(bench->session().optimizer.iterations, 20000);
 }
 
@@ -423,40 +398,21 @@ TEST_F(WorkbenchFixture, ATypedValueCountsWhenTheFieldIsLeft) {
 TEST_F(WorkbenchFixture, AKnotCellIsEditedFromItsFullValue) {
   ASSERT_TRUE(bench->set_knot(0, 2, 1.2345678901234567));
   frames(2);
-  const auto input = [&](const std::function<void(ImGuiIO&)>& feed) {
-    bench->frame(feed);
-    bench->end_frame();
-  };
-  const auto click = [&](const std::string& name) {
-    const WidgetRegistry::Rect* rect = bench->widgets().find(name);
-    ASSERT_NE(rect, nullptr) << name;
-    const ImVec2 at = rect->centre();
-    input([&](ImGuiIO& io) {
-      io.MousePos = at;
-      io.MouseDown[0] = true;
-    });
-    input([&](ImGuiIO& io) {
-      io.MousePos = at;
-      io.MouseDown[0] = false;
-    });
-  };
-  const auto key = [&](int index) {
-    input([&](ImGuiIO& io) { io.KeysDown[index] = true; });
-    input([](ImGuiIO&) {});
-  };
   player_tab(*bench, *renderer, "Controls");
-  click("knot-value:1:2");
-  key(keys::kEnd);
-  key(keys::kBackspace);
-  key(keys::kEnter);
+  for (const char* cell : {"knot-value:1:2", "knot-value:2:3", "knot-value:3:3"}) {
+    ASSERT_NE(bench->widgets().find(cell), nullptr) << cell;
+  }
+  testing::click(*bench, "knot-value:1:2");
+  testing::press(*bench, keys::kEnd);
+  testing::press(*bench, keys::kBackspace);
+  testing::press(*bench, keys::kEnter);
   frames(1);
   EXPECT_EQ(bench->session().controls.coefficients[0][2], 1.234567890123456)
       << format_value(bench->session().controls.coefficients[0][2]);
   // Typed and left by a click on another cell.
-  click("knot-value:2:3");
-  input([](ImGuiIO& io) { io.AddInputCharactersUTF8("2.5"); });
-  input([](ImGuiIO&) {});
-  click("knot-value:3:3");
+  testing::click(*bench, "knot-value:2:3");
+  testing::type_text(*bench, "2.5");
+  testing::click(*bench, "knot-value:3:3");
   frames(1);
   EXPECT_EQ(bench->session().controls.coefficients[1][3], 2.5);
 }
@@ -477,21 +433,9 @@ TEST_F(WorkbenchFixture, ARefusedValueIsShownAtItsFieldWithoutMovingTheRows) {
   for (const std::string& name : rows) before.push_back(rect(name).min.y);
   ASSERT_GE(before[1], 0.0f);
   const ImVec2 field = rect("param:problem.penalty").centre();
-  const auto input = [&](const std::function<void(ImGuiIO&)>& feed) {
-    bench->frame(feed);
-    bench->end_frame();
-  };
-  input([&](ImGuiIO& io) {
-    io.MousePos = field;
-    io.MouseDown[0] = true;
-  });
-  input([&](ImGuiIO& io) {
-    io.MousePos = field;
-    io.MouseDown[0] = false;
-  });
-  input([](ImGuiIO& io) { io.AddInputCharactersUTF8("abc"); });
-  input([](ImGuiIO& io) { io.KeysDown[keys::kEnter] = true; });
-  input([](ImGuiIO& io) { io.KeysDown[keys::kEnter] = false; });
+  testing::click_at(*bench, field);
+  testing::type_text(*bench, "abc");
+  testing::press(*bench, keys::kEnter);
   frames(2);
   EXPECT_FALSE(bench->edit_error().empty());
   EXPECT_EQ(bench->session().problem.penalty, Session().problem.penalty);
@@ -507,17 +451,9 @@ TEST_F(WorkbenchFixture, ARefusedValueIsShownAtItsFieldWithoutMovingTheRows) {
   const WidgetRegistry::Rect error = rect("field-error");
   EXPECT_NEAR(error.min.y, rect("param:problem.penalty").max.y, 4.0f);
   // A good value clears it.
-  input([&](ImGuiIO& io) {
-    io.MousePos = field;
-    io.MouseDown[0] = true;
-  });
-  input([&](ImGuiIO& io) {
-    io.MousePos = field;
-    io.MouseDown[0] = false;
-  });
-  input([](ImGuiIO& io) { io.AddInputCharactersUTF8("120"); });
-  input([](ImGuiIO& io) { io.KeysDown[keys::kEnter] = true; });
-  input([](ImGuiIO& io) { io.KeysDown[keys::kEnter] = false; });
+  testing::click_at(*bench, field);
+  testing::type_text(*bench, "120");
+  testing::press(*bench, keys::kEnter);
   frames(2);
   EXPECT_EQ(bench->session().problem.penalty, 120.0);
   EXPECT_EQ(bench->widgets().find("field-error"), nullptr);
@@ -538,28 +474,13 @@ TEST_F(WorkbenchFixture, TheStartFileIsRecentAndCtrlQQuits) {
     window.open(load_session(file), file);
     ASSERT_EQ(window.recent_files().paths().size(), 1u);
     EXPECT_EQ(window.recent_files().paths()[0], std::filesystem::absolute(file).string());
-    const auto press_ctrl_q = [&] {
-      window.frame([](ImGuiIO& io) {
-        io.KeyCtrl = true;
-        io.KeysDown['Q'] = true;
-      });
-      window.end_frame();
-      window.frame([](ImGuiIO& io) {
-        io.KeyCtrl = false;
-        io.KeysDown['Q'] = false;
-      });
-      window.end_frame();
-    };
     ASSERT_TRUE(window.set_parameter(*find_parameter("problem.penalty"), 120.0));
-    press_ctrl_q();
+    testing::press(window, 'Q', true);
     EXPECT_FALSE(window.quit_confirmed());  // unsaved: the prompt asks first
     EXPECT_NE(window.widgets().find("Discard"), nullptr);
     window.undo();
-    window.frame([](ImGuiIO& io) { io.KeysDown[keys::kEscape] = true; });  // closes the prompt
-    window.end_frame();
-    window.frame([](ImGuiIO& io) { io.KeysDown[keys::kEscape] = false; });
-    window.end_frame();
-    press_ctrl_q();
+    testing::press(window, keys::kEscape);  // closes the prompt
+    testing::press(window, 'Q', true);
     EXPECT_TRUE(window.quit_confirmed());
   }
   std::filesystem::remove_all(dir);

@@ -9,6 +9,7 @@
 #include "felis/polish_session.hpp"
 #include "felis/workbench/runner.hpp"
 #include "felis/workbench/workbench.hpp"
+#include "slow_problem.hpp"
 
 namespace felis::workbench {
 namespace {
@@ -26,6 +27,15 @@ RunCommand command(RunCommandKind kind, int iterations = 0) {
   c.kind = kind;
   c.iterations = iterations;
   return c;
+}
+
+// Loads a PSO run at this swarm (it continues from the swarm's iteration).
+RunCommand load_of(const Swarm& swarm) {
+  RunCommand load = command(RunCommandKind::kLoad);
+  load.state.method = Method::kPso;
+  load.state.swarm = swarm;
+  load.state.pso_target = swarm.iteration;
+  return load;
 }
 
 TEST(Runner, OptimiseEqualsPsoRun) {
@@ -61,11 +71,7 @@ TEST(Runner, StepsAndLoadContinueExactly) {
 
   // A second runner that loads the five-iteration swarm and continues by three.
   OptimiserRunner other(session);
-  RunCommand load = command(RunCommandKind::kLoad);
-  load.state.method = Method::kPso;
-  load.state.swarm = after_five;
-  load.state.pso_target = after_five.iteration;
-  other.send(load);
+  other.send(load_of(after_five));
   other.send(command(RunCommandKind::kStep, 3));
   ASSERT_TRUE(other.wait_idle(60.0));
   EXPECT_TRUE(*other.snapshot()->swarm() == after_eight);
@@ -154,18 +160,12 @@ TEST(Runner, StopAndReset) {
   EXPECT_EQ(run->commands_done, 3u);
 }
 
-// Settings under which one evaluation takes a sizeable fraction of a second (dopri5 near
-// round-off over T = 1000 s, controls small enough to stay in the domain): 400 particles need
-// minutes for an initialisation or an iteration.
+// The slow problem (slow_problem.hpp) on two threads, PSO alone.
 Session slow_session() {
   Session s;
-  for (const char* setting :
-       {"problem.integrator=dopri5", "problem.T=1000", "problem.dopri5.rtol=1e-16",
-        "problem.dopri5.atol=1e-20", "optimizer.pso.init_low=-0.001",
-        "optimizer.pso.init_high=0.001", "optimizer.warm_start=false",
-        "optimizer.pso.particles=400", "optimizer.pso.threads=2", "optimizer.method=pso"}) {
-    apply_setting(s, setting);
-  }
+  for (const std::string& setting : test::kSlowProblemSettings) apply_setting(s, setting);
+  apply_setting(s, "optimizer.pso.threads=2");
+  apply_setting(s, "optimizer.method=pso");
   return s;
 }
 
@@ -185,26 +185,10 @@ TEST(Runner, StopEndsAnInitialisationOrAnIterationAtOnce) {
     EXPECT_LT(steady_clock::now() - stop, std::chrono::seconds(30));
     EXPECT_FALSE(runner.snapshot()->has_swarm());
   }
-  // A swarm at iteration 3 (made up: the PSO only compares costs), then one more iteration.
-  const int d = 12, m = session.optimizer.pso.particles;
-  Swarm swarm;
-  swarm.iteration = 3;
-  swarm.seed = session.optimizer.pso.seed;
-  swarm.positions = 1e-3 * Eigen::MatrixXd::Random(d, m);
-  swarm.velocities = 0.1 * swarm.positions;
-  swarm.best_positions = swarm.positions;
-  swarm.costs = Eigen::VectorXd::LinSpaced(m, 1e4, 2e4);
-  swarm.best_costs = swarm.costs;
-  swarm.global_best = swarm.positions.col(0);
-  swarm.global_best_cost = swarm.costs[0];
-  swarm.history.assign(4, swarm.global_best_cost);
-  swarm.evaluations = 4L * m;
+  // A swarm at iteration 3, then one more iteration.
+  const Swarm swarm = test::made_up_swarm(session, 12, 3);
   OptimiserRunner runner(session);
-  RunCommand load = command(RunCommandKind::kLoad);
-  load.state.method = Method::kPso;
-  load.state.swarm = swarm;
-  load.state.pso_target = swarm.iteration;
-  runner.send(load);
+  runner.send(load_of(swarm));
   runner.send(command(RunCommandKind::kStep, 1));
   // Until the runner shows the iteration under way (its thread runs at a lower priority).
   const auto give_up = steady_clock::now() + std::chrono::seconds(30);
