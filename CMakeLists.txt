@@ -51,6 +51,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 
 add_subdirectory(engine)
+add_subdirectory(ui/keys)  # the UI's key codes, header-only
 add_subdirectory(ui/script)  # the workbench's script format needs no display: built always
 if(FELIS_BUILD_UI)
   add_subdirectory(ui)

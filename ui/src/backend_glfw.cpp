@@ -67,6 +67,7 @@ class GlfwBackend final : public RenderBackend {
   }
   [[nodiscard]] void* native_window() const override { return window_; }
   [[nodiscard]] bool should_close() const override { return glfwWindowShouldClose(window_) != 0; }
+  void keep_open() override { glfwSetWindowShouldClose(window_, GLFW_FALSE); }
   void begin_frame() override {
     glfwMakeContextCurrent(window_);
     glfwPollEvents();

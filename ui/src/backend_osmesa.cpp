@@ -46,6 +46,7 @@ class OsMesaBackend final : public RenderBackend {
   [[nodiscard]] int height() const override { return height_; }
   [[nodiscard]] void* native_window() const override { return nullptr; }
   [[nodiscard]] bool should_close() const override { return false; }
+  void keep_open() override {}
   void begin_frame() override { make_current(); }
   void end_frame() override {
     const auto finish = reinterpret_cast<void (*)()>(OSMesaGetProcAddress("glFinish"));

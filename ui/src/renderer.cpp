@@ -8,7 +8,9 @@
 
 #include <filesystem>
 #include <stdexcept>
+#include <utility>
 
+#include "felis/ui/keys.hpp"
 #include "felis/ui/scene.hpp"
 #include "gl_api.hpp"
 #include "imgui_opengl3.hpp"
@@ -62,6 +64,32 @@ Renderer::Renderer(const RendererOptions& options)
 
   if (interactive_) {
     ImGui_ImplGlfw_InitForOpenGL(static_cast<GLFWwindow*>(backend_->native_window()), true);
+  } else {
+    // Without ImGui's GLFW backend nobody maps the keys: the same codes it uses (keys.hpp), so
+    // scripted input and shortcuts name the keys a window would.
+    const std::pair<ImGuiKey, int> map[] = {{ImGuiKey_Tab, keys::kTab},
+                                            {ImGuiKey_LeftArrow, keys::kLeft},
+                                            {ImGuiKey_RightArrow, keys::kRight},
+                                            {ImGuiKey_UpArrow, keys::kUp},
+                                            {ImGuiKey_DownArrow, keys::kDown},
+                                            {ImGuiKey_PageUp, keys::kPageUp},
+                                            {ImGuiKey_PageDown, keys::kPageDown},
+                                            {ImGuiKey_Home, keys::kHome},
+                                            {ImGuiKey_End, keys::kEnd},
+                                            {ImGuiKey_Insert, keys::kInsert},
+                                            {ImGuiKey_Delete, keys::kDelete},
+                                            {ImGuiKey_Backspace, keys::kBackspace},
+                                            {ImGuiKey_Space, keys::kSpace},
+                                            {ImGuiKey_Enter, keys::kEnter},
+                                            {ImGuiKey_Escape, keys::kEscape},
+                                            {ImGuiKey_KeyPadEnter, keys::kKeypadEnter},
+                                            {ImGuiKey_A, 'A'},
+                                            {ImGuiKey_C, 'C'},
+                                            {ImGuiKey_V, 'V'},
+                                            {ImGuiKey_X, 'X'},
+                                            {ImGuiKey_Y, 'Y'},
+                                            {ImGuiKey_Z, 'Z'}};
+    for (const auto& [key, index] : map) io.KeyMap[key] = index;
   }
   if (!ImGui_ImplOpenGL3_Init("#version 330 core")) {
     throw std::runtime_error("the ImGui OpenGL3 backend could not start");

@@ -41,6 +41,8 @@ class RenderBackend {
   [[nodiscard]] virtual void* native_window() const = 0;
   // True once the user asked to close the window (never for headless).
   [[nodiscard]] virtual bool should_close() const = 0;
+  // Withdraws the close request (the application asks about unsaved changes first).
+  virtual void keep_open() = 0;
 
   // Makes the context current, processes window events and binds the default framebuffer.
   virtual void begin_frame() = 0;

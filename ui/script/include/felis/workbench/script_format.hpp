@@ -15,32 +15,12 @@
 #include <vector>
 
 #include "felis/parameters.hpp"
+#include "felis/ui/keys.hpp"
 
 namespace felis::workbench {
 
-// Key indices in ImGuiIO::KeysDown: GLFW's key codes, which ImGui's GLFW backend uses, so the
-// shortcuts read the same keys with a window and with scripted input.
-namespace keys {
-inline constexpr int kSpace = 32;
-inline constexpr int kEscape = 256;
-inline constexpr int kEnter = 257;
-inline constexpr int kTab = 258;
-inline constexpr int kBackspace = 259;
-inline constexpr int kInsert = 260;
-inline constexpr int kDelete = 261;
-inline constexpr int kRight = 262;
-inline constexpr int kLeft = 263;
-inline constexpr int kDown = 264;
-inline constexpr int kUp = 265;
-inline constexpr int kPageUp = 266;
-inline constexpr int kPageDown = 267;
-inline constexpr int kHome = 268;
-inline constexpr int kEnd = 269;
-inline constexpr int kF1 = 290;
-inline constexpr int kF5 = 294;
-inline constexpr int kKeypadEnter = 335;
-// Letters are their upper-case ASCII code ('A' … 'Z').
-}  // namespace keys
+// Keys are the UI's key codes (felis/ui/keys.hpp).
+namespace keys = ::felis::ui::keys;
 
 enum class ActionKind {
   kSet,

@@ -1,7 +1,9 @@
-// The interactive workbench: one session being edited (with undo/redo), the optimiser running in
-// the background, and the tiled panels that show and edit everything. Every edit re-simulates at
-// once. Each widget a script may use records its screen rectangle by name, so the script player
-// drives the same widgets a person uses, through ImGui's input.
+// The interactive workbench: one document being edited (document.hpp: the session, its undo history
+// and file), the optimiser running in the background, and the tiled panels that show and edit
+// everything (panels.hpp: each panel in its own file draws from the workbench and sends its edits
+// through it). Every edit re-simulates at once. Each widget a script may use records its screen
+// rectangle by name, so the script player drives the same widgets a person uses, through ImGui's
+// input.
 #pragma once
 
 #include <imgui.h>
@@ -10,7 +12,6 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
-#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -23,6 +24,7 @@
 #include "felis/workbench/document.hpp"
 #include "felis/workbench/history.hpp"
 #include "felis/workbench/out_dir.hpp"
+#include "felis/workbench/panels.hpp"
 #include "felis/workbench/runner.hpp"
 #include "felis/workbench/script_format.hpp"
 
@@ -32,55 +34,11 @@ class Renderer;
 
 namespace felis::workbench {
 
-// Where each named widget was drawn in the last frame (visible widgets only).
-class WidgetRegistry {
- public:
-  struct Rect {
-    ImVec2 min, max;
-    [[nodiscard]] ImVec2 centre() const { return ImVec2((min.x + max.x) / 2, (min.y + max.y) / 2); }
-  };
-  void clear() { rects_.clear(); }
-  void add(const std::string& name, ImVec2 min, ImVec2 max) { rects_[name] = Rect{min, max}; }
-  // The last item ImGui drew, when visible.
-  void add_last_item(const std::string& name);
-  [[nodiscard]] const Rect* find(const std::string& name) const;
-  [[nodiscard]] std::vector<std::string> names(const std::string& prefix) const;
-
- private:
-  std::map<std::string, Rect> rects_;
-};
-
-// The left panel's tabs.
-enum class Tab { kRun, kModel, kControls, kHelp };
-const char* tab_label(Tab tab);  // "Run", "Model & problem", "Controls", "Help"
-
 struct WorkbenchOptions {
   std::filesystem::path presets_dir;  // the sessions/ presets offered by "New"
   std::filesystem::path recent_file;  // where recent files are remembered ("" keeps none)
   bool window = false;                // a real window: quitting asks about unsaved changes
 };
-
-// The view settings kept in the session's "ui" object.
-struct ViewSettings {
-  Tab tab = Tab::kRun;
-  double time = -1.0;  // [s] shown instant; < 0: the end of the motion
-  bool playing = false;
-  double speed = 1.0;  // motion seconds per wall second
-  bool loop = true;
-  ui::AngleUnit angle_unit = ui::AngleUnit::kRadians;
-  ui::Camera camera;
-  bool operator==(const ViewSettings&) const = default;
-};
-Json view_settings_to_json(const ViewSettings& settings);
-// Unknown or malformed fields keep their defaults (the ui object is free-form).
-ViewSettings view_settings_from_json(const Json& ui);
-
-// The Run tab's progress bar text: "41 / 500, 12 s left" while it runs, "stopped at 41 of 500"
-// after Stop, "done (500 / 500)", "polishing", or "idle".
-std::string progress_text(const RunSnapshot& run);
-
-// value rounded to a multiple of step (1, 2 or 5 × 10^k), as close to decimal as doubles allow.
-double snap_to_step(double value, double step);
 
 class Workbench {
  public:
@@ -146,6 +104,15 @@ class Workbench {
   bool set_parameter(const Parameter& parameter, const ParameterValue& value);
   bool set_knot(int input, int knot, double value);  // input 0..2, knot 0..N (spline)
   bool set_coefficient(int input, int index, double value);
+  // A knot dragged on the torque plot: the drag's start ends a run in progress (its next update
+  // would overwrite the knot), its moves change the live session only, its end makes one state
+  // (none when the knot is back where it was).
+  void begin_knot_drag(int input, int knot);
+  void drag_knot_to(double value);
+  void end_knot_drag();
+  [[nodiscard]] const std::optional<std::pair<int, int>>& dragged_knot() const {
+    return dragging_knot_;
+  }
   // Undo and redo restore a state's session and its run (the runner loads it); during a run they
   // first end it, recording its outcome (document.hpp).
   void undo();
@@ -155,6 +122,42 @@ class Workbench {
   // changes is open and the answer decides.
   bool request_quit();
   [[nodiscard]] bool quit_confirmed() const { return quit_confirmed_; }
+
+  // [SECTION] For the panels (panels.hpp): what they draw from, and what they ask for.
+  [[nodiscard]] ui::Renderer& renderer() { return renderer_; }
+  [[nodiscard]] const WorkbenchOptions& options() const { return options_; }
+  [[nodiscard]] const RunSnapshot& run() const { return *snapshot_; }
+  // The view settings as the player, the camera and the plots' time cursors change them.
+  [[nodiscard]] ViewSettings& view() { return view_settings_; }
+  [[nodiscard]] ui::DashboardState& dashboard() { return dashboard_; }
+  [[nodiscard]] ui::PlotState& torque_plot() { return torque_plot_; }
+  // The view model made again now when an edit made it stale (the torque panel draws after a drag).
+  const ui::ViewModel& fresh_view_model();
+  // The time cursor set from a plot: shown, and playback pauses.
+  void show_time(double time);
+  // Names the last item ImGui drew (or a rectangle) for scripts and tests.
+  void name_item(const std::string& name) { widgets_.add_last_item(name); }
+  void name_rect(const std::string& name, ImVec2 min, ImVec2 max) { widgets_.add(name, min, max); }
+  // An ImGui button named by its label, disabled (and never pressed) unless enabled.
+  bool button(const char* label, ImVec2 size = ImVec2(0, 0), bool enabled = true);
+  void send(RunCommandKind kind, int iterations = 0);
+  // An edit refused before it reached the session (text that is not a number).
+  void refuse_edit(std::string why) { edit_error_ = std::move(why); }
+  void set_status(std::string status) { status_ = std::move(status); }
+  [[nodiscard]] const std::string& status() const { return status_; }
+  // Open and Save as ask for a path (the files panel's box).
+  void ask_path(bool saves) { files_.ask_path(saves); }
+  // New from a preset, Open: asks about unsaved changes first.
+  void open_preset(const std::filesystem::path& preset) { start_pending(Pending::kNew, preset); }
+  void open_from_prompt(const std::filesystem::path& path) { start_pending(Pending::kOpen, path); }
+  // The Save as box's OK: a different file that exists asks first ("Replace file?").
+  void save_as_from_prompt(const std::filesystem::path& path);
+  // save_as for the widgets: a failure goes to the status line (and to take_write_error()).
+  bool save_from_ui(const std::filesystem::path& path);
+  // The unsaved-changes prompt's answers: what was asked for goes ahead, or nothing happens.
+  void go_ahead() { finish_pending(); }
+  void cancel_pending() { pending_ = Pending::kNone; }
+  [[nodiscard]] bool quitting() const { return pending_ == Pending::kQuit; }
 
  private:
   enum class Pending { kNone, kOpen, kNew, kQuit };
@@ -174,35 +177,9 @@ class Workbench {
   void rebuild_view();
   void handle_shortcuts();
   void advance_playback();
-  void send(RunCommandKind kind, int iterations = 0);
-
-  void draw_toolbar(float height);
   void draw_left_panel(ImVec2 size);
-  void draw_run_tab();
-  void draw_model_tab();
-  void draw_controls_tab();
-  void draw_help_tab();
-  void draw_parameter(const Parameter& parameter, const char* label);
-  // edit_error_ under the field that ends at field_max, over the rows below (no layout change).
-  void draw_field_error(ImVec2 field_max);
-  // A text field (widget `name`) showing `shown`, edited from `full`: returns what was typed when
-  // the field was left after an edit (Enter, Tab, a click elsewhere), nothing on Escape.
-  std::optional<std::string> edit_field(const char* label, const std::string& name,
-                                        const std::string& shown, const std::string& full,
-                                        ImGuiInputTextFlags flags);
-  void draw_parameter_rows(const std::string& prefix, const std::vector<std::string>& skip = {});
-  void draw_state_table();
-  void draw_knot_table();
-  void draw_robot_panel(ImVec2 size);
-  void draw_torque_panel(ImVec2 size);
-  void draw_results_panel(ImVec2 size);
-  void draw_popups();
-  bool button(const char* label, ImVec2 size = ImVec2(0, 0), bool enabled = true);
+  void draw_right_panels(ImVec2 origin, ImVec2 size, float gap);
   void open_path(const std::filesystem::path& path);
-  // save_as for the widgets: a failure goes to the status line (and to take_write_error()).
-  bool save_from_ui(const std::filesystem::path& path);
-  // The Save as box's OK: a different file that exists asks first ("Replace file?").
-  void save_as_from_prompt(const std::filesystem::path& path);
   // Puts path first in the recent list and writes the list (inside out_ while confined).
   void remember(const std::filesystem::path& path);
   // The file a session read from path is saved to (path itself unless confined elsewhere).
@@ -234,24 +211,20 @@ class Workbench {
   Session drag_start_;
   bool select_tab_ = true;  // apply view_settings_.tab to the tab bar on the next frame
 
+  // The panels' own state (panels.hpp).
+  Fields fields_;
+  FilesPanel files_;
+
   WidgetRegistry widgets_;
   std::string edit_error_;
-  std::string error_widget_;  // the field whose value edit_error_ refused ("" when none)
-  std::pair<std::string, std::string> typed_;  // (widget, text) of the field being typed in
-  std::string status_;                         // the last file operation's result
-  OutDir out_;                                 // confine_writes()
+  std::string status_;  // the last file operation's result
+  OutDir out_;          // confine_writes()
   std::vector<std::filesystem::path> written_;
   std::string write_error_;
   std::uint64_t frames_ = 0;
 
   Pending pending_ = Pending::kNone;
   std::filesystem::path pending_path_;
-  bool open_unsaved_prompt_ = false;
-  bool open_path_prompt_ = false;
-  bool open_replace_prompt_ = false;
-  std::filesystem::path replace_path_;  // what "Replace file?" asks about
-  bool path_prompt_saves_ = false;
-  std::string path_buffer_;
   bool quit_confirmed_ = false;
 };
 

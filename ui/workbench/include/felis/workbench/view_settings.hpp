@@ -1,0 +1,69 @@
+// What the workbench's panels share besides the document: the named widget rectangles a script
+// clicks, the left panel's tabs, the view settings kept in a session's "ui" block, and the texts
+// and steps the panels show.
+#pragma once
+
+#include <imgui.h>
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "felis/session.hpp"
+#include "felis/ui/dashboard.hpp"
+#include "felis/workbench/runner.hpp"
+
+namespace felis::workbench {
+
+// Where each named widget was drawn in the last frame (visible widgets only).
+class WidgetRegistry {
+ public:
+  struct Rect {
+    ImVec2 min, max;
+    [[nodiscard]] ImVec2 centre() const { return ImVec2((min.x + max.x) / 2, (min.y + max.y) / 2); }
+  };
+  void clear() { rects_.clear(); }
+  void add(const std::string& name, ImVec2 min, ImVec2 max) { rects_[name] = Rect{min, max}; }
+  // The last item ImGui drew, when visible.
+  void add_last_item(const std::string& name);
+  [[nodiscard]] const Rect* find(const std::string& name) const;
+  [[nodiscard]] std::vector<std::string> names(const std::string& prefix) const;
+
+ private:
+  std::map<std::string, Rect> rects_;
+};
+
+// The left panel's tabs.
+enum class Tab { kRun, kModel, kControls, kHelp };
+inline constexpr Tab kTabs[] = {Tab::kRun, Tab::kModel, Tab::kControls, Tab::kHelp};
+const char* tab_label(Tab tab);  // "Run", "Model & problem", "Controls", "Help"
+
+// The view settings kept in the session's "ui" object.
+struct ViewSettings {
+  Tab tab = Tab::kRun;
+  double time = -1.0;  // [s] shown instant; < 0: the end of the motion
+  bool playing = false;
+  double speed = 1.0;  // motion seconds per wall second
+  bool loop = true;
+  ui::AngleUnit angle_unit = ui::AngleUnit::kRadians;
+  ui::Camera camera;
+  bool operator==(const ViewSettings&) const = default;
+};
+Json view_settings_to_json(const ViewSettings& settings);
+// Unknown or malformed fields keep their defaults (the ui object is free-form).
+ViewSettings view_settings_from_json(const Json& ui);
+
+// The Run tab's progress bar text: "41 / 500, 12 s left" while it runs, "stopped at 41 of 500"
+// after Stop, "done (500 / 500)", "polishing", or "idle".
+std::string progress_text(const RunSnapshot& run);
+
+// value rounded to a multiple of step (1, 2 or 5 × 10^k), as close to decimal as doubles allow.
+double snap_to_step(double value, double step);
+
+// The panels' text colours, readable on the light theme.
+inline const ImVec4 kGood(0.10f, 0.52f, 0.22f, 1.0f);
+inline const ImVec4 kBad(0.80f, 0.15f, 0.15f, 1.0f);
+inline const ImVec4 kMuted(0.38f, 0.40f, 0.45f, 1.0f);
+
+}  // namespace felis::workbench

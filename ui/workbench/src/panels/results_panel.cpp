@@ -1,0 +1,62 @@
+// The results: J, the verdict, energy and terminal cost, the terminal state table; the three
+// figures (angles, Euler angles, rates) and the convergence plot, each with the time cursor.
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <cstdio>
+
+#include "felis/ui/dashboard.hpp"
+#include "felis/ui/plot.hpp"
+#include "felis/ui/renderer.hpp"
+#include "felis/workbench/panels.hpp"
+#include "felis/workbench/workbench.hpp"
+
+namespace felis::workbench {
+
+void ResultsPanel::draw_summary(Workbench& wb) {
+  const Evaluation& e = wb.view_model().evaluation;
+  ImGui::PushFont(wb.renderer().fonts().heading);
+  ImGui::Text("J = %.5g", e.cost);
+  ImGui::PopFont();
+  ImGui::SameLine(0, 16);
+  ImGui::AlignTextToFramePadding();
+  ui::draw_verdict(wb.view_model(), wb.view().angle_unit);
+  const double terminal = wb.session().problem.penalty * e.terminal_error.squaredNorm();
+  ImGui::Text("energy ∫u·u dt = %.5g   τ‖x(T) − x_f‖² = %.5g", e.energy, terminal);
+  if (wb.view_model().reference_cost > 0.0) {
+    ImGui::SameLine();
+    ImGui::TextColored(kMuted, "  (paper: J = %.2f)", wb.view_model().reference_cost);
+  }
+  ui::draw_terminal_state(wb.view_model(), wb.view().angle_unit, ui::TableLayout::kColumns);
+  ImGui::TextColored(kMuted, "error = x(T) − x_f per component; green < 0.05, red ≥ 0.3");
+}
+
+void ResultsPanel::draw_figure(Workbench& wb, int which, ImVec2 size) {
+  const ui::ViewModel& view = wb.view_model();
+  const ui::AngleUnit unit = wb.view().angle_unit;
+  ui::DashboardState& dashboard = wb.dashboard();
+  double time = ui::shown_time(view, dashboard);
+  const double before = time;
+  switch (which) {
+    case 0:
+      ui::draw_plot("angles", ui::angle_figure(view, unit), dashboard.angles, size, &time,
+                    &wb.renderer().layers());
+      break;
+    case 1:
+      ui::draw_plot("euler", ui::euler_figure(view, unit), dashboard.euler, size, &time,
+                    &wb.renderer().layers());
+      break;
+    default:
+      ui::draw_plot("rates", ui::rate_figure(view, unit), dashboard.rates, size, &time,
+                    &wb.renderer().layers());
+      break;
+  }
+  if (time != before) wb.show_time(time);
+}
+
+void ResultsPanel::draw_convergence(Workbench& wb, ImVec2 size) {
+  ui::draw_plot("convergence", ui::convergence_figure(wb.view_model()), wb.dashboard().convergence,
+                size, nullptr, &wb.renderer().layers());
+}
+
+}  // namespace felis::workbench
