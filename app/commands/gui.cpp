@@ -25,6 +25,7 @@ struct GuiOptions {
   std::string script_path;
   std::string out_dir;
   std::string size = "1280x800";
+  double scale = 0.0;  // 0: the session's (its ui block), else 1
   std::string presets_dir = FELIS_PRESETS_DIR;
   std::string recent_file;
   CLI::Option* recent_option = nullptr;
@@ -34,10 +35,14 @@ std::pair<int, int> parse_size(const std::string& text) {
   int w = 0, h = 0;
   char x = 0;
   char rest = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < 320 ||
-      h < 240 || w > 8192 || h > 8192) {
+  // Below the minimum window some text would not fit (view_settings.hpp).
+  constexpr int kMinW = static_cast<int>(workbench::kMinWindowWidth);
+  constexpr int kMinH = static_cast<int>(workbench::kMinWindowHeight);
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < kMinW ||
+      h < kMinH || w > 8192 || h > 8192) {
     throw SessionError("", "--size",
-                       "expected WIDTHxHEIGHT within 320x240 … 8192x8192, got \"" + text + "\"");
+                       "expected WIDTHxHEIGHT within " + std::to_string(kMinW) + "x" +
+                           std::to_string(kMinH) + " … 8192x8192, got \"" + text + "\"");
   }
   return {w, h};
 }
@@ -124,6 +129,8 @@ void run_gui(const GuiOptions& options, const Context& context) {
   renderer_options.backend.width = width;
   renderer_options.backend.height = height;
   renderer_options.backend.title = "Felis workbench";
+  renderer_options.backend.min_width = static_cast<int>(workbench::kMinWindowWidth);
+  renderer_options.backend.min_height = static_cast<int>(workbench::kMinWindowHeight);
   // A script drives the widgets itself; a person uses the window's mouse and keyboard.
   renderer_options.interactive = !scripted;
   std::optional<ui::Renderer> renderer;
@@ -151,6 +158,7 @@ void run_gui(const GuiOptions& options, const Context& context) {
   wb_options.window = !scripted && !renderer->backend().is_headless();
   workbench::Workbench bench(*renderer, wb_options);
   bench.open(std::move(session), session_path);
+  if (options.scale > 0.0) bench.set_scale(options.scale);
 
   if (!bench.recent_files().warning().empty()) {
     *context.err << "felis gui: warning: " << bench.recent_files().warning() << '\n';
@@ -200,6 +208,11 @@ void add_gui_command(CLI::App& app, Context& context) {
       "Directory for the script's snapshots and saves: every file it writes stays inside");
   command->add_option("--size", options->size, "Window or frame size WIDTHxHEIGHT")
       ->capture_default_str();
+  command
+      ->add_option("--scale", options->scale,
+                   "UI scale, 0.8 to 3 (default: the session's, else 1; Ctrl+= and Ctrl+- change "
+                   "it)")
+      ->check(CLI::Range(0.8, 3.0));
   command->add_option("--presets", options->presets_dir, "Folder of preset sessions for New")
       ->capture_default_str();
   options->recent_option =

@@ -82,7 +82,8 @@ BackendChoice create_backend(const BackendRequest& request) {
       return choice;
     case BackendKind::kWindow:
       choice.backend =
-          create_window_backend(request.width, request.height, request.title, request.visible);
+          create_window_backend(request.width, request.height, request.title, request.visible,
+                                request.min_width, request.min_height);
       choice.reason = "window (GLFW), as requested";
       return choice;
     case BackendKind::kAuto:
@@ -94,8 +95,8 @@ BackendChoice create_backend(const BackendRequest& request) {
     return choice;
   }
   try {
-    choice.backend =
-        create_window_backend(request.width, request.height, request.title, request.visible);
+    choice.backend = create_window_backend(request.width, request.height, request.title,
+                                           request.visible, request.min_width, request.min_height);
     choice.reason = "auto: a display is available, using a window (GLFW)";
   } catch (const std::exception& e) {
     choice.backend = create_headless_backend(request.width, request.height);

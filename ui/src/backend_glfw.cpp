@@ -21,7 +21,8 @@ std::string glfw_error() {
 
 class GlfwBackend final : public RenderBackend {
  public:
-  GlfwBackend(int width, int height, const std::string& title, bool visible) {
+  GlfwBackend(int width, int height, const std::string& title, bool visible, int min_width,
+              int min_height) {
     if (glfwInit() == GLFW_FALSE) {
       throw std::runtime_error("GLFW could not initialise: " + glfw_error());
     }
@@ -40,6 +41,9 @@ class GlfwBackend final : public RenderBackend {
       glfwTerminate();
       throw std::runtime_error("GLFW could not open a " + std::to_string(width) + "x" +
                                std::to_string(height) + " OpenGL 3.3 window: " + message);
+    }
+    if (min_width > 0 && min_height > 0) {
+      glfwSetWindowSizeLimits(window_, min_width, min_height, GLFW_DONT_CARE, GLFW_DONT_CARE);
     }
     glfwMakeContextCurrent(window_);
     glfwSwapInterval(0);
@@ -81,8 +85,9 @@ class GlfwBackend final : public RenderBackend {
 }  // namespace
 
 std::unique_ptr<RenderBackend> create_window_backend(int width, int height,
-                                                     const std::string& title, bool visible) {
-  return std::make_unique<GlfwBackend>(width, height, title, visible);
+                                                     const std::string& title, bool visible,
+                                                     int min_width, int min_height) {
+  return std::make_unique<GlfwBackend>(width, height, title, visible, min_width, min_height);
 }
 
 }  // namespace felis::ui

@@ -4,12 +4,17 @@
 
 #include <imgui.h>
 #include <imgui_impl_glfw.h>
+
+#define GLFW_INCLUDE_NONE  // the GL declarations come from gl_api.hpp
+#include <GLFW/glfw3.h>
 #include <imgui_impl_opengl3.h>
 
+#include <cmath>
 #include <filesystem>
 #include <stdexcept>
 #include <utility>
 
+#include "felis/ui/key_taps.hpp"
 #include "felis/ui/keys.hpp"
 #include "felis/ui/scene.hpp"
 #include "gl_api.hpp"
@@ -41,29 +46,30 @@ Renderer::Renderer(const RendererOptions& options)
   // arrows, mathematical operators.
   glyph_ranges_ = {0x0020, 0x00FF, 0x0370, 0x03FF, 0x2000, 0x206F, 0x2070, 0x209F,
                    0x2190, 0x21FF, 0x2200, 0x22FF, 0x25A0, 0x25FF, 0};
-  std::error_code ec;
-  if (!options.font_path.empty() && std::filesystem::is_regular_file(options.font_path, ec)) {
-    fonts_.body = io.Fonts->AddFontFromFileTTF(options.font_path.c_str(), options.font_size,
-                                               nullptr, glyph_ranges_.data());
-    fonts_.heading = io.Fonts->AddFontFromFileTTF(
-        options.font_path.c_str(), options.font_size * 1.35f, nullptr, glyph_ranges_.data());
-  }
-  if (fonts_.body == nullptr || fonts_.heading == nullptr) {
-    io.Fonts->Clear();
-    fonts_.body = io.Fonts->AddFontDefault();
-    fonts_.heading = fonts_.body;
-    fonts_.fallback = true;
-  }
-
+  font_path_ = options.font_path;
+  font_size_ = options.font_size;
+  load_fonts(font_size_);
   ImGui::StyleColorsLight();
   ImGuiStyle& style = ImGui::GetStyle();
   style.WindowRounding = 0.0f;
   style.ChildRounding = 3.0f;
   style.WindowBorderSize = 0.0f;
   style.ChildBorderSize = 1.0f;
+  base_style_ = style;
 
   if (interactive_) {
-    ImGui_ImplGlfw_InitForOpenGL(static_cast<GLFWwindow*>(backend_->native_window()), true);
+    auto* window = static_cast<GLFWwindow*>(backend_->native_window());
+    ImGui_ImplGlfw_InitForOpenGL(window, true);
+    // Keys go through KeyTaps first (a tap shorter than a frame is seen); ImGui's callback, which
+    // this one replaces, gets every event, some a frame later.
+    key_taps_ = std::make_unique<KeyTaps>();
+    glfwSetWindowUserPointer(window, key_taps_.get());
+    glfwSetKeyCallback(window, [](GLFWwindow* w, int key, int scancode, int action, int mods) {
+      auto* taps = static_cast<KeyTaps*>(glfwGetWindowUserPointer(w));
+      if (taps == nullptr || taps->arrive({key, scancode, action, mods})) {
+        ImGui_ImplGlfw_KeyCallback(w, key, scancode, action, mods);
+      }
+    });
   } else {
     // Without ImGui's GLFW backend nobody maps the keys: the same codes it uses (keys.hpp), so
     // scripted input and shortcuts name the keys a window would.
@@ -104,8 +110,49 @@ Renderer::~Renderer() {
   scene_.reset();
   layers_.reset();
   ImGui_ImplOpenGL3_Shutdown();
-  if (interactive_) ImGui_ImplGlfw_Shutdown();
+  if (interactive_) {
+    glfwSetWindowUserPointer(static_cast<GLFWwindow*>(backend_->native_window()), nullptr);
+    ImGui_ImplGlfw_Shutdown();
+  }
   ImGui::DestroyContext(imgui_);
+}
+
+void Renderer::load_fonts(float size) {
+  ImGuiIO& io = ImGui::GetIO();
+  io.Fonts->Clear();
+  fonts_ = {};
+  std::error_code ec;
+  if (!font_path_.empty() && std::filesystem::is_regular_file(font_path_, ec)) {
+    fonts_.body =
+        io.Fonts->AddFontFromFileTTF(font_path_.c_str(), size, nullptr, glyph_ranges_.data());
+    fonts_.heading = io.Fonts->AddFontFromFileTTF(font_path_.c_str(), size * 1.35f, nullptr,
+                                                  glyph_ranges_.data());
+  }
+  if (fonts_.body == nullptr || fonts_.heading == nullptr) {
+    io.Fonts->Clear();
+    ImFontConfig config;
+    config.SizePixels = std::round(13.0f * size / 15.0f);  // ImGui's own font is 13 px at 1×
+    fonts_.body = io.Fonts->AddFontDefault(&config);
+    fonts_.heading = fonts_.body;
+    fonts_.fallback = true;
+  }
+}
+
+void Renderer::set_scale(float scale) {
+  requested_scale_ = scale;
+}
+
+void Renderer::apply_scale() {
+  if (requested_scale_ == scale_) return;
+  scale_ = requested_scale_;
+  // The fonts are rasterised again at the new size (crisp, not a stretched atlas), and every
+  // padding, spacing and rounding scales from the unscaled style.
+  load_fonts(font_size_ * scale_);
+  ImGui_ImplOpenGL3_DestroyFontsTexture();
+  ImGui_ImplOpenGL3_CreateFontsTexture();
+  ImGuiStyle& style = ImGui::GetStyle();
+  style = base_style_;
+  style.ScaleAllSizes(scale_);
 }
 
 void Renderer::new_frame() {
@@ -115,6 +162,7 @@ void Renderer::new_frame() {
 void Renderer::new_frame(const std::function<void(ImGuiIO&)>& feed_input) {
   ImGui::SetCurrentContext(imgui_);
   backend_->begin_frame();
+  apply_scale();
   ImGui_ImplOpenGL3_NewFrame();
   ImGuiIO& io = ImGui::GetIO();
   if (interactive_) {
@@ -128,6 +176,12 @@ void Renderer::new_frame(const std::function<void(ImGuiIO&)>& feed_input) {
   }
   if (feed_input) feed_input(io);
   ImGui::NewFrame();
+  if (key_taps_) {
+    auto* window = static_cast<GLFWwindow*>(backend_->native_window());
+    for (const KeyEvent& e : key_taps_->frame_started()) {
+      ImGui_ImplGlfw_KeyCallback(window, e.key, e.scancode, e.action, e.mods);
+    }
+  }
 }
 
 LayerCache& Renderer::layers() {

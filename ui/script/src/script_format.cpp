@@ -55,15 +55,17 @@ std::string output_name(const Json& node, const std::string& extension, const st
 }
 
 int key_index(const std::string& name) {
-  if (name.size() == 1 && std::isalpha(static_cast<unsigned char>(name[0]))) {
-    return std::toupper(static_cast<unsigned char>(name[0]));
+  if (name.size() == 1 && std::isalnum(static_cast<unsigned char>(name[0]))) {
+    return std::toupper(static_cast<unsigned char>(name[0]));  // a letter or a digit
   }
   const std::pair<const char*, int> named[] = {
       {"space", keys::kSpace},   {"escape", keys::kEscape}, {"esc", keys::kEscape},
       {"enter", keys::kEnter},   {"tab", keys::kTab},       {"backspace", keys::kBackspace},
       {"delete", keys::kDelete}, {"left", keys::kLeft},     {"right", keys::kRight},
       {"up", keys::kUp},         {"down", keys::kDown},     {"home", keys::kHome},
-      {"end", keys::kEnd},       {"f1", keys::kF1},         {"f5", keys::kF5}};
+      {"end", keys::kEnd},       {"f1", keys::kF1},         {"f5", keys::kF5},
+      {"=", keys::kEqual},       {"equal", keys::kEqual},   {"-", keys::kMinus},
+      {"minus", keys::kMinus}};
   for (const auto& [text, index] : named) {
     if (name == text) return index;
   }
@@ -203,8 +205,8 @@ ScriptAction parse_action(const Json& node, std::size_t index, const std::string
     if (a.key < 0) {
       script_error(source, a.where,
                    "unknown key \"" + shortened(tokens.back()) +
-                       "\" (a letter, space, enter, escape, tab, backspace, delete, arrows, home, "
-                       "end, f1, f5)");
+                       "\" (a letter, a digit, space, enter, escape, tab, backspace, delete, "
+                       "arrows, home, end, f1, f5, =, -)");
     }
   }
   return a;

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
+#include <utility>
 
 #include "felis/workbench/workbench.hpp"
 
@@ -96,6 +98,12 @@ Json view_settings_to_json(const ViewSettings& s) {
   camera["target"] = {s.camera.target.x(), s.camera.target.y(), s.camera.target.z()};
   camera["field_of_view"] = s.camera.field_of_view;
   j["camera"] = camera;
+  j["scale"] = s.scale;
+  j["layout"] = {{"left_width", s.layout.left_width},
+                 {"row_a", s.layout.row_a},
+                 {"row_b", s.layout.row_b},
+                 {"robot", s.layout.robot},
+                 {"results", s.layout.results}};
   return j;
 }
 
@@ -135,6 +143,22 @@ ViewSettings view_settings_from_json(const Json& ui) {
       }
     }
   }
+  number(j, "scale", s.scale);
+  s.scale = step_scale(s.scale, 0);
+  if (j.contains("layout") && j["layout"].is_object()) {
+    const Json& l = j["layout"];
+    ViewSettings::Layout& layout = s.layout;
+    number(l, "left_width", layout.left_width);
+    layout.left_width =
+        layout.left_width <= 0.0 ? 0.0 : std::clamp(layout.left_width, 200.0, 4000.0);
+    for (auto [key, value] :
+         {std::pair{"row_a", &layout.row_a}, std::pair{"row_b", &layout.row_b},
+          std::pair{"robot", &layout.robot}, std::pair{"results", &layout.results}}) {
+      number(l, key, *value);
+      *value = std::clamp(*value, 0.1, 0.9);
+    }
+    if (layout.row_a + layout.row_b > 0.9) layout = ViewSettings::Layout{};
+  }
   return s;
 }
 
@@ -157,6 +181,25 @@ const std::vector<const char*>& Workbench::run_buttons() {
       "Optimise", "Step 1", "Step 10", "Continue", "Stop", "Reset swarm", "Seed swarm from knots",
       "Restart"};
   return labels;
+}
+
+double step_scale(double scale, int step) {
+  // The listed scale nearest to scale, then step places up or down.
+  const int n = static_cast<int>(std::size(kUiScales));
+  int nearest = 0;
+  for (int k = 1; k < n; ++k) {
+    if (std::abs(kUiScales[k] - scale) < std::abs(kUiScales[nearest] - scale)) nearest = k;
+  }
+  return kUiScales[std::clamp(nearest + step, 0, n - 1)];
+}
+
+double fitting_scale(double wanted, ImVec2 display) {
+  double scale = step_scale(wanted, 0);
+  while (scale > kUiScales[0] && (display.x < kMinWindowWidth * static_cast<float>(scale) ||
+                                  display.y < kMinWindowHeight * static_cast<float>(scale))) {
+    scale = step_scale(scale, -1);
+  }
+  return scale;
 }
 
 double snap_to_step(double value, double step) {

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <utility>
 
 #include "felis/polish_session.hpp"
@@ -72,6 +73,27 @@ Session Workbench::session_with_run() const {
   return out;
 }
 
+float Workbench::px(float size) const {
+  return size * renderer_.scale();
+}
+
+void Workbench::set_scale(double scale) {
+  view_settings_.scale = step_scale(scale, 0);
+  const ImVec2 display(static_cast<float>(renderer_.backend().width()),
+                       static_cast<float>(renderer_.backend().height()));
+  const double shown = fitting_scale(view_settings_.scale, display);
+  char text[128];
+  if (shown < view_settings_.scale) {
+    std::snprintf(text, sizeof text, "UI scale %.0f %%: the window is too small, shown at %.0f %%",
+                  100 * view_settings_.scale, 100 * shown);
+  } else {
+    std::snprintf(text, sizeof text,
+                  "UI scale %.0f %% (Ctrl+= larger, Ctrl+- smaller, Ctrl+0 100 %%)",
+                  100 * view_settings_.scale);
+  }
+  status_ = text;
+}
+
 const ui::ViewModel& Workbench::fresh_view_model() {
   if (view_dirty_) rebuild_view();
   return *view_;
@@ -110,6 +132,16 @@ void Workbench::handle_shortcuts() {
     send(RunCommandKind::kOptimise, document_.session().optimizer.iterations);
   }
   if (ImGui::IsKeyPressed(keys::kEscape, false)) send(RunCommandKind::kStop);
+  // The UI scale: Ctrl+= (or Ctrl++ on the keypad) larger, Ctrl+- smaller, Ctrl+0 back to 1.
+  if (ctrl &&
+      (ImGui::IsKeyPressed(keys::kEqual, false) || ImGui::IsKeyPressed(keys::kKeypadAdd, false))) {
+    set_scale(step_scale(view_settings_.scale, +1));
+  }
+  if (ctrl && (ImGui::IsKeyPressed(keys::kMinus, false) ||
+               ImGui::IsKeyPressed(keys::kKeypadSubtract, false))) {
+    set_scale(step_scale(view_settings_.scale, -1));
+  }
+  if (ctrl && ImGui::IsKeyPressed('0', false)) set_scale(1.0);
   if (ImGui::IsKeyPressed(keys::kF1, false)) {
     view_settings_.tab = Tab::kHelp;
     select_tab_ = true;
@@ -143,6 +175,10 @@ bool Workbench::button(const char* label, ImVec2 size, bool enabled) {
 }
 
 void Workbench::frame(const std::function<void(ImGuiIO&)>& feed_input) {
+  // The scale is chosen before the frame starts (the fonts are made again when it changes).
+  const ImVec2 display(static_cast<float>(renderer_.backend().width()),
+                       static_cast<float>(renderer_.backend().height()));
+  renderer_.set_scale(static_cast<float>(fitting_scale(view_settings_.scale, display)));
   renderer_.new_frame(feed_input);
   widgets_.clear();
   if (options_.window && renderer_.backend().should_close() && !quit_confirmed_) {
@@ -159,21 +195,36 @@ void Workbench::frame(const std::function<void(ImGuiIO&)>& feed_input) {
   const ImGuiViewport* viewport = ImGui::GetMainViewport();
   ImGui::SetNextWindowPos(viewport->Pos);
   ImGui::SetNextWindowSize(viewport->Size);
-  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(6, 6));
+  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(px(6), px(6)));
   const ImGuiWindowFlags flags =
       ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
       ImGuiWindowFlags_NoBringToFrontOnFocus | ImGuiWindowFlags_NoBackground;
   ImGui::Begin("workbench", nullptr, flags);
   const ImVec2 avail = ImGui::GetContentRegionAvail();
-  const float gap = 6.0f;
-  const float toolbar_h = ImGui::GetFrameHeight() + 4.0f;
+  const float gap = px(6);
+  const float toolbar_h = ImGui::GetFrameHeight() + px(4);
   files_.draw_toolbar(*this, toolbar_h);
   const ImVec2 body = ImGui::GetCursorPos();
   const float body_h = avail.y - toolbar_h - gap;
-  const float left_w = std::clamp(std::floor(avail.x * 0.31f), 300.0f, 440.0f);
+  // The left panel: 31 % of the window (300 to 440 px) until its splitter is dragged; each side
+  // keeps room for its content.
+  ViewSettings::Layout& layout = view_settings_.layout;
+  const float min_left = px(280), min_right = px(480);
+  const float wanted = layout.left_width > 0.0
+                           ? px(static_cast<float>(layout.left_width))
+                           : std::clamp(std::floor(avail.x * 0.31f), px(300), px(440));
+  const float left_w = std::floor(std::max(min_left, std::min(wanted, avail.x - gap - min_right)));
 
   ImGui::SetCursorPos(body);
   draw_left_panel(ImVec2(left_w, body_h));
+  double left_fraction = left_w / avail.x;
+  if (splitter("splitter:left", ImVec2(body.x + left_w, body.y), ImVec2(gap, body_h), true,
+               left_fraction, avail.x, min_left / avail.x, 1.0 - (gap + min_right) / avail.x)) {
+    layout.left_width = std::floor(left_fraction * avail.x) / renderer_.scale();
+  }
+  if (ImGui::IsItemHovered() && ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) {
+    layout.left_width = 0.0;  // back to the automatic width
+  }
 
   draw_right_panels(ImVec2(body.x + left_w + gap, body.y), ImVec2(avail.x - left_w - gap, body_h),
                     gap);
@@ -189,7 +240,7 @@ void Workbench::end_frame() {
 }
 
 void Workbench::draw_left_panel(ImVec2 size) {
-  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(8, 6));
+  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(px(8), px(6)));
   ImGui::BeginChild("left_panel", size, true);
   if (ImGui::BeginTabBar("tabs")) {
     for (Tab tab : kTabs) {
@@ -224,17 +275,53 @@ void Workbench::draw_left_panel(ImVec2 size) {
   ImGui::PopStyleVar();
 }
 
+bool Workbench::splitter(const char* id, ImVec2 pos, ImVec2 size, bool vertical, double& fraction,
+                         float extent, double low, double high) {
+  ImGui::SetCursorPos(pos);
+  ImGui::InvisibleButton(id, size);
+  name_item(id);
+  const bool active = ImGui::IsItemActive();
+  if (ImGui::IsItemHovered() || active) {
+    ImGui::SetMouseCursor(vertical ? ImGuiMouseCursor_ResizeEW : ImGuiMouseCursor_ResizeNS);
+    const ImVec2 min = ImGui::GetItemRectMin(), max = ImGui::GetItemRectMax();
+    const ImVec2 a =
+        vertical ? ImVec2((min.x + max.x) / 2, min.y) : ImVec2(min.x, (min.y + max.y) / 2);
+    const ImVec2 b = vertical ? ImVec2(a.x, max.y) : ImVec2(max.x, a.y);
+    ImGui::GetWindowDrawList()->AddLine(a, b, IM_COL32(90, 120, 170, 200), px(2));
+  }
+  if (!active || extent <= 0.0f) return false;
+  const float moved = vertical ? ImGui::GetIO().MouseDelta.x : ImGui::GetIO().MouseDelta.y;
+  if (moved == 0.0f) return false;
+  // Each side keeps its minimum; when both cannot, the splitter stays in the middle of the two.
+  fraction = low <= high ? std::clamp(fraction + moved / extent, low, high) : (low + high) / 2;
+  return true;
+}
+
 void Workbench::draw_right_panels(ImVec2 origin, ImVec2 size, float gap) {
   // Three rows: the 3D view beside the torques; the three figures; the results beside the
-  // convergence plot.
-  const float row_a = std::floor(size.y * 0.42f);
-  const float row_b = std::floor(size.y * 0.27f);
+  // convergence plot. Splitters in the gaps move the rows' heights and the columns' widths; each
+  // panel keeps the room its content needs.
+  ViewSettings::Layout& layout = view_settings_.layout;
+  const float min_row = px(120), min_results_row = px(150), min_cell = px(180);
+  const double rows_h = std::max(1.0f, size.y - 2 * gap);
+  auto clamped = [](double f, double low, double high) {
+    return low <= high ? std::clamp(f, low, high) : (low + high) / 2;
+  };
+  const double a_f =
+      clamped(layout.row_a, px(170) / rows_h, 1.0 - (min_row + min_results_row) / rows_h);
+  const double b_f = clamped(layout.row_b, min_row / rows_h, 1.0 - a_f - min_results_row / rows_h);
+  const float row_a = std::floor(static_cast<float>(a_f * rows_h));
+  const float row_b = std::floor(static_cast<float>(b_f * rows_h));
   const float row_c = size.y - row_a - row_b - 2 * gap;
-  const float robot_w = std::floor(size.x * 0.46f);
+  const double robot_f = clamped(layout.robot, min_cell / size.x, 1.0 - (gap + min_cell) / size.x);
+  const double results_f =
+      clamped(layout.results, px(330) / size.x, 1.0 - (gap + min_cell) / size.x);
+  const float robot_w = std::floor(static_cast<float>(robot_f * size.x));
+  const float results_w = std::floor(static_cast<float>(results_f * size.x));
   auto child = [&](const char* id, ImVec2 pos, ImVec2 child_size,
                    const std::function<void(ImVec2)>& draw, bool padded) {
     ImGui::SetCursorPos(pos);
-    ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, padded ? ImVec2(6, 4) : ImVec2(0, 0));
+    ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, padded ? ImVec2(px(6), px(4)) : ImVec2(0, 0));
     ImGui::BeginChild(id, child_size, padded,
                       ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse);
     draw(ImGui::GetContentRegionAvail());
@@ -257,7 +344,6 @@ void Workbench::draw_right_panels(ImVec2 origin, ImVec2 size, float gap) {
         ImVec2(k == 2 ? size.x - 2 * (cell_w + gap) : cell_w, row_b),
         [&](ImVec2 area) { ResultsPanel::draw_figure(*this, k, area); }, false);
   }
-  const float results_w = std::floor(size.x * 0.56f);
   const float row_c_y = origin.y + row_a + row_b + 2 * gap;
   child(
       "results", ImVec2(origin.x, row_c_y), ImVec2(results_w, row_c),
@@ -266,6 +352,45 @@ void Workbench::draw_right_panels(ImVec2 origin, ImVec2 size, float gap) {
       "convergence", ImVec2(origin.x + results_w + gap, row_c_y),
       ImVec2(size.x - results_w - gap, row_c),
       [&](ImVec2 area) { ResultsPanel::draw_convergence(*this, area); }, false);
+
+  // The splitters, in the gaps; a double click puts one back where it started.
+  const ViewSettings::Layout defaults;
+  double f = a_f;
+  if (splitter("splitter:row_a", ImVec2(origin.x, origin.y + row_a), ImVec2(size.x, gap), false, f,
+               static_cast<float>(rows_h), px(170) / rows_h,
+               1.0 - b_f - min_results_row / rows_h)) {
+    layout.row_b = b_f - (f - a_f);  // the figures give or take what the first row takes or gives
+    layout.row_a = f;
+  }
+  if (ImGui::IsItemHovered() && ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) {
+    layout.row_a = defaults.row_a;
+    layout.row_b = defaults.row_b;
+  }
+  f = b_f;
+  if (splitter("splitter:row_b", ImVec2(origin.x, origin.y + row_a + gap + row_b),
+               ImVec2(size.x, gap), false, f, static_cast<float>(rows_h), min_row / rows_h,
+               1.0 - a_f - min_results_row / rows_h)) {
+    layout.row_b = f;
+  }
+  if (ImGui::IsItemHovered() && ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) {
+    layout.row_b = defaults.row_b;
+  }
+  f = robot_f;
+  if (splitter("splitter:robot", ImVec2(origin.x + robot_w, origin.y), ImVec2(gap, row_a), true, f,
+               size.x, min_cell / size.x, 1.0 - (gap + min_cell) / size.x)) {
+    layout.robot = f;
+  }
+  if (ImGui::IsItemHovered() && ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) {
+    layout.robot = defaults.robot;
+  }
+  f = results_f;
+  if (splitter("splitter:results", ImVec2(origin.x + results_w, row_c_y), ImVec2(gap, row_c), true,
+               f, size.x, px(330) / size.x, 1.0 - (gap + min_cell) / size.x)) {
+    layout.results = f;
+  }
+  if (ImGui::IsItemHovered() && ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) {
+    layout.results = defaults.results;
+  }
 }
 
 }  // namespace felis::workbench

@@ -11,6 +11,21 @@
 
 namespace felis::workbench {
 
+namespace {
+
+// What undo names a knot edit: "u2 knot 3 = 1.5".
+std::string knot_edit_label(int input, int knot, double value) {
+  std::string label = "u";
+  label += std::to_string(input + 1);
+  label += " knot ";
+  label += std::to_string(knot);
+  label += " = ";
+  label += format_value(value);
+  return label;
+}
+
+}  // namespace
+
 double Workbench::torque_drag_step() const {
   const ui::PlotState& s = torque_plot_;
   const float h = s.area_max.y - s.area_min.y;
@@ -139,8 +154,7 @@ bool Workbench::set_knot(int input, int knot, double value) {
   edited.controls.coefficients[static_cast<std::size_t>(input)][static_cast<std::size_t>(knot)] =
       value;
   edit_error_.clear();
-  commit(edited, "u" + std::to_string(input + 1) + " knot " + std::to_string(knot) + " = " +
-                     format_value(value));
+  commit(edited, knot_edit_label(input, knot, value));
   return true;
 }
 
@@ -158,7 +172,12 @@ bool Workbench::set_coefficient(int input, int index, double value) {
   edited.controls.coefficients[static_cast<std::size_t>(input)][static_cast<std::size_t>(index)] =
       value;
   edit_error_.clear();
-  commit(edited, "u" + std::to_string(input + 1) + " coefficient " + std::to_string(index));
+  // Appended piece by piece: GCC 12 warns (-Wrestrict, a false positive) on "u" + std::string.
+  std::string what = "u";
+  what += std::to_string(input + 1);
+  what += " coefficient ";
+  what += std::to_string(index);
+  commit(edited, what);
   return true;
 }
 
@@ -189,8 +208,7 @@ void Workbench::end_knot_drag() {
   }
   const double value =
       edited.controls.coefficients[static_cast<std::size_t>(input)][static_cast<std::size_t>(knot)];
-  commit(edited, "u" + std::to_string(input + 1) + " knot " + std::to_string(knot) + " = " +
-                     format_value(value));
+  commit(edited, knot_edit_label(input, knot, value));
 }
 
 void Workbench::undo() {

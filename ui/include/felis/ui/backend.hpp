@@ -59,6 +59,10 @@ struct BackendRequest {
   int height = 800;
   std::string title = "Felis";
   bool visible = true;  // a window backend maps its window (an invisible one still renders)
+  // The smallest size a window may be given by its user (0: no limit); headless frames keep their
+  // size.
+  int min_width = 0;
+  int min_height = 0;
 };
 
 struct BackendChoice {
@@ -75,6 +79,7 @@ BackendChoice create_backend(const BackendRequest& request);
 // The two implementations, for callers that need one in particular.
 std::unique_ptr<RenderBackend> create_headless_backend(int width, int height);
 std::unique_ptr<RenderBackend> create_window_backend(int width, int height,
-                                                     const std::string& title, bool visible);
+                                                     const std::string& title, bool visible,
+                                                     int min_width = 0, int min_height = 0);
 
 }  // namespace felis::ui

@@ -9,6 +9,8 @@
 
 #include "felis/ui/backend.hpp"
 
+#include <imgui.h>
+
 struct ImGuiContext;
 struct ImGuiIO;
 struct ImFont;
@@ -19,6 +21,7 @@ struct GlApi;
 class SceneRenderer;
 class LayerCache;
 class LayerTextures;
+class KeyTaps;
 
 inline constexpr const char* kDefaultFontPath = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
 
@@ -57,6 +60,11 @@ class Renderer {
   [[nodiscard]] const GlApi& gl() const { return *gl_; }
   // The colour frames are cleared to from the next render() on.
   void set_background(const std::array<float, 3>& rgb) { background_ = rgb; }
+  // The UI scale from the next frame on: fonts rasterised at font_size × scale and ImGui's style
+  // (padding, spacing, rounding) scaled; 1 is the default. Callers scale their own sizes by
+  // scale().
+  void set_scale(float scale);
+  [[nodiscard]] float scale() const { return requested_scale_; }
   // Where plots keep their still layers between frames (see LayerCache).
   [[nodiscard]] LayerCache& layers();
 
@@ -78,10 +86,18 @@ class Renderer {
   ImGuiContext* imgui_ = nullptr;
   bool interactive_ = false;
   std::array<float, 3> background_{};
+  void load_fonts(float size);
+  void apply_scale();  // at the start of a frame, when set_scale asked for another scale
   Fonts fonts_;
+  std::string font_path_;
+  float font_size_ = 15.0f;
+  float scale_ = 1.0f;
+  float requested_scale_ = 1.0f;
+  ImGuiStyle base_style_;
   std::array<unsigned short, 17> glyph_ranges_{};
   std::unique_ptr<SceneRenderer> scene_;
   std::unique_ptr<LayerTextures> layers_;
+  std::unique_ptr<KeyTaps> key_taps_;  // a window's keys (short taps last a frame)
 };
 
 }  // namespace felis::ui

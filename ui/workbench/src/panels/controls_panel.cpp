@@ -100,7 +100,7 @@ void ControlsPanel::draw_plot(Workbench& wb, ImVec2 size) {
         const ImVec2 centre(s.area_min.x + static_cast<float>((t - s.x_min) / xr) * w,
                             *wb.torque_plot_y(v));
         if (centre.y < s.area_min.y - 4 || centre.y > s.area_max.y + 4) continue;
-        const float r = 7.0f;
+        const float r = wb.px(7);
         ImGui::SetCursorScreenPos(ImVec2(centre.x - r, centre.y - r));
         ImGui::PushID(j * 100000 + k);
         ImGui::InvisibleButton("knot", ImVec2(2 * r, 2 * r));
@@ -124,7 +124,7 @@ void ControlsPanel::draw_plot(Workbench& wb, ImVec2 size) {
         } else if (ImGui::IsItemHovered()) {
           ImGui::SetTooltip("u%d knot %d (t = %.2f s): %.3f N·m\ndrag to change", j + 1, k, t, v);
           ImGui::GetWindowDrawList()->AddCircle(
-              centre, r, kInputColours[static_cast<std::size_t>(j)], 16, 3.0f);
+              centre, r, kInputColours[static_cast<std::size_t>(j)], 16, wb.px(3));
         }
         if (ImGui::IsItemDeactivated() && dragged) wb.end_knot_drag();
       }

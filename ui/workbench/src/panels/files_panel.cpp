@@ -24,7 +24,7 @@ void FilesPanel::draw_toolbar(Workbench& wb, float height) {
   }
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("Open a session file (Ctrl+O)");
   ImGui::SameLine();
-  if (wb.button("Save", ImVec2(0, 0), !wb.document().path().empty()))
+  if (wb.button("Save", ImVec2(wb.px(0), 0), !wb.document().path().empty()))
     wb.save_from_ui(wb.document().path());
   if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) {
     ImGui::SetTooltip("Save to the session's file (Ctrl+S)");
@@ -34,17 +34,17 @@ void FilesPanel::draw_toolbar(Workbench& wb, float height) {
     open_path_prompt_ = true;
     path_prompt_saves_ = true;
   }
-  ImGui::SameLine(0, 18);
-  if (wb.button("Undo", ImVec2(0, 0), wb.document().can_undo())) wb.undo();
+  ImGui::SameLine(0, wb.px(18));
+  if (wb.button("Undo", ImVec2(wb.px(0), 0), wb.document().can_undo())) wb.undo();
   if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) {
     ImGui::SetTooltip("Undo %s (Ctrl+Z)", wb.document().undo_label().c_str());
   }
   ImGui::SameLine();
-  if (wb.button("Redo", ImVec2(0, 0), wb.document().can_redo())) wb.redo();
+  if (wb.button("Redo", ImVec2(wb.px(0), 0), wb.document().can_redo())) wb.redo();
   if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) {
     ImGui::SetTooltip("Redo %s (Ctrl+Shift+Z)", wb.document().redo_label().c_str());
   }
-  ImGui::SameLine(0, 18);
+  ImGui::SameLine(0, wb.px(18));
   ImGui::AlignTextToFramePadding();
   ImGui::PushFont(wb.renderer().fonts().heading);
   ImGui::TextUnformatted(wb.document().path().empty()
@@ -56,7 +56,7 @@ void FilesPanel::draw_toolbar(Workbench& wb, float height) {
     ImGui::TextColored(ImVec4(0.85f, 0.45f, 0.05f, 1.0f), "● unsaved changes");
   }
   if (const std::string& status = wb.status(); !status.empty()) {
-    ImGui::SameLine(0, 18);
+    ImGui::SameLine(0, wb.px(18));
     const bool failed = status.starts_with("could not");
     ImGui::TextColored(failed ? kBad : kMuted, "%s", status.c_str());
   }
@@ -71,7 +71,8 @@ void FilesPanel::draw_toolbar(Workbench& wb, float height) {
       if (entry.path().extension() == ".json") presets.push_back(entry.path());
     }
     std::sort(presets.begin(), presets.end());
-    if (presets.empty()) ImGui::TextColored(kBad, "no presets in %s", wb.options().presets_dir.c_str());
+    if (presets.empty())
+      ImGui::TextColored(kBad, "no presets in %s", wb.options().presets_dir.c_str());
     for (const auto& preset : presets) {
       const std::string name = preset.filename().string();
       if (ImGui::Selectable(name.c_str())) wb.open_preset(preset);
@@ -97,7 +98,7 @@ void FilesPanel::draw_popups(Workbench& wb) {
                                  : "Session file to open:");
     char buffer[1024];
     std::snprintf(buffer, sizeof(buffer), "%s", path_buffer_.c_str());
-    ImGui::SetNextItemWidth(520.0f);
+    ImGui::SetNextItemWidth(wb.px(520));
     if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
     const bool enter =
         ImGui::InputText("##path", buffer, sizeof(buffer), ImGuiInputTextFlags_EnterReturnsTrue);
@@ -109,9 +110,9 @@ void FilesPanel::draw_popups(Workbench& wb) {
         if (ImGui::Selectable(recent.c_str())) path_buffer_ = recent;
       }
     }
-    const bool ok = wb.button("OK", ImVec2(100, 0)) || enter;
+    const bool ok = wb.button("OK", ImVec2(wb.px(100), 0)) || enter;
     ImGui::SameLine();
-    if (wb.button("Cancel", ImVec2(100, 0))) ImGui::CloseCurrentPopup();
+    if (wb.button("Cancel", ImVec2(wb.px(100), 0))) ImGui::CloseCurrentPopup();
     if (ok && !path_buffer_.empty()) {
       ImGui::CloseCurrentPopup();
       if (saves) {
@@ -131,12 +132,12 @@ void FilesPanel::draw_popups(Workbench& wb) {
   if (ImGui::BeginPopupModal("Replace file?", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
     ImGui::Text("%s already exists.", replace_path_.string().c_str());
     ImGui::TextUnformatted("Replace it with this session? What it holds now is lost.");
-    if (wb.button("Replace", ImVec2(110, 0))) {
+    if (wb.button("Replace", ImVec2(wb.px(110), 0))) {
       ImGui::CloseCurrentPopup();
       wb.save_from_ui(replace_path_);
     }
     ImGui::SameLine();
-    if (wb.button("Cancel", ImVec2(110, 0)) || ImGui::IsKeyPressed(keys::kEscape, false)) {
+    if (wb.button("Cancel", ImVec2(wb.px(110), 0)) || ImGui::IsKeyPressed(keys::kEscape, false)) {
       ImGui::CloseCurrentPopup();
       wb.set_status("not saved: " + replace_path_.string() + " was kept");
     }
@@ -152,19 +153,20 @@ void FilesPanel::draw_popups(Workbench& wb) {
                 wb.document().path().empty() ? "This session"
                                              : wb.document().path().filename().string().c_str());
     ImGui::TextUnformatted(wb.quitting() ? "Save them before quitting?"
-                                                      : "Save them before they are replaced?");
+                                         : "Save them before they are replaced?");
     const bool can_save = !wb.document().path().empty();
-    if (wb.button("Save", ImVec2(110, 0), can_save) && wb.save_from_ui(wb.document().path())) {
+    if (wb.button("Save", ImVec2(wb.px(110), 0), can_save) &&
+        wb.save_from_ui(wb.document().path())) {
       ImGui::CloseCurrentPopup();
       wb.go_ahead();
     }
     ImGui::SameLine();
-    if (wb.button("Discard", ImVec2(110, 0))) {
+    if (wb.button("Discard", ImVec2(wb.px(110), 0))) {
       ImGui::CloseCurrentPopup();
       wb.go_ahead();
     }
     ImGui::SameLine();
-    if (wb.button("Cancel", ImVec2(110, 0))) {
+    if (wb.button("Cancel", ImVec2(wb.px(110), 0))) {
       wb.cancel_pending();
       ImGui::CloseCurrentPopup();
     }

@@ -18,7 +18,7 @@ void ResultsPanel::draw_summary(Workbench& wb) {
   ImGui::PushFont(wb.renderer().fonts().heading);
   ImGui::Text("J = %.5g", e.cost);
   ImGui::PopFont();
-  ImGui::SameLine(0, 16);
+  ImGui::SameLine(0, wb.px(16));
   ImGui::AlignTextToFramePadding();
   ui::draw_verdict(wb.view_model(), wb.view().angle_unit);
   const double terminal = wb.session().problem.penalty * e.terminal_error.squaredNorm();

@@ -120,7 +120,7 @@ std::optional<std::string> Fields::edit(Workbench& wb, const char* label, const 
   const bool refused = !wb.edit_error().empty() && error_widget_ == name;
   if (refused) {
     ImGui::PushStyleColor(ImGuiCol_Border, kBad);
-    ImGui::PushStyleVar(ImGuiStyleVar_FrameBorderSize, 2.0f);
+    ImGui::PushStyleVar(ImGuiStyleVar_FrameBorderSize, wb.px(2));
   }
   ImGui::SetNextItemWidth(-FLT_MIN);
   ImGui::InputText(label, buffer, sizeof(buffer), ImGuiInputTextFlags_AutoSelectAll | flags);
@@ -145,15 +145,15 @@ std::optional<std::string> Fields::edit(Workbench& wb, const char* label, const 
 void Fields::draw_error(Workbench& wb, ImVec2 field_max) {
   const std::string& error = wb.edit_error();
   // Below the field, ending where it ends, as wide as the panel allows, over everything.
-  const float left = ImGui::GetWindowPos().x + 4.0f;
-  const float width = std::max(200.0f, field_max.x - left - 12.0f);
-  const ImVec2 padding(6.0f, 3.0f);
+  const float left = ImGui::GetWindowPos().x + wb.px(4);
+  const float width = std::max(wb.px(200), field_max.x - left - wb.px(12));
+  const ImVec2 padding(wb.px(6), wb.px(3));
   const ImVec2 text = ImGui::CalcTextSize(error.c_str(), nullptr, false, width);
-  const ImVec2 min(std::max(left, field_max.x - text.x - 2 * padding.x), field_max.y + 2.0f);
+  const ImVec2 min(std::max(left, field_max.x - text.x - 2 * padding.x), field_max.y + wb.px(2));
   const ImVec2 max(min.x + text.x + 2 * padding.x, min.y + text.y + 2 * padding.y);
   ImDrawList* draw = ImGui::GetForegroundDrawList();
-  draw->AddRectFilled(min, max, IM_COL32(255, 240, 240, 245), 3.0f);
-  draw->AddRect(min, max, ImGui::GetColorU32(kBad), 3.0f);
+  draw->AddRectFilled(min, max, IM_COL32(255, 240, 240, 245), wb.px(3));
+  draw->AddRect(min, max, ImGui::GetColorU32(kBad), wb.px(3));
   draw->AddText(ImGui::GetFont(), ImGui::GetFontSize(),
                 ImVec2(min.x + padding.x, min.y + padding.y), ImGui::GetColorU32(kBad),
                 error.c_str(), nullptr, width);

@@ -14,8 +14,8 @@ namespace felis::workbench {
 
 void ViewPanel::draw(Workbench& wb, ImVec2 size) {
   const ImGuiStyle& style = ImGui::GetStyle();
-  const float bar_h = 2 * ImGui::GetFrameHeightWithSpacing() + 6.0f;
-  const ImVec2 view_size(size.x, std::max(40.0f, size.y - bar_h));
+  const float bar_h = 2 * ImGui::GetFrameHeightWithSpacing() + wb.px(6);
+  const ImVec2 view_size(size.x, std::max(wb.px(40), size.y - bar_h));
   wb.dashboard().time = wb.view().time;
   wb.dashboard().camera = wb.view().camera;
   wb.dashboard().angle_unit = wb.view().angle_unit;
@@ -40,9 +40,9 @@ void ViewPanel::draw(Workbench& wb, ImVec2 size) {
   ui::draw_view(wb.renderer(), wb.view_model(), wb.dashboard(), ui::View::kRobot, view_size);
 
   // The player: play/pause, scrub, loop; then speed and the camera presets.
-  ImGui::SetCursorPos(ImVec2(6.0f, view_size.y + 4.0f));
+  ImGui::SetCursorPos(ImVec2(wb.px(6), view_size.y + wb.px(4)));
   const char* play_label = wb.view().playing ? "Pause" : "Play";
-  if (wb.button(play_label, ImVec2(60, 0))) {
+  if (wb.button(play_label, ImVec2(wb.px(60), 0))) {
     if (!wb.view().playing && wb.view().time >= wb.view_model().end_time() - 1e-9) {
       wb.view().time = 0.0;
     }
@@ -54,8 +54,9 @@ void ViewPanel::draw(Workbench& wb, ImVec2 size) {
   float t = static_cast<float>(ui::shown_time(wb.view_model(), wb.dashboard()));
   const float loop_w =
       ImGui::CalcTextSize("Loop").x + ImGui::GetFrameHeight() + 2 * style.ItemSpacing.x;
-  ImGui::SetNextItemWidth(std::max(60.0f, size.x - 60.0f - loop_w - 12.0f));
-  if (ImGui::SliderFloat("##time", &t, 0.0f, static_cast<float>(wb.view_model().end_time()), "t = %.2f s")) {
+  ImGui::SetNextItemWidth(std::max(wb.px(60), size.x - wb.px(60) - loop_w - wb.px(12)));
+  if (ImGui::SliderFloat("##time", &t, 0.0f, static_cast<float>(wb.view_model().end_time()),
+                         "t = %.2f s")) {
     wb.view().time = t;
     wb.view().playing = false;
   }
@@ -66,9 +67,9 @@ void ViewPanel::draw(Workbench& wb, ImVec2 size) {
   ImGui::Checkbox("Loop", &wb.view().loop);
   wb.name_item("Loop");
 
-  ImGui::SetCursorPosX(6.0f);
+  ImGui::SetCursorPosX(wb.px(6));
   float speed = static_cast<float>(wb.view().speed);
-  ImGui::SetNextItemWidth(120.0f);
+  ImGui::SetNextItemWidth(wb.px(120));
   if (ImGui::SliderFloat("##speed", &speed, 0.1f, 4.0f, "speed %.2f×",
                          ImGuiSliderFlags_Logarithmic)) {
     wb.view().speed = speed;

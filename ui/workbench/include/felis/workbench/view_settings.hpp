@@ -48,8 +48,34 @@ struct ViewSettings {
   bool loop = true;
   ui::AngleUnit angle_unit = ui::AngleUnit::kRadians;
   ui::Camera camera;
+  // The UI scale (fonts and sizes), one of kUiScales; a window too small for it draws at the
+  // largest that fits (kMinWindow per unit of scale).
+  double scale = 1.0;
+  // Where the splitters are. left_width: the left panel's width in unscaled pixels (0: 31 % of the
+  // window, 300 to 440 px). The others are fractions: the right side's first and second rows of
+  // its height, the 3D view of the first row's width, the results of the last row's width.
+  struct Layout {
+    double left_width = 0.0;
+    double row_a = 0.42;
+    double row_b = 0.27;
+    double robot = 0.46;
+    double results = 0.56;
+    bool operator==(const Layout&) const = default;
+  } layout;
   bool operator==(const ViewSettings&) const = default;
 };
+
+// The smallest window the workbench lays out at scale 1 (every text fits); at scale s it needs s
+// times as much. The window cannot be made smaller (the backend's size limits).
+inline constexpr float kMinWindowWidth = 800.0f;
+inline constexpr float kMinWindowHeight = 600.0f;
+// The scales Ctrl+= and Ctrl+- step through (Ctrl+0: 1).
+inline constexpr double kUiScales[] = {0.8, 0.9, 1.0, 1.1, 1.25, 1.5, 1.75, 2.0, 2.5, 3.0};
+// The next scale up (step > 0) or down from scale, clamped to the list's ends.
+double step_scale(double scale, int step);
+// The scale a frame of display size [px] draws at: the wanted one, or the largest of kUiScales
+// at which the window holds the minimum window (never below the list's first).
+double fitting_scale(double wanted, ImVec2 display);
 Json view_settings_to_json(const ViewSettings& settings);
 // Unknown or malformed fields keep their defaults (the ui object is free-form).
 ViewSettings view_settings_from_json(const Json& ui);

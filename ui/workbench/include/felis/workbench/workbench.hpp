@@ -125,6 +125,11 @@ class Workbench {
 
   // [SECTION] For the panels (panels.hpp): what they draw from, and what they ask for.
   [[nodiscard]] ui::Renderer& renderer() { return renderer_; }
+  // A size in pixels at the UI scale (sizes are written for scale 1).
+  [[nodiscard]] float px(float size) const;
+  // The UI scale asked for (Ctrl+=, Ctrl+-, Ctrl+0, --scale): one of kUiScales, kept in the
+  // session's ui block; a window too small for it shows the largest that fits and says so.
+  void set_scale(double scale);
   [[nodiscard]] const WorkbenchOptions& options() const { return options_; }
   [[nodiscard]] const RunSnapshot& run() const { return *snapshot_; }
   // The view settings as the player, the camera and the plots' time cursors change them.
@@ -179,6 +184,10 @@ class Workbench {
   void advance_playback();
   void draw_left_panel(ImVec2 size);
   void draw_right_panels(ImVec2 origin, ImVec2 size, float gap);
+  // A splitter (widget `id`) at pos in the window: dragging it moves fraction by the mouse's
+  // motion over extent, within [low, high]; true when it moved.
+  bool splitter(const char* id, ImVec2 pos, ImVec2 size, bool vertical, double& fraction,
+                float extent, double low, double high);
   void open_path(const std::filesystem::path& path);
   // Puts path first in the recent list and writes the list (inside out_ while confined).
   void remember(const std::filesystem::path& path);
