@@ -27,6 +27,7 @@ add_library(felis_ui
   src/view_model.cpp
   src/dashboard.cpp
   src/snapshot.cpp
+  src/text_fit.cpp
 )
 target_include_directories(felis_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(felis_ui PUBLIC felis_engine felis_io felis_keys PkgConfig::IMGUI

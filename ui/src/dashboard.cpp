@@ -393,6 +393,7 @@ void draw_robot(Renderer& renderer, const ViewModel& view, DashboardState& state
   }
 
   ImVec2 cursor(origin.x + 8.0f, origin.y + 6.0f);
+  float hint_left = origin.x + 8.0f;  // where the top line's text ends
   if (state.ghosts >= 2) {
     for (std::size_t i = 0; i < spec.poses.size(); ++i) {
       const double t =
@@ -409,45 +410,62 @@ void draw_robot(Renderer& renderer, const ViewModel& view, DashboardState& state
     const std::string strip = "the flip in " + std::to_string(spec.poses.size()) + " poses, " +
                               printf_string("0 … %.2f s, left to right", view.end_time());
     text_with_halo(draw, cursor, ink, strip.c_str());
+    hint_left = cursor.x + ImGui::CalcTextSize(strip.c_str()).x + 12.0f;
     cursor.y += line_h;
   } else {
     const double t = shown_time(view, state);
     const State x = state_at(view, t);
-    text_with_halo(
-        draw, cursor, ink,
-        (printf_string("t = %.2f s", t) + printf_string(" of T = %.2f s", view.duration()))
-            .c_str());
+    // Each line fits the view: the angles take two lines when one is too narrow, and the
+    // time line and the hint beside it are shortened to what there is room for.
+    const float room = static_cast<float>(w) - 16.0f;
+    const std::string time_line =
+        printf_string("t = %.2f s", t) + printf_string(" of T = %.2f s", view.duration());
+    text_with_halo(draw, cursor, ink, fit_text(time_line, room).c_str());
+    hint_left = cursor.x + ImGui::CalcTextSize(time_line.c_str()).x + 12.0f;
     cursor.y += line_h;
-    const std::string angles = "ψ = " + angle_text(x[kBend], state.angle_unit) +
-                               "   χ2 = " + angle_text(x[kEuler2], state.angle_unit) +
-                               "   θ1 = " + angle_text(x[kTwistFront], state.angle_unit) +
+    const std::string bend = "ψ = " + angle_text(x[kBend], state.angle_unit) +
+                             "   χ2 = " + angle_text(x[kEuler2], state.angle_unit);
+    const std::string twists = "θ1 = " + angle_text(x[kTwistFront], state.angle_unit) +
                                "   θ2 = " + angle_text(x[kTwistRear], state.angle_unit);
-    text_with_halo(draw, cursor, ink, angles.c_str());
+    const std::string angles = bend + "   " + twists;
+    if (ImGui::CalcTextSize(angles.c_str()).x <= room) {
+      text_with_halo(draw, cursor, ink, angles.c_str());
+    } else {
+      text_with_halo(draw, cursor, ink, fit_text(bend, room).c_str());
+      cursor.y += line_h;
+      text_with_halo(draw, cursor, ink, fit_text(twists, room).c_str());
+    }
     cursor.y += line_h;
-    text_with_halo(draw, cursor, IM_COL32(60, 60, 70, 255), posture(x, spec.half_length));
+    text_with_halo(draw, cursor, IM_COL32(60, 60, 70, 255),
+                   fit_text(posture(x, spec.half_length), room).c_str());
   }
-  // Legend, bottom left.
-  ImVec2 legend(origin.x + 8.0f, origin.y + static_cast<float>(h) - line_h * 2.0f - 6.0f);
-  const struct {
-    ImU32 colour;
-    const char* text;
-  } items[2] = {{kFrontColour, "front body B1 (head), twist θ1"},
-                {kRearColour, "rear body B2 (tail), twist θ2"}};
-  for (const auto& item : items) {
-    const ImVec2 size_text = ImGui::CalcTextSize(item.text);
-    draw->AddRectFilled(ImVec2(legend.x - 3, legend.y - 1),
-                        ImVec2(legend.x + size_text.x + 22, legend.y + size_text.y + 1),
-                        IM_COL32(255, 255, 255, 190), 3.0f);
-    draw->AddRectFilled(ImVec2(legend.x, legend.y + 3), ImVec2(legend.x + 12, legend.y + 13),
-                        item.colour, 2.0f);
-    draw->AddText(ImVec2(legend.x + 18, legend.y), ink, item.text);
-    legend.y += line_h;
+  // Legend, bottom left, where the view is tall enough for the robot to show above it.
+  if (h >= 200) {
+    ImVec2 legend(origin.x + 8.0f, origin.y + static_cast<float>(h) - line_h * 2.0f - 6.0f);
+    const struct {
+      ImU32 colour;
+      const char* text;
+    } items[2] = {{kFrontColour, "front body B1 (head), twist θ1"},
+                  {kRearColour, "rear body B2 (tail), twist θ2"}};
+    for (const auto& item : items) {
+      const std::string text = fit_text(item.text, static_cast<float>(w) - 34.0f);
+      const ImVec2 size_text = ImGui::CalcTextSize(text.c_str());
+      draw->AddRectFilled(ImVec2(legend.x - 3, legend.y - 1),
+                          ImVec2(legend.x + size_text.x + 22, legend.y + size_text.y + 1),
+                          IM_COL32(255, 255, 255, 190), 3.0f);
+      draw->AddRectFilled(ImVec2(legend.x, legend.y + 3), ImVec2(legend.x + 12, legend.y + 13),
+                          item.colour, 2.0f);
+      draw->AddText(ImVec2(legend.x + 18, legend.y), ink, text.c_str());
+      legend.y += line_h;
+    }
   }
+  // The hint, top right, only where it does not run into the top line.
   const char* hint = "dark stripe: back · cylinders: legs";
   const ImVec2 hint_size = ImGui::CalcTextSize(hint);
-  text_with_halo(draw,
-                 ImVec2(origin.x + static_cast<float>(w) - hint_size.x - 10.0f, origin.y + 6.0f),
-                 IM_COL32(70, 70, 80, 255), hint);
+  const float hint_x = origin.x + static_cast<float>(w) - hint_size.x - 10.0f;
+  if (hint_x >= hint_left) {
+    text_with_halo(draw, ImVec2(hint_x, origin.y + 6.0f), IM_COL32(70, 70, 80, 255), hint);
+  }
 
   if (state.interactive && !compact) {
     const ImVec2 after = ImGui::GetCursorScreenPos();
@@ -538,6 +556,16 @@ void draw_verdict(const ViewModel& view, AngleUnit unit) {
   }
 }
 
+namespace {
+
+// Ten columns across: a narrower padding than ImGui's, so the table fits a narrow panel.
+ImVec2 terminal_cell_padding() {
+  const ImVec2 padding = ImGui::GetStyle().CellPadding;
+  return ImVec2(std::floor(padding.x * 0.6f), padding.y);
+}
+
+}  // namespace
+
 void draw_terminal_state(const ViewModel& view, AngleUnit unit, TableLayout layout) {
   const Evaluation& e = view.evaluation;
   const auto target_text = [&](int i) {
@@ -571,8 +599,11 @@ void draw_terminal_state(const ViewModel& view, AngleUnit unit, TableLayout layo
     return;
   }
   const ImGuiTableFlags flags =
-      ImGuiTableFlags_SizingStretchSame | ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV;
-  if (!ImGui::BeginTable("terminal", 1 + kStateDim, flags)) return;
+      ImGuiTableFlags_SizingFixedFit | ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV;
+  ImGui::PushStyleVar(ImGuiStyleVar_CellPadding, terminal_cell_padding());
+  const bool table = ImGui::BeginTable("terminal", 1 + kStateDim, flags);
+  ImGui::PopStyleVar();
+  if (!table) return;
   ImGui::TableSetupColumn("");
   for (const char* label : kStateLabels) ImGui::TableSetupColumn(label);
   ImGui::TableHeadersRow();
@@ -590,6 +621,23 @@ void draw_terminal_state(const ViewModel& view, AngleUnit unit, TableLayout layo
   row("x_f", [&](int i) { ImGui::TextUnformatted(target_text(i).c_str()); });
   row("error", error_cell);
   ImGui::EndTable();
+}
+
+float terminal_table_width(const ViewModel& view, AngleUnit unit) {
+  const Evaluation& e = view.evaluation;
+  const auto width = [](const std::string& text) { return ImGui::CalcTextSize(text.c_str()).x; };
+  float total = std::max({width("x(T)"), width("x_f"), width("error")});
+  for (int i = 0; i < kStateDim; ++i) {
+    const double target = view.settings.target[i];
+    const std::string target_text = unit == AngleUnit::kRadians && i < kBendRate
+                                        ? format_pi_fraction(target)
+                                        : state_value_text(i, target, unit);
+    total += std::max({width(kStateLabels[static_cast<std::size_t>(i)]),
+                       width(state_value_text(i, e.final_state[i], unit)), width(target_text),
+                       width(state_value_text(i, e.terminal_error[i], unit))});
+  }
+  // Each column's padding on both sides and the borders between them.
+  return total + static_cast<float>(1 + kStateDim) * (2.0f * terminal_cell_padding().x + 1.0f);
 }
 
 void draw_view(Renderer& renderer, const ViewModel& view, DashboardState& state, View which,

@@ -12,9 +12,29 @@
 
 namespace felis::workbench {
 
-void WidgetRegistry::add_last_item(const std::string& name) {
+void WidgetRegistry::add_last_item(const std::string& name, float label_width) {
   if (!ImGui::IsItemVisible()) return;
-  add(name, ImGui::GetItemRectMin(), ImGui::GetItemRectMax());
+  Rect r{ImGui::GetItemRectMin(), ImGui::GetItemRectMax()};
+  ImDrawList* list = ImGui::GetWindowDrawList();
+  r.clip_min = list->GetClipRectMin();
+  r.clip_max = list->GetClipRectMax();
+  r.scrolls = ImGui::GetScrollMaxY() > 0.0f;
+  r.label_width = label_width;
+  rects_[name] = r;
+}
+
+bool WidgetRegistry::Rect::fits(float tolerance) const {
+  const bool x = min.x >= clip_min.x - tolerance && max.x <= clip_max.x + tolerance;
+  const bool y = scrolls || (min.y >= clip_min.y - tolerance && max.y <= clip_max.y + tolerance);
+  return x && y && label_width <= max.x - min.x + tolerance;
+}
+
+std::vector<std::string> WidgetRegistry::cut_off() const {
+  std::vector<std::string> out;
+  for (const auto& [name, rect] : rects_) {
+    if (!rect.fits()) out.push_back(name);
+  }
+  return out;
 }
 
 const WidgetRegistry::Rect* WidgetRegistry::find(const std::string& name) const {
@@ -181,6 +201,13 @@ const std::vector<const char*>& Workbench::run_buttons() {
       "Optimise", "Step 1", "Step 10", "Continue", "Stop", "Reset swarm", "Seed swarm from knots",
       "Restart"};
   return labels;
+}
+
+void same_line_if_fits(float width) {
+  const float right = ImGui::GetItemRectMax().x + ImGui::GetStyle().ItemSpacing.x + width;
+  const float edge = std::min(ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x,
+                              ImGui::GetWindowDrawList()->GetClipRectMax().x);
+  if (right <= edge) ImGui::SameLine();
 }
 
 double step_scale(double scale, int step) {

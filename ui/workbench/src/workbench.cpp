@@ -170,7 +170,10 @@ bool Workbench::button(const char* label, ImVec2 size, bool enabled) {
   if (!enabled) ImGui::BeginDisabled();
   const bool pressed = ImGui::Button(label, size);
   if (!enabled) ImGui::EndDisabled();
-  widgets_.add_last_item(label);
+  // Its label must fit in it (ImGui cuts a label wider than a fixed-size button).
+  const float label_width =
+      ImGui::CalcTextSize(label, nullptr, true).x + 2.0f * ImGui::GetStyle().FramePadding.x;
+  widgets_.add_last_item(label, label_width);
   return pressed && enabled;
 }
 
@@ -314,8 +317,7 @@ void Workbench::draw_right_panels(ImVec2 origin, ImVec2 size, float gap) {
   const float row_b = std::floor(static_cast<float>(b_f * rows_h));
   const float row_c = size.y - row_a - row_b - 2 * gap;
   const double robot_f = clamped(layout.robot, min_cell / size.x, 1.0 - (gap + min_cell) / size.x);
-  const double results_f =
-      clamped(layout.results, px(330) / size.x, 1.0 - (gap + min_cell) / size.x);
+  const double results_f = clamped(layout.results, 0.1, 1.0 - (gap + min_cell) / size.x);
   const float robot_w = std::floor(static_cast<float>(robot_f * size.x));
   const float results_w = std::floor(static_cast<float>(results_f * size.x));
   auto child = [&](const char* id, ImVec2 pos, ImVec2 child_size,
@@ -335,23 +337,72 @@ void Workbench::draw_right_panels(ImVec2 origin, ImVec2 size, float gap) {
       "torque_panel", ImVec2(origin.x + robot_w + gap, origin.y),
       ImVec2(size.x - robot_w - gap, row_a),
       [&](ImVec2 area) { ControlsPanel::draw_plot(*this, area); }, false);
+  // The figures side by side, or, when three would be too narrow for their titles and ticks,
+  // one at a time under tabs.
   const float cell_w = std::floor((size.x - 2 * gap) / 3);
   const char* figure_ids[3] = {"angles", "euler", "rates"};
-  for (int k = 0; k < 3; ++k) {
+  const char* figure_tabs[3] = {"Fig. 3 angles", "Fig. 4 orientation", "Fig. 5 rates"};
+  const float row_b_y = origin.y + row_a + gap;
+  if (cell_w >= px(230)) {
+    for (int k = 0; k < 3; ++k) {
+      child(
+          figure_ids[k], ImVec2(origin.x + static_cast<float>(k) * (cell_w + gap), row_b_y),
+          ImVec2(k == 2 ? size.x - 2 * (cell_w + gap) : cell_w, row_b),
+          [&](ImVec2 area) { ResultsPanel::draw_figure(*this, k, area); }, false);
+    }
+  } else {
     child(
-        figure_ids[k],
-        ImVec2(origin.x + static_cast<float>(k) * (cell_w + gap), origin.y + row_a + gap),
-        ImVec2(k == 2 ? size.x - 2 * (cell_w + gap) : cell_w, row_b),
-        [&](ImVec2 area) { ResultsPanel::draw_figure(*this, k, area); }, false);
+        "figures", ImVec2(origin.x, row_b_y), ImVec2(size.x, row_b),
+        [&](ImVec2) {
+          if (!ImGui::BeginTabBar("figure_tabs")) return;
+          for (int k = 0; k < 3; ++k) {
+            const bool open = ImGui::BeginTabItem(figure_tabs[k]);
+            name_item(std::string("tab:") + figure_tabs[k]);
+            if (!open) continue;
+            ResultsPanel::draw_figure(*this, k, ImGui::GetContentRegionAvail());
+            ImGui::EndTabItem();
+          }
+          ImGui::EndTabBar();
+        },
+        false);
   }
+  // The results beside the convergence plot, or under tabs when the terminal table would not fit
+  // beside it.
   const float row_c_y = origin.y + row_a + row_b + 2 * gap;
-  child(
-      "results", ImVec2(origin.x, row_c_y), ImVec2(results_w, row_c),
-      [&](ImVec2) { ResultsPanel::draw_summary(*this); }, true);
-  child(
-      "convergence", ImVec2(origin.x + results_w + gap, row_c_y),
-      ImVec2(size.x - results_w - gap, row_c),
-      [&](ImVec2 area) { ResultsPanel::draw_convergence(*this, area); }, false);
+  const bool side_by_side = ResultsPanel::width_needed(*this) + gap + min_cell <= size.x;
+  const float shown_results_w =
+      side_by_side ? std::max(results_w,
+                              std::min(ResultsPanel::width_needed(*this), size.x - gap - min_cell))
+                   : size.x;
+  if (side_by_side) {
+    child(
+        "results", ImVec2(origin.x, row_c_y), ImVec2(shown_results_w, row_c),
+        [&](ImVec2) { ResultsPanel::draw_summary(*this); }, true);
+    child(
+        "convergence", ImVec2(origin.x + shown_results_w + gap, row_c_y),
+        ImVec2(size.x - shown_results_w - gap, row_c),
+        [&](ImVec2 area) { ResultsPanel::draw_convergence(*this, area); }, false);
+  } else {
+    child(
+        "results", ImVec2(origin.x, row_c_y), ImVec2(size.x, row_c),
+        [&](ImVec2) {
+          if (!ImGui::BeginTabBar("result_tabs")) return;
+          const bool result = ImGui::BeginTabItem("Result");
+          name_item("tab:Result");
+          if (result) {
+            ResultsPanel::draw_summary(*this);
+            ImGui::EndTabItem();
+          }
+          const bool convergence = ImGui::BeginTabItem("Convergence");
+          name_item("tab:Convergence");
+          if (convergence) {
+            ResultsPanel::draw_convergence(*this, ImGui::GetContentRegionAvail());
+            ImGui::EndTabItem();
+          }
+          ImGui::EndTabBar();
+        },
+        true);
+  }
 
   // The splitters, in the gaps; a double click puts one back where it started.
   const ViewSettings::Layout defaults;
@@ -383,13 +434,16 @@ void Workbench::draw_right_panels(ImVec2 origin, ImVec2 size, float gap) {
   if (ImGui::IsItemHovered() && ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) {
     layout.robot = defaults.robot;
   }
-  f = results_f;
-  if (splitter("splitter:results", ImVec2(origin.x + results_w, row_c_y), ImVec2(gap, row_c), true,
-               f, size.x, px(330) / size.x, 1.0 - (gap + min_cell) / size.x)) {
-    layout.results = f;
-  }
-  if (ImGui::IsItemHovered() && ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) {
-    layout.results = defaults.results;
+  if (side_by_side) {
+    f = shown_results_w / size.x;
+    if (splitter("splitter:results", ImVec2(origin.x + shown_results_w, row_c_y),
+                 ImVec2(gap, row_c), true, f, size.x, ResultsPanel::width_needed(*this) / size.x,
+                 1.0 - (gap + min_cell) / size.x)) {
+      layout.results = f;
+    }
+    if (ImGui::IsItemHovered() && ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) {
+      layout.results = defaults.results;
+    }
   }
 }
 

@@ -81,7 +81,9 @@ inline constexpr ImU32 kBadColour = IM_COL32(200, 40, 40, 255);
 ImU32 error_colour(double error);
 void draw_verdict(const ViewModel& view, AngleUnit unit);
 enum class TableLayout { kRows, kColumns };
+// kColumns sizes each column to its widest cell; terminal_table_width is the width that needs.
 void draw_terminal_state(const ViewModel& view, AngleUnit unit, TableLayout layout);
+float terminal_table_width(const ViewModel& view, AngleUnit unit);
 
 // The instant a state shows, clamped to the motion.
 double shown_time(const ViewModel& view, const DashboardState& state);

@@ -25,7 +25,9 @@ constexpr std::array<ImU32, kInputDim> kInputColours = {ui::kBendColour, ui::kFr
 }  // namespace
 
 void ControlsPanel::draw_tab(Workbench& wb, Fields& fields) {
+  ImGui::PushTextWrapPos(0.0f);
   ImGui::TextColored(kMuted, "Control parametrisation (paper Sec. III)");
+  ImGui::PopTextWrapPos();
   fields.rows(wb, "controls.");
   ImGui::Separator();
   const ControlsConfig& c = wb.session().controls;

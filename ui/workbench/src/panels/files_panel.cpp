@@ -7,6 +7,7 @@
 #include <system_error>
 #include <vector>
 
+#include "felis/ui/dashboard.hpp"
 #include "felis/ui/renderer.hpp"
 #include "felis/workbench/panels.hpp"
 #include "felis/workbench/workbench.hpp"
@@ -58,7 +59,10 @@ void FilesPanel::draw_toolbar(Workbench& wb, float height) {
   if (const std::string& status = wb.status(); !status.empty()) {
     ImGui::SameLine(0, wb.px(18));
     const bool failed = status.starts_with("could not");
-    ImGui::TextColored(failed ? kBad : kMuted, "%s", status.c_str());
+    // As much as the toolbar has room for; all of it when hovered.
+    const std::string shown = ui::fit_text(status, ImGui::GetContentRegionAvail().x);
+    ImGui::TextColored(failed ? kBad : kMuted, "%s", shown.c_str());
+    if (shown != status && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", status.c_str());
   }
   ImGui::EndGroup();
   ImGui::SetCursorPosY(ImGui::GetCursorStartPos().y + height);
@@ -100,8 +104,12 @@ void FilesPanel::draw_popups(Workbench& wb) {
     std::snprintf(buffer, sizeof(buffer), "%s", path_buffer_.c_str());
     ImGui::SetNextItemWidth(wb.px(520));
     if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
-    const bool enter =
-        ImGui::InputText("##path", buffer, sizeof(buffer), ImGuiInputTextFlags_EnterReturnsTrue);
+    // A framed box with a hint: an empty one on the popup's background was invisible.
+    ImGui::PushStyleVar(ImGuiStyleVar_FrameBorderSize, 1.0f);
+    const bool enter = ImGui::InputTextWithHint(
+        "##path", saves ? "a file name such as sessions/mine.json" : "a session file (.json)",
+        buffer, sizeof(buffer), ImGuiInputTextFlags_EnterReturnsTrue);
+    ImGui::PopStyleVar();
     path_buffer_ = buffer;
     wb.name_item("path");
     if (!saves && !wb.recent_files().paths().empty()) {

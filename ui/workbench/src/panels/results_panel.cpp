@@ -14,21 +14,38 @@
 namespace felis::workbench {
 
 void ResultsPanel::draw_summary(Workbench& wb) {
-  const Evaluation& e = wb.view_model().evaluation;
+  const ui::ViewModel& view = wb.view_model();
+  const Evaluation& e = view.evaluation;
   ImGui::PushFont(wb.renderer().fonts().heading);
   ImGui::Text("J = %.5g", e.cost);
   ImGui::PopFont();
+  // The pieces flow: each on the line before when it fits there (a narrow panel stacks them).
   ImGui::SameLine(0, wb.px(16));
   ImGui::AlignTextToFramePadding();
-  ui::draw_verdict(wb.view_model(), wb.view().angle_unit);
+  ImGui::PushTextWrapPos(0.0f);
+  ui::draw_verdict(view, wb.view().angle_unit);
+  ImGui::PopTextWrapPos();
   const double terminal = wb.session().problem.penalty * e.terminal_error.squaredNorm();
-  ImGui::Text("energy ∫u·u dt = %.5g   τ‖x(T) − x_f‖² = %.5g", e.energy, terminal);
-  if (wb.view_model().reference_cost > 0.0) {
-    ImGui::SameLine();
-    ImGui::TextColored(kMuted, "  (paper: J = %.2f)", wb.view_model().reference_cost);
+  char text[128];
+  std::snprintf(text, sizeof text, "energy ∫u·u dt = %.5g", e.energy);
+  ImGui::TextUnformatted(text);
+  std::snprintf(text, sizeof text, "τ‖x(T) − x_f‖² = %.5g", terminal);
+  same_line_if_fits(ImGui::CalcTextSize(text).x);
+  ImGui::TextUnformatted(text);
+  if (view.reference_cost > 0.0) {
+    std::snprintf(text, sizeof text, "(paper: J = %.2f)", view.reference_cost);
+    same_line_if_fits(ImGui::CalcTextSize(text).x);
+    ImGui::TextColored(kMuted, "%s", text);
   }
-  ui::draw_terminal_state(wb.view_model(), wb.view().angle_unit, ui::TableLayout::kColumns);
+  ui::draw_terminal_state(view, wb.view().angle_unit, ui::TableLayout::kColumns);
+  ImGui::PushTextWrapPos(0.0f);
   ImGui::TextColored(kMuted, "error = x(T) − x_f per component; green < 0.05, red ≥ 0.3");
+  ImGui::PopTextWrapPos();
+}
+
+float ResultsPanel::width_needed(Workbench& wb) {
+  return ui::terminal_table_width(wb.view_model(), wb.view().angle_unit) + 2.0f * wb.px(6) +
+         2.0f;  // the panel's padding and border
 }
 
 void ResultsPanel::draw_figure(Workbench& wb, int which, ImVec2 size) {

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 
 #include "felis/polish_session.hpp"
@@ -11,18 +12,37 @@
 
 namespace felis::workbench {
 
+namespace {
+
+// The width of each of n buttons side by side across the panel.
+float button_width(int n) {
+  const float spacing = ImGui::GetStyle().ItemSpacing.x;
+  return std::floor((ImGui::GetContentRegionAvail().x - static_cast<float>(n - 1) * spacing) /
+                    static_cast<float>(n));
+}
+
+// How many of these buttons go to a row: all, half or one, the most at which every label fits.
+template <std::size_t N>
+int columns_for(const char* const (&labels)[N]) {
+  float widest = 0.0f;
+  for (const char* label : labels) widest = std::max(widest, ImGui::CalcTextSize(label).x);
+  widest += 2.0f * ImGui::GetStyle().FramePadding.x;
+  for (int n = static_cast<int>(N); n > 1; n = n / 2) {
+    if (button_width(n) >= widest) return n;
+  }
+  return 1;
+}
+
+// Before the button at index (from 0) in rows of per_row: on the same line unless a row starts.
+void next_in_row(int index, int per_row) {
+  if (index % per_row != 0) ImGui::SameLine();
+}
+
+}  // namespace
+
 void RunPanel::draw(Workbench& wb, Fields& fields) {
   const RunSnapshot& run = wb.run();
   const int iterations = wb.session().optimizer.iterations;
-  if (!run.has_run()) {
-    ImGui::PushTextWrapPos(0.0f);
-    ImGui::TextColored(kMuted,
-                       "Start here: Optimise runs the particle swarm (paper Sec. IV) for %d "
-                       "iterations and shows the best motion live. Then drag the knots on the "
-                       "torque plot, or change the settings below and continue.",
-                       iterations);
-    ImGui::PopTextWrapPos();
-  }
   ImGui::PushStyleColor(ImGuiCol_Button, IM_COL32(40, 130, 70, 255));
   ImGui::PushStyleColor(ImGuiCol_ButtonHovered, IM_COL32(50, 155, 85, 255));
   ImGui::PushStyleColor(ImGuiCol_ButtonActive, IM_COL32(30, 105, 55, 255));
@@ -35,28 +55,32 @@ void RunPanel::draw(Workbench& wb, Fields& fields) {
   }
   ImGui::PopStyleColor(4);
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", optimise_tip.c_str());
-  const float w = (ImGui::GetContentRegionAvail().x - 3 * ImGui::GetStyle().ItemSpacing.x) / 4;
+  // The buttons in rows of equal width: as many to a row as their labels fit (4, 2 or 1).
+  const char* const steps[] = {"Step 1", "Step 10", "Continue", "Stop"};
+  int per_row = columns_for(steps);
+  float w = button_width(per_row);
   if (wb.button("Step 1", ImVec2(w, 0))) wb.send(RunCommandKind::kStep, 1);
-  ImGui::SameLine();
+  next_in_row(1, per_row);
   if (wb.button("Step 10", ImVec2(w, 0))) wb.send(RunCommandKind::kStep, 10);
-  ImGui::SameLine();
+  next_in_row(2, per_row);
   if (wb.button("Continue", ImVec2(w, 0))) wb.send(RunCommandKind::kStep, iterations);
   if (ImGui::IsItemHovered()) {
     ImGui::SetTooltip("%d more iterations of the current swarm", iterations);
   }
-  ImGui::SameLine();
+  next_in_row(3, per_row);
   if (wb.button("Stop", ImVec2(w, 0), run.running)) wb.send(RunCommandKind::kStop);
   if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) {
     ImGui::SetTooltip("Stop after the iteration in progress (Esc)");
   }
-  const float half = (ImGui::GetContentRegionAvail().x - ImGui::GetStyle().ItemSpacing.x) / 2;
-  if (wb.button("Reset swarm", ImVec2(half, 0), run.has_run()))
-    wb.send(RunCommandKind::kResetSwarm);
+  const char* const swarm[] = {"Reset swarm", "Seed swarm from knots"};
+  per_row = columns_for(swarm);
+  w = button_width(per_row);
+  if (wb.button("Reset swarm", ImVec2(w, 0), run.has_run())) wb.send(RunCommandKind::kResetSwarm);
   if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) {
     ImGui::SetTooltip("Discard the swarm and its history; the knots stay");
   }
-  ImGui::SameLine();
-  if (wb.button("Seed swarm from knots", ImVec2(half, 0))) wb.send(RunCommandKind::kSeedFromKnots);
+  next_in_row(1, per_row);
+  if (wb.button("Seed swarm from knots", ImVec2(w, 0))) wb.send(RunCommandKind::kSeedFromKnots);
   if (ImGui::IsItemHovered()) {
     ImGui::SetTooltip("A new swarm with particle 0 at the current knots (warm start)");
   }
@@ -65,6 +89,10 @@ void RunPanel::draw(Workbench& wb, Fields& fields) {
   const float fraction =
       run.goal > 0 ? static_cast<float>(run.done) / static_cast<float>(run.goal) : 0.0f;
   ImGui::ProgressBar(fraction, ImVec2(-FLT_MIN, 0), progress_text(run).c_str());
+  // The statistics, or before the first run what to do: in a space of at least four lines, so
+  // that the settings below stay where they are when the first run starts.
+  const float status_top = ImGui::GetCursorPosY();
+  ImGui::PushTextWrapPos(0.0f);  // a narrow panel wraps the statistics
   if (run.has_run()) {
     ImGui::Text("iteration %d   best J = %.5g", run.iteration(), run.best_cost());
     std::int64_t evaluations = run.swarm() ? run.swarm()->evaluations : 0;
@@ -82,7 +110,16 @@ void RunPanel::draw(Workbench& wb, Fields& fields) {
                          p.rounds, p.status.empty() ? "" : ", ", p.status.c_str());
     }
   } else {
-    ImGui::TextColored(kMuted, "no run yet");
+    ImGui::TextColored(kMuted,
+                       "No run yet. Optimise runs the particle swarm (paper Sec. IV) for %d "
+                       "iterations; then drag the knots on the torque plot, or change the "
+                       "settings below and continue.",
+                       iterations);
+  }
+  ImGui::PopTextWrapPos();
+  const float reserved = 4.0f * ImGui::GetTextLineHeightWithSpacing();
+  if (const float used = ImGui::GetCursorPosY() - status_top; used < reserved) {
+    ImGui::Dummy(ImVec2(1.0f, reserved - used - ImGui::GetStyle().ItemSpacing.y));
   }
   if (!run.restart_reason.empty()) {
     ImGui::PushTextWrapPos(0.0f);

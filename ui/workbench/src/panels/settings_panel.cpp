@@ -32,7 +32,9 @@ std::string parameter_text(const Parameter& p, const ParameterValue& value) {
 }  // namespace
 
 void ModelPanel::draw(Workbench& wb, Fields& fields) {
+  ImGui::PushTextWrapPos(0.0f);
   ImGui::TextColored(kMuted, "Model (paper Sec. V.A) and problem (eq. 9, Table I)");
+  ImGui::PopTextWrapPos();
   fields.rows(wb, "model.");
   fields.rows(wb, "problem.", {"problem.x0.", "problem.xf."});
   ImGui::PushTextWrapPos(0.0f);
@@ -73,7 +75,11 @@ void Fields::parameter(Workbench& wb, const Parameter& p, const char* label) {
     case ParameterType::kChoice: {
       const std::string current = std::get<std::string>(value);
       for (std::size_t i = 0; i < p.choices.size(); ++i) {
-        if (i > 0) ImGui::SameLine();
+        // The next choice on the same line when it fits there, else on the next.
+        if (i > 0) {
+          same_line_if_fits(ImGui::GetFrameHeight() + ImGui::GetStyle().ItemInnerSpacing.x +
+                            ImGui::CalcTextSize(p.choices[i].c_str()).x);
+        }
         if (ImGui::RadioButton(p.choices[i].c_str(), current == p.choices[i])) {
           wb.set_parameter(p, p.choices[i]);
         }
@@ -161,10 +167,8 @@ void Fields::draw_error(Workbench& wb, ImVec2 field_max) {
 }
 
 void Fields::rows(Workbench& wb, const std::string& prefix, const std::vector<std::string>& skip) {
-  const ImGuiTableFlags flags = ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_RowBg;
-  if (!ImGui::BeginTable(("rows_" + prefix).c_str(), 2, flags)) return;
-  ImGui::TableSetupColumn("name", ImGuiTableColumnFlags_WidthStretch, 0.36f);
-  ImGui::TableSetupColumn("value", ImGuiTableColumnFlags_WidthStretch, 0.64f);
+  // The settings shown, with their row labels ("inertia", "init_low [N·m]").
+  std::vector<std::pair<const Parameter*, std::string>> shown;
   for (const Parameter& p : parameters()) {
     if (!p.key.starts_with(prefix)) continue;
     if (std::any_of(skip.begin(), skip.end(),
@@ -183,19 +187,33 @@ void Fields::rows(Workbench& wb, const std::string& prefix, const std::vector<st
         wb.session().controls.basis != BasisKind::kSpline) {
       continue;
     }
+    std::string name = p.key.substr(prefix.size());
+    if (name.starts_with("pso.")) name = name.substr(4);
+    if (!p.unit.empty()) name += " [" + p.unit + "]";
+    shown.emplace_back(&p, std::move(name));
+  }
+  // The names' column is as wide as its widest name, up to 55 % of the panel (a longer name is
+  // shortened, in full when hovered); the values take the rest.
+  float widest = 0.0f;
+  for (const auto& [p, name] : shown)
+    widest = std::max(widest, ImGui::CalcTextSize(name.c_str()).x);
+  const float name_w = std::min(widest + ImGui::GetStyle().CellPadding.x * 2.0f,
+                                std::floor(ImGui::GetContentRegionAvail().x * 0.55f));
+  const ImGuiTableFlags flags = ImGuiTableFlags_SizingFixedFit | ImGuiTableFlags_RowBg;
+  if (!ImGui::BeginTable(("rows_" + prefix).c_str(), 2, flags)) return;
+  ImGui::TableSetupColumn("name", ImGuiTableColumnFlags_WidthFixed, name_w);
+  ImGui::TableSetupColumn("value", ImGuiTableColumnFlags_WidthStretch);
+  for (const auto& [p, name] : shown) {
     ImGui::TableNextRow();
     ImGui::TableNextColumn();
     ImGui::AlignTextToFramePadding();
-    std::string short_name = p.key.substr(prefix.size());
-    if (short_name.starts_with("pso.")) short_name = short_name.substr(4);
-    if (p.unit.empty()) {
-      ImGui::TextUnformatted(short_name.c_str());
-    } else {
-      ImGui::Text("%s [%s]", short_name.c_str(), p.unit.c_str());
+    const std::string fitted = ui::fit_text(name, ImGui::GetContentRegionAvail().x);
+    ImGui::TextUnformatted(fitted.c_str());
+    if (ImGui::IsItemHovered()) {
+      ImGui::SetTooltip("%s\n%s", name.c_str(), p->tooltip.c_str());
     }
-    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", p.tooltip.c_str());
     ImGui::TableNextColumn();
-    parameter(wb, p, "##value");
+    parameter(wb, *p, "##value");
   }
   ImGui::EndTable();
 }

@@ -52,9 +52,10 @@ void ViewPanel::draw(Workbench& wb, ImVec2 size) {
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("Play or pause the motion (Space)");
   ImGui::SameLine();
   float t = static_cast<float>(ui::shown_time(wb.view_model(), wb.dashboard()));
-  const float loop_w =
-      ImGui::CalcTextSize("Loop").x + ImGui::GetFrameHeight() + 2 * style.ItemSpacing.x;
-  ImGui::SetNextItemWidth(std::max(wb.px(60), size.x - wb.px(60) - loop_w - wb.px(12)));
+  // The scrubber takes the room between Play and Loop.
+  const float loop_w = ImGui::GetFrameHeight() + style.ItemInnerSpacing.x +
+                       ImGui::CalcTextSize("Loop").x + style.ItemSpacing.x + wb.px(6);
+  ImGui::SetNextItemWidth(std::max(wb.px(60), ImGui::GetContentRegionAvail().x - loop_w));
   if (ImGui::SliderFloat("##time", &t, 0.0f, static_cast<float>(wb.view_model().end_time()),
                          "t = %.2f s")) {
     wb.view().time = t;
@@ -67,18 +68,43 @@ void ViewPanel::draw(Workbench& wb, ImVec2 size) {
   ImGui::Checkbox("Loop", &wb.view().loop);
   wb.name_item("Loop");
 
+  // Speed is dragged or typed (a field without a handle over its text), then the camera presets,
+  // or one "view" menu of them when the panel is too narrow for the buttons.
   ImGui::SetCursorPosX(wb.px(6));
   float speed = static_cast<float>(wb.view().speed);
-  ImGui::SetNextItemWidth(wb.px(120));
-  if (ImGui::SliderFloat("##speed", &speed, 0.1f, 4.0f, "speed %.2f×",
-                         ImGuiSliderFlags_Logarithmic)) {
+  ImGui::SetNextItemWidth(wb.px(110));
+  if (ImGui::DragFloat("##speed", &speed, 0.01f, 0.1f, 4.0f, "speed %.2f×",
+                       ImGuiSliderFlags_Logarithmic | ImGuiSliderFlags_AlwaysClamp)) {
     wb.view().speed = speed;
   }
   wb.name_item("speed");
-  for (ui::CameraPreset preset : {ui::CameraPreset::kThreeQuarter, ui::CameraPreset::kSide,
-                                  ui::CameraPreset::kFront, ui::CameraPreset::kTop}) {
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("Motion seconds per second: drag, or double-click and type");
+  constexpr ui::CameraPreset kPresets[] = {ui::CameraPreset::kThreeQuarter, ui::CameraPreset::kSide,
+                                           ui::CameraPreset::kFront, ui::CameraPreset::kTop};
+  float buttons_w = 0.0f;
+  for (ui::CameraPreset preset : kPresets) {
+    buttons_w += ImGui::CalcTextSize(ui::to_string(preset)).x + 2 * style.FramePadding.x +
+                 style.ItemSpacing.x;
+  }
+  const float right_room = ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x -
+                           ImGui::GetItemRectMax().x - wb.px(6);
+  if (buttons_w <= right_room) {
+    for (ui::CameraPreset preset : kPresets) {
+      ImGui::SameLine();
+      if (wb.button(ui::to_string(preset))) camera = ui::camera_preset(preset);
+    }
+  } else {
     ImGui::SameLine();
-    if (wb.button(ui::to_string(preset))) camera = ui::camera_preset(preset);
+    if (wb.button("view ▾")) ImGui::OpenPopup("camera_presets");
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("Camera presets (three-quarter resets the view)");
+    if (ImGui::BeginPopup("camera_presets")) {
+      for (ui::CameraPreset preset : kPresets) {
+        if (ImGui::Selectable(ui::to_string(preset))) camera = ui::camera_preset(preset);
+        wb.name_item(ui::to_string(preset));
+      }
+      ImGui::EndPopup();
+    }
   }
 }
 

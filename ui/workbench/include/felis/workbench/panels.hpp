@@ -93,6 +93,7 @@ struct ViewPanel {
 // (results_panel.cpp).
 struct ResultsPanel {
   static void draw_summary(Workbench& wb);
+  [[nodiscard]] static float width_needed(Workbench& wb);          // for the terminal table
   static void draw_figure(Workbench& wb, int which, ImVec2 size);  // 0 angles, 1 Euler, 2 rates
   static void draw_convergence(Workbench& wb, ImVec2 size);
 };

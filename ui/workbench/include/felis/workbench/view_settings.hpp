@@ -21,14 +21,25 @@ class WidgetRegistry {
  public:
   struct Rect {
     ImVec2 min, max;
+    // Where it could be seen: the clip rectangle it was drawn in (its panel, table cell or
+    // window), whether that region scrolls vertically, and the width its label needs inside it
+    // (0: no label to fit, e.g. a text field).
+    ImVec2 clip_min = ImVec2(-1e30f, -1e30f), clip_max = ImVec2(1e30f, 1e30f);
+    bool scrolls = false;
+    float label_width = 0.0f;
     [[nodiscard]] ImVec2 centre() const { return ImVec2((min.x + max.x) / 2, (min.y + max.y) / 2); }
+    // It lies inside its clip rectangle (vertically too unless its region scrolls) and its label
+    // fits in it: nothing of it is cut off.
+    [[nodiscard]] bool fits(float tolerance = 1.0f) const;
   };
   void clear() { rects_.clear(); }
   void add(const std::string& name, ImVec2 min, ImVec2 max) { rects_[name] = Rect{min, max}; }
-  // The last item ImGui drew, when visible.
-  void add_last_item(const std::string& name);
+  // The last item ImGui drew, when visible, with its clip rectangle; label_width as in Rect.
+  void add_last_item(const std::string& name, float label_width = 0.0f);
   [[nodiscard]] const Rect* find(const std::string& name) const;
   [[nodiscard]] std::vector<std::string> names(const std::string& prefix) const;
+  // The names of the items that do not fit (Rect::fits).
+  [[nodiscard]] std::vector<std::string> cut_off() const;
 
  private:
   std::map<std::string, Rect> rects_;
@@ -86,6 +97,10 @@ std::string progress_text(const RunSnapshot& run);
 
 // value rounded to a multiple of step (1, 2 or 5 × 10^k), as close to decimal as doubles allow.
 double snap_to_step(double value, double step);
+
+// Places the next item of this width on the same line as the last one when it fits there before
+// the region's right edge (its clip rectangle), and on the next line otherwise: rows that flow.
+void same_line_if_fits(float width);
 
 // The panels' text colours, readable on the light theme.
 inline const ImVec4 kGood(0.10f, 0.52f, 0.22f, 1.0f);

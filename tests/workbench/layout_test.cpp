@@ -1,0 +1,137 @@
+// The workbench's layout (issue 12, defect 10): at the minimum window, the default window and a
+// large one at UI scale 1.5, on every tab, scrolled from top to bottom, with a run's result and
+// with the file prompts open, no widget and no text is cut off. Checked from ImGui's own item
+// rectangles (each named widget inside its clip rectangle, its label inside its frame) and from the
+// frame's glyph quads (none reaching past its clip rectangle).
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "felis/ui/text_fit.hpp"
+#include "fixture.hpp"
+
+namespace felis::workbench {
+namespace {
+
+struct LayoutCase {
+  int width;
+  int height;
+  double scale;
+};
+
+std::string describe(const Workbench& bench, const std::vector<ui::ClippedText>& glyphs) {
+  std::ostringstream out;
+  for (const std::string& name : bench.widgets().cut_off()) {
+    const WidgetRegistry::Rect& r = *bench.widgets().find(name);
+    out << "  widget " << name << " [" << r.min.x << ", " << r.min.y << " – " << r.max.x << ", "
+        << r.max.y << "] in [" << r.clip_min.x << ", " << r.clip_min.y << " – " << r.clip_max.x
+        << ", " << r.clip_max.y << "], label " << r.label_width << " px\n";
+  }
+  for (const ui::ClippedText& g : glyphs) {
+    out << "  text in " << g.window << " at (" << g.min.x << ", " << g.min.y << ") – (" << g.max.x
+        << ", " << g.max.y << ") past [" << g.clip_min.x << ", " << g.clip_min.y << " – "
+        << g.clip_max.x << ", " << g.clip_max.y << "]\n";
+  }
+  return out.str();
+}
+
+class LayoutTest : public ::testing::TestWithParam<LayoutCase> {
+ protected:
+  void SetUp() override {
+    ui::RendererOptions options;
+    options.backend.kind = ui::BackendKind::kHeadless;
+    options.backend.width = GetParam().width;
+    options.backend.height = GetParam().height;
+    renderer = std::make_unique<ui::Renderer>(options);
+    WorkbenchOptions wb;
+    wb.presets_dir = testing::source_dir() / "sessions";
+    bench = std::make_unique<Workbench>(*renderer, wb);
+    Session session = load_session(testing::source_dir() / "sessions" / "paper.json");
+    session.optimizer.iterations = 4;
+    session.optimizer.pso.particles = 8;
+    bench->open(std::move(session), {});
+    bench->set_scale(GetParam().scale);
+  }
+  void TearDown() override {
+    bench.reset();
+    renderer.reset();
+  }
+
+  // One frame; what it drew must all fit (the left panel's tab body scrolls: text may be cut at
+  // its top and bottom there, never at its sides).
+  void expect_frame_fits(const std::string& where, const std::function<void(ImGuiIO&)>& feed = {}) {
+    bench->frame(feed);
+    const auto glyphs = ui::clipped_text(*ImGui::GetDrawData(), {"tab_body"});
+    const std::vector<std::string> cut = bench->widgets().cut_off();
+    EXPECT_TRUE(cut.empty() && glyphs.empty())
+        << GetParam().width << "x" << GetParam().height << " at scale " << GetParam().scale << ", "
+        << where << ":\n"
+        << describe(*bench, glyphs);
+    bench->end_frame();
+  }
+
+  std::unique_ptr<ui::Renderer> renderer;
+  std::unique_ptr<Workbench> bench;
+};
+
+TEST_P(LayoutTest, EveryWidgetAndTextFitsOnEveryTabAndPrompt) {
+  testing::input(*bench, {});
+  testing::click(*bench, "Optimise");
+  bench->runner().wait_idle(60.0);
+  bench->take_up_run_now();
+  testing::input(*bench, {});
+  ASSERT_TRUE(bench->run().has_run());
+
+  for (Tab tab : kTabs) {
+    const std::string label = std::string("tab:") + tab_label(tab);
+    testing::input(*bench, {});
+    testing::click(*bench, label);
+    expect_frame_fits(label);
+    // Down the tab's rows: every row shows once.
+    const ImVec2 over = testing::centre_of(*bench, label);
+    for (int k = 0; k < 12; ++k) {
+      expect_frame_fits(label + ", scrolled " + std::to_string(k + 1) + " times", [&](ImGuiIO& io) {
+        io.MousePos = ImVec2(over.x, over.y + 120.0f);
+        io.MouseWheel = -3.0f;
+      });
+    }
+  }
+  // The prompts: Open (with the recent list), and the unsaved-changes question on quit.
+  testing::press(*bench, 'O', true);
+  expect_frame_fits("the Open prompt");
+  testing::press(*bench, keys::kEscape);
+  testing::input(*bench, {});
+  ASSERT_TRUE(bench->modified());
+  EXPECT_FALSE(bench->request_quit());
+  testing::input(*bench, {});
+  expect_frame_fits("the unsaved-changes prompt");
+}
+
+// The Run tab's settings stay where they are when the first run starts (they jumped up 64 px
+// when the hint above the buttons went away), at every size.
+TEST_P(LayoutTest, TheFirstRunMovesNoRowOfTheRunTab) {
+  testing::input(*bench, {});
+  const WidgetRegistry::Rect before = *bench->widgets().find("param:optimizer.iterations");
+  const WidgetRegistry::Rect stop_before = *bench->widgets().find("Stop");
+  testing::click(*bench, "Optimise");
+  bench->runner().wait_idle(60.0);
+  bench->take_up_run_now();
+  testing::input(*bench, {});
+  ASSERT_TRUE(bench->run().has_run());
+  const WidgetRegistry::Rect* after = bench->widgets().find("param:optimizer.iterations");
+  ASSERT_NE(after, nullptr);
+  EXPECT_EQ(after->min.y, before.min.y);
+  EXPECT_EQ(bench->widgets().find("Stop")->min.y, stop_before.min.y);
+}
+
+INSTANTIATE_TEST_SUITE_P(Sizes, LayoutTest,
+                         ::testing::Values(LayoutCase{800, 600, 1.0}, LayoutCase{1280, 800, 1.0},
+                                           LayoutCase{1920, 1080, 1.5}),
+                         [](const ::testing::TestParamInfo<LayoutCase>& param_info) {
+                           return std::to_string(param_info.param.width) + "x" +
+                                  std::to_string(param_info.param.height) + "_scale" +
+                                  std::to_string(static_cast<int>(param_info.param.scale * 100));
+                         });
+
+}  // namespace
+}  // namespace felis::workbench
