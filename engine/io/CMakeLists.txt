@@ -7,3 +7,11 @@ add_library(felis_io
 )
 target_include_directories(felis_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_options(felis_io PRIVATE ${FELIS_WARNINGS})
+
+# felis_png_text: a text chunk inside a PNG (the session a picture carries). Plain C++ and zlib,
+# kept out of felis_io so that reading and writing files needs no compression library.
+find_package(ZLIB REQUIRED)
+add_library(felis_png_text src/png_text.cpp)
+target_include_directories(felis_png_text PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(felis_png_text PUBLIC felis_io PRIVATE ZLIB::ZLIB)
+target_compile_options(felis_png_text PRIVATE ${FELIS_WARNINGS})
