@@ -30,7 +30,7 @@ add_library(felis_ui
 )
 target_include_directories(felis_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(felis_ui PUBLIC felis_engine felis_io PkgConfig::IMGUI
-                               PRIVATE PkgConfig::OSMESA PkgConfig::GLFW)
+                               PRIVATE felis_png_text PkgConfig::OSMESA PkgConfig::GLFW)
 target_compile_options(felis_ui PRIVATE ${FELIS_WARNINGS})
 # Third-party source: ImGui's backend is compiled as shipped, with its own warning level.
 # Its loader (imgui_impl_opengl3_loader.h, 1.86) declares `GL3WglProc ptr[53]` in a union whose

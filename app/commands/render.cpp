@@ -1,5 +1,6 @@
 // `felis render`: a session's result drawn headless (or in a window) to a PNG — the dashboard, the
-// 3D robot or one of the paper's figures — or animated to PNG frames, a GIF or an MP4.
+// 3D robot or one of the paper's figures — or animated to PNG frames, a GIF or an MP4. Every PNG
+// carries the session it shows (felis/ui/snapshot.hpp), so it opens again as that session.
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -77,7 +78,10 @@ void apply_session_ui(const Session& session, const std::string& source,
 
 void run_render(const RenderOptions& options, Context& context) {
   Session session = load_session(options.session_path);
-  apply_settings(session, options.settings, true);  // rendering writes no session
+  apply_settings(session, options.settings, true);  // rendering writes no session file
+  // The PNG carries the session it shows: as loaded, with --set applied (--time, --view, --camera
+  // and --angles choose this picture only and leave its "ui" object as it was).
+  const std::string session_text = dump_session(session);
   const auto [width, height] = parse_size(options.size);
 
   ui::SnapshotOptions snapshot;
@@ -204,7 +208,7 @@ void run_render(const RenderOptions& options, Context& context) {
   }
 
   if (!options.animate) {
-    ui::write_png(out, ui::render_snapshot(*renderer, view, snapshot), inputs);
+    ui::write_png(out, ui::render_snapshot(*renderer, view, snapshot), inputs, session_text);
     *context.out << format("wrote %s (%dx%d, %s view)\n", out.c_str(), width, height,
                            ui::to_string(snapshot.view));
     return;
@@ -212,6 +216,7 @@ void run_render(const RenderOptions& options, Context& context) {
   ui::AnimationOptions animation;
   animation.fps = options.fps;
   animation.snapshot = snapshot;
+  animation.session = session_text;  // in each PNG frame
   const int total = ui::animation_frame_count(view.end_time(), options.fps);
   int last_decile = -1;
   // Ctrl-C or SIGTERM stops between frames: the temporary file or folder is removed, ffmpeg ends
@@ -244,7 +249,9 @@ void add_render_command(CLI::App& app, Context& context) {
   auto options = std::make_shared<RenderOptions>();
   CLI::App* command = app.add_subcommand(
       "render", "Render a session's result to a PNG (dashboard, robot, figures) or an animation");
-  command->add_option("SESSION", options->session_path, "Session file (JSON)")->required();
+  command
+      ->add_option("SESSION", options->session_path, "Session file (JSON, or a PNG carrying one)")
+      ->required();
   command
       ->add_option("-o,--output", options->output,
                    "OUT.png; with --animate a folder of PNG frames, OUT.gif or OUT.mp4")

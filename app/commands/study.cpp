@@ -94,10 +94,11 @@ double median(std::vector<double> values) {
 }
 
 #if FELIS_WITH_UI
-void write_plot_png(const ui::PlotSpec& spec, const std::filesystem::path& path);
+void write_plot_png(const ui::PlotSpec& spec, const std::filesystem::path& path,
+                    const Session& base);
 
 void write_seeds_plot(const std::vector<SeedResult>& results, const std::string& method,
-                      bool with_pso, bool table_one, const std::filesystem::path& path) {
+                      bool with_pso, const Session& base, const std::filesystem::path& path) {
   ui::PlotSpec spec;
   spec.title = "J per seed: " + method;
   spec.x_label = "seed";
@@ -113,12 +114,17 @@ void write_seeds_plot(const std::vector<SeedResult>& results, const std::string&
   }
   if (with_pso && method != "pso") spec.series.push_back(pso);
   spec.series.push_back(best);
-  if (table_one) spec.targets.push_back({kPaperCost, "paper 64.81", IM_COL32(90, 90, 90, 255)});
-  write_plot_png(spec, path);
+  if (is_table_one(base)) {
+    spec.targets.push_back({kPaperCost, "paper 64.81", IM_COL32(90, 90, 90, 255)});
+  }
+  write_plot_png(spec, path, base);
 }
 
-// One plot, full frame, on the headless renderer, written as PNG.
-void write_plot_png(const ui::PlotSpec& spec, const std::filesystem::path& path) {
+// One plot, full frame, on the headless renderer, written as PNG. The figure is a study's, not a
+// session's, but it carries the study's base session (the points' settings before each point's
+// own change: what --emit-jobs writes as base.json), so the figure opens as where the study began.
+void write_plot_png(const ui::PlotSpec& spec, const std::filesystem::path& path,
+                    const Session& base) {
   ui::RendererOptions options;
   options.backend.kind = ui::BackendKind::kHeadless;
   options.backend.width = 900;
@@ -140,7 +146,7 @@ void write_plot_png(const ui::PlotSpec& spec, const std::filesystem::path& path)
     image = renderer.read_pixels();
     renderer.end_frame();
   }
-  ui::write_png(path, image);
+  ui::write_png(path, image, {}, dump_session(base));
 }
 #endif
 
@@ -551,7 +557,7 @@ void report_seeds(const std::vector<SeedResult>& results, const Session& base,
   stats("time [s]", &SeedResult::seconds);
   if (is_table_one(base)) out << format("  (paper: J = %.2f from one run)\n", kPaperCost);
 #if FELIS_WITH_UI
-  write_seeds_plot(results, to_string(method), with_pso, is_table_one(base), dir / "seeds.png");
+  write_seeds_plot(results, to_string(method), with_pso, base, dir / "seeds.png");
   out << "wrote " << (dir / "seeds.png").string() << '\n';
 #else
   out << "(no plot: this felis was built without the UI)\n";
@@ -715,7 +721,7 @@ void report_penalty(const std::vector<PenaltyPoint>& points, const Session& sess
   spec.series.push_back(soft);
   spec.targets.push_back({constrained.energy, format("x(T) = x_f: energy %.4f", constrained.energy),
                           IM_COL32(60, 90, 200, 255)});
-  write_plot_png(spec, dir / "penalty.png");
+  write_plot_png(spec, dir / "penalty.png", session);
   out << "wrote " << (dir / "penalty.png").string() << '\n';
 #else
   out << "(no plot: this felis was built without the UI)\n";
@@ -847,8 +853,9 @@ std::vector<DurationPoint> best_of_starts(const std::vector<DurationPoint>& rows
   return best;
 }
 
-void report_duration(const std::vector<DurationPoint>& points, const std::string& headline,
-                     const std::filesystem::path& dir, Context& context) {
+void report_duration(const std::vector<DurationPoint>& points, [[maybe_unused]] const Session& base,
+                     const std::string& headline, const std::filesystem::path& dir,
+                     Context& context) {
   std::ostringstream csv;
   csv.precision(17);
   csv << "T,basis,J_soft,energy_hard,violation,max_torque,reachable,best_seed,starts_reached,"
@@ -891,7 +898,7 @@ void report_duration(const std::vector<DurationPoint>& points, const std::string
   if (spline.x.empty() && fourier.x.empty()) spec.note = "no flip time reaches x(T) = x_f";
   spec.series.push_back(spline);
   spec.series.push_back(fourier);
-  write_plot_png(spec, dir / "duration.png");
+  write_plot_png(spec, dir / "duration.png", base);
   out << "wrote " << (dir / "duration.png").string() << '\n';
 #else
   out << "(no plot: this felis was built without the UI)\n";
@@ -1011,7 +1018,7 @@ void run_duration_study(const DurationOptions& options, Context& context) {
                            interrupt, context)) {
     return;
   }
-  report_duration(best_of_starts(finished, options.starts),
+  report_duration(best_of_starts(finished, options.starts), session,
                   duration_headline(options.session_path, session, durations.size(), options.starts,
                                     options.torque_limit, run.threads),
                   dir.path(), context);
@@ -1101,7 +1108,7 @@ void run_collect(const CollectOptions& options, Context& context) {
                           return true;
                         }).threads;
     report_duration(
-        best_of_starts(rows, starts),
+        best_of_starts(rows, starts), base,
         duration_headline(source, base, points.size() / (2 * starts), starts, limit, threads),
         out.path(), context);
   } else {

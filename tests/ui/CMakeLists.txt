@@ -6,7 +6,7 @@ felis_test(ui_tests
   render_test.cpp
   plot_test.cpp
 )
-target_link_libraries(ui_tests PRIVATE felis_ui)
+target_link_libraries(ui_tests PRIVATE felis_ui felis_png_text)
 
 # The window path needs an X server: the test binary runs under xvfb-run, and is skipped (exit 77)
 # with a message when xvfb-run is not installed.

@@ -7,6 +7,10 @@
 #include <filesystem>
 #include <set>
 
+#include <stb_image.h>
+
+#include "felis/io/files.hpp"
+#include "felis/io/png_text.hpp"
 #include "felis/ui/dashboard.hpp"
 #include "felis/ui/plot.hpp"
 #include "felis/ui/renderer.hpp"
@@ -598,6 +602,73 @@ TEST(Png, WritesAtomicallyAndReportsBadPaths) {
   }
   EXPECT_THROW(write_png(dir / "missing" / "b.png", image), std::runtime_error);
   EXPECT_THROW(encode_png(Image{}), std::runtime_error);
+  std::filesystem::remove_all(dir);
+}
+
+// What a PNG with a session decodes to: stb_image's pixels (RGBA), for comparison with the Image.
+std::vector<std::uint8_t> decoded_pixels(const std::string& png, int& width, int& height) {
+  int channels = 0;
+  stbi_uc* pixels =
+      stbi_load_from_memory(reinterpret_cast<const stbi_uc*>(png.data()),
+                            static_cast<int>(png.size()), &width, &height, &channels, 4);
+  if (pixels == nullptr) return {};
+  std::vector<std::uint8_t> out(pixels, pixels + static_cast<std::size_t>(width) * height * 4);
+  stbi_image_free(pixels);
+  return out;
+}
+
+std::string read_png(const std::filesystem::path& path) {
+  return io::read_file(path, io::kMaxSessionBytes, "a picture").text;
+}
+
+std::string as_text(const std::vector<std::uint8_t>& bytes) {
+  return {bytes.begin(), bytes.end()};
+}
+
+// Issue 12: a PNG carries its session; the UI passes the text through without knowing JSON.
+TEST(Png, CarriesItsSessionAndTheSamePixels) {
+  const ViewModel view = paper_view();
+  SnapshotOptions options;
+  options.width = 320;
+  options.height = 200;
+  const Image image = render_snapshot(view, options);
+  std::string session = "{\n  \"format\": \"felis-session\",\n  \"description\": \"π/2\"\n}\n";
+  session += std::string(100000, ' ');  // larger than one inflate step
+  const std::string plain = as_text(encode_png(image));
+  const std::string png = as_text(encode_png(image, session));
+  EXPECT_GT(png.size(), plain.size());
+  EXPECT_EQ(io::find_png_text(png, io::kSessionPngKeyword, io::kMaxSessionBytes, "a.png"), session);
+  EXPECT_EQ(io::find_png_text(plain, io::kSessionPngKeyword, io::kMaxSessionBytes, "a.png"),
+            std::nullopt);
+  for (const std::string* bytes : {&plain, &png}) {
+    int width = 0;
+    int height = 0;
+    EXPECT_EQ(decoded_pixels(*bytes, width, height), image.rgba);
+    EXPECT_EQ(width, 320);
+    EXPECT_EQ(height, 200);
+  }
+  // write_png writes those bytes through the safe writer.
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "felis_png_session";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  write_png(dir / "a.png", image, {}, session);
+  EXPECT_EQ(read_png(dir / "a.png"), png);
+  write_png(dir / "b.png", image);
+  EXPECT_EQ(read_png(dir / "b.png"), plain);
+
+  // Each frame of an animation carries it too.
+  Renderer renderer = headless(160, 120);
+  AnimationOptions animation;
+  animation.fps = 2.0;
+  animation.snapshot.view = View::kRobot;
+  animation.session = session;
+  ASSERT_EQ(write_animation(renderer, view, animation, dir / "frames"), 6);
+  for (const char* frame : {"frame_00000.png", "frame_00005.png"}) {
+    EXPECT_EQ(io::find_png_text(read_png(dir / "frames" / frame), io::kSessionPngKeyword,
+                                io::kMaxSessionBytes, frame),
+              session)
+        << frame;
+  }
   std::filesystem::remove_all(dir);
 }
 

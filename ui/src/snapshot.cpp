@@ -1,4 +1,4 @@
-// Snapshots, PNG files and animations.
+// Snapshots, PNG files (carrying their session) and animations.
 #include "felis/ui/snapshot.hpp"
 
 #include <fcntl.h>
@@ -19,6 +19,7 @@
 #include <stdexcept>
 
 #include "felis/io/files.hpp"
+#include "felis/io/png_text.hpp"
 #include "felis/ui/renderer.hpp"
 
 namespace felis::ui {
@@ -184,7 +185,11 @@ class Encoder {
 
 }  // namespace
 
-std::vector<std::uint8_t> encode_png(const Image& image) {
+namespace {
+
+// The image as stb encodes it, then `chunk` (a complete PNG chunk, or empty) after its IHDR: an
+// animation's frames share one compressed session chunk.
+std::vector<std::uint8_t> encode_png_with_chunk(const Image& image, std::string_view chunk) {
   if (image.empty() ||
       image.rgba.size() != static_cast<std::size_t>(image.width) * image.height * 4) {
     throw std::runtime_error("cannot encode an empty or inconsistent image as PNG");
@@ -194,13 +199,31 @@ std::vector<std::uint8_t> encode_png(const Image& image) {
                              image.width * 4) == 0) {
     throw std::runtime_error("PNG encoding failed");
   }
-  return bytes;
+  if (chunk.empty()) return bytes;
+  const std::string with_chunk = io::insert_png_chunk(
+      std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), chunk);
+  return {with_chunk.begin(), with_chunk.end()};
 }
 
-void write_png(const std::filesystem::path& path, const Image& image, const io::Inputs& inputs) {
-  const std::vector<std::uint8_t> bytes = encode_png(image);
+std::string session_chunk(std::string_view session) {
+  return session.empty() ? std::string() : io::png_text_chunk(io::kSessionPngKeyword, session);
+}
+
+void write_png_bytes(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes,
+                     const io::Inputs& inputs) {
   io::write_file(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()),
                  inputs);
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> encode_png(const Image& image, std::string_view session) {
+  return encode_png_with_chunk(image, session_chunk(session));
+}
+
+void write_png(const std::filesystem::path& path, const Image& image, const io::Inputs& inputs,
+               std::string_view session) {
+  write_png_bytes(path, encode_png(image, session), inputs);
 }
 
 AnimationFormat animation_format(const std::filesystem::path& out) {
@@ -262,11 +285,13 @@ int write_animation(Renderer& renderer, const ViewModel& view, const AnimationOp
   if (format == AnimationFormat::kFrames) {
     // Written into a new folder that replaces the old one whole at the end.
     io::AtomicFolder folder(out, &is_frame_name);
+    const std::string chunk = session_chunk(options.session);  // compressed once for all frames
     for (int k = 0; k < frames; ++k) {
       char name[32];
       std::snprintf(name, sizeof(name), "frame_%05d.png", k);
       try {
-        write_png(folder.temporary_path() / name, frame_at(k));
+        write_png_bytes(folder.temporary_path() / name, encode_png_with_chunk(frame_at(k), chunk),
+                        {});
       } catch (const SessionError& e) {
         throw SessionError(out.string(), "", e.message());  // the folder the user named
       }

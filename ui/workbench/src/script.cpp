@@ -270,7 +270,8 @@ void ScriptPlayer::play(const ScriptAction& action) {
       const std::filesystem::path path = options_.out_dir / action.name;
       try {
         out_.prepare(path);
-        ui::write_png(path, captured_);
+        // The picture carries the session it shows, its run included, as Save would write it.
+        ui::write_png(path, captured_, {}, dump_session(workbench_.session_with_run()));
       } catch (const std::exception& e) {
         fail(action, e.what());
       }

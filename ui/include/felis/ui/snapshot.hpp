@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "felis/io/files.hpp"
@@ -36,10 +37,12 @@ Image render_snapshot(const ViewModel& view, const SnapshotOptions& options);
 
 // PNG bytes of an image (stb_image_write), and a PNG written through the one safe writer
 // (felis/io/files.hpp: never over a link, a device, a folder or one of `inputs`; a SessionError
-// naming the path on failure).
-std::vector<std::uint8_t> encode_png(const Image& image);
-void write_png(const std::filesystem::path& path, const Image& image,
-               const io::Inputs& inputs = {});
+// naming the path on failure). A non-empty `session` (a session's JSON, as saving it writes it) is
+// carried in the PNG's "felis-session" iTXt chunk (felis/io/png_text.hpp), compressed, so the
+// picture opens as that session; the pixels are the same either way.
+std::vector<std::uint8_t> encode_png(const Image& image, std::string_view session = {});
+void write_png(const std::filesystem::path& path, const Image& image, const io::Inputs& inputs = {},
+               std::string_view session = {});
 
 enum class AnimationFormat { kFrames, kGif, kMp4 };
 // .gif and .mp4 by extension; anything else is a directory of PNG frames.
@@ -50,6 +53,8 @@ std::string find_ffmpeg();
 struct AnimationOptions {
   double fps = 25.0;  // frames per second of motion time (the motion is played in real time)
   SnapshotOptions snapshot;
+  // The session each PNG frame carries (as in write_png; empty: none). A GIF or MP4 carries none.
+  std::string session;
 };
 
 // The most frames an animation may have: 10,000 frames are 400 s of motion at 25 fps, and hours of
