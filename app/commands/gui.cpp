@@ -9,6 +9,7 @@
 
 #include "cli_support.hpp"
 #include "commands/commands.hpp"
+#include "felis/io/png_text.hpp"
 #include "felis/ui/renderer.hpp"
 #include "felis/workbench/out_dir.hpp"
 #include "felis/workbench/script.hpp"
@@ -150,7 +151,16 @@ void run_gui(const GuiOptions& options, const Context& context) {
   }
   wb_options.window = !scripted && !renderer->backend().is_headless();
   workbench::Workbench bench(*renderer, wb_options);
-  bench.open(std::move(session), session_path);
+  // A session from a PNG opens as a new, unsaved one: Save asks for a name (Save as) instead of
+  // writing JSON over the picture.
+  std::filesystem::path document_path = session_path;
+  if (!session_path.empty() && io::is_png_file(session_path)) {
+    document_path.clear();
+    *context.err << "felis gui: " << session_path.string()
+                 << " is a picture: its session opens unsaved (Save as writes it as JSON; the "
+                    "picture is left as it is)\n";
+  }
+  bench.open(std::move(session), document_path);
 
   if (!bench.recent_files().warning().empty()) {
     *context.err << "felis gui: warning: " << bench.recent_files().warning() << '\n';
@@ -158,7 +168,7 @@ void run_gui(const GuiOptions& options, const Context& context) {
 
   if (scripted) {
     workbench::ScriptPlayer player(bench, *renderer, script_options);
-    if (!session_path.empty() && bench.path() != session_path) {
+    if (!document_path.empty() && bench.path() != document_path) {
       *context.err << "felis gui: the script's Save writes " << bench.path().string()
                    << " (a script writes only inside --out; " << session_path.string()
                    << " is left as it is)\n";
@@ -188,7 +198,8 @@ void add_gui_command(CLI::App& app, Context& context) {
   CLI::App* command = app.add_subcommand(
       "gui", "The interactive workbench: edit, optimise, watch and save a session");
   command->add_option("SESSION", options->session_path,
-                      "Session file to open (default: Table I with zero controls)");
+                      "Session file to open, or a PNG Felis wrote (default: Table I with zero "
+                      "controls)");
   command->add_option("--backend", options->backend,
                       "auto (a window when a display is there, else headless), window or headless");
   command->add_flag("--headless", options->headless, "Same as --backend headless");

@@ -171,10 +171,13 @@ void run_optimize(const OptimizeOptions& options, Context& context) {
   // Checked before the lock opens it (a link or a FIFO is refused, not opened) and before a long
   // run, so the run does not end in a failed save.
   check_writable(output);
+  // A session opened from a PNG is written as JSON elsewhere, never over the picture.
+  check_session_output(output);
   std::optional<io::FileLock> lock;
   if (io::file_id(output)) lock.emplace(output, io::kMaxSessionBytes, "a session");
   Session session = lock && io::file_id(options.session_path) == lock->content().id
-                        ? parse_session(lock->content().text, options.session_path)
+                        ? parse_session(session_text(lock->content().text, options.session_path),
+                                        options.session_path)
                         : load_session(options.session_path);
   const bool has_swarm = session.result && session.result->swarm;
   if (options.seed_option->count() > 0 && has_swarm && !options.restart) {
@@ -266,7 +269,8 @@ void add_optimize_command(CLI::App& app, Context& context) {
   CLI::App* command = app.add_subcommand(
       "optimize",
       "Run the session's optimiser (or continue its stored swarm) and write the updated session");
-  command->add_option("SESSION", options->session_path, "Session file (JSON)")->required();
+  command->add_option("SESSION", options->session_path, "Session file (JSON, or a PNG Felis wrote)")
+      ->required();
   options->output_option = command->add_option(
       "-o,--output", options->output_path, "Write the updated session here instead of in place");
   options->iterations_option =

@@ -249,8 +249,7 @@ void add_render_command(CLI::App& app, Context& context) {
   auto options = std::make_shared<RenderOptions>();
   CLI::App* command = app.add_subcommand(
       "render", "Render a session's result to a PNG (dashboard, robot, figures) or an animation");
-  command
-      ->add_option("SESSION", options->session_path, "Session file (JSON, or a PNG carrying one)")
+  command->add_option("SESSION", options->session_path, "Session file (JSON, or a PNG Felis wrote)")
       ->required();
   command
       ->add_option("-o,--output", options->output,

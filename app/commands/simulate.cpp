@@ -112,7 +112,8 @@ void add_simulate_command(CLI::App& app, Context& context) {
   auto options = std::make_shared<SimulateOptions>();
   CLI::App* command = app.add_subcommand(
       "simulate", "Simulate the session's current controls: J, energy, x(T), optional CSV");
-  command->add_option("SESSION", options->session_path, "Session file (JSON)")->required();
+  command->add_option("SESSION", options->session_path, "Session file (JSON, or a PNG Felis wrote)")
+      ->required();
   command->add_flag("--json", options->json, "Print a JSON summary on stdout");
   command->add_option("--csv", options->csv_path,
                       "Write the trajectory (t, the nine states, u1..u3) as CSV");

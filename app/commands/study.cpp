@@ -1139,7 +1139,8 @@ CLI::Validator number_in_range(double low, double high, const std::string& range
 // one point of the study in the help ("seed", "tau", "point") and `kind` its files.
 void add_common_study_options(CLI::App* cmd, CommonStudyOptions& options, const std::string& point,
                               const std::string& kind) {
-  cmd->add_option("SESSION", options.session_path, "Session file (JSON)")->required();
+  cmd->add_option("SESSION", options.session_path, "Session file (JSON, or a PNG Felis wrote)")
+      ->required();
   options.iterations_option =
       cmd->add_option("--iterations", options.iterations,
                       "PSO iterations per " + point + " (default: optimizer.iterations)")

@@ -22,7 +22,7 @@ void add_validate_command(CLI::App& app, Context& context) {
   auto path = std::make_shared<std::string>();
   CLI::App* command =
       app.add_subcommand("validate", "Check a session file and print a one-line summary");
-  command->add_option("SESSION", *path, "Session file (JSON)")->required();
+  command->add_option("SESSION", *path, "Session file (JSON, or a PNG Felis wrote)")->required();
   command->callback([path, &context] {
     const Session session = load_session(*path);
     const FlipProblem problem = make_problem(session);

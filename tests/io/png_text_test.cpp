@@ -5,7 +5,6 @@
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
-#include <zlib.h>
 
 #include <cstdint>
 #include <filesystem>
@@ -14,40 +13,21 @@
 #include <vector>
 
 #include "felis/io/error.hpp"
+#include "png_files.hpp"
 
 namespace {
 
 using felis::SessionError;
 using namespace felis::io;
 
-// A chunk framed by hand (length, type, data, CRC), so the tests do not trust the code they test.
+// Chunks framed by hand (tests/support/png_files.hpp), so the tests do not trust the code they
+// test.
+using felis::test::tiny_png;
 std::string chunk(const std::string& type, const std::string& data) {
-  std::string out;
-  const auto be32 = [&](std::uint32_t v) {
-    for (int s = 24; s >= 0; s -= 8) out.push_back(static_cast<char>((v >> s) & 0xff));
-  };
-  be32(static_cast<std::uint32_t>(data.size()));
-  const std::string body = type + data;
-  out += body;
-  be32(static_cast<std::uint32_t>(
-      crc32(0, reinterpret_cast<const Bytef*>(body.data()), static_cast<uInt>(body.size()))));
-  return out;
+  return felis::test::png_chunk(type, data);
 }
-
 std::string zlib(const std::string& text) {
-  uLongf size = compressBound(static_cast<uLong>(text.size()));
-  std::string out(size, '\0');
-  compress2(reinterpret_cast<Bytef*>(out.data()), &size,
-            reinterpret_cast<const Bytef*>(text.data()), static_cast<uLong>(text.size()), 9);
-  out.resize(size);
-  return out;
-}
-
-// A valid 1×1 RGBA PNG: signature, IHDR, one IDAT, IEND.
-std::string tiny_png() {
-  const std::string ihdr("\0\0\0\1\0\0\0\1\x08\x06\0\0\0", 13);
-  return std::string(kPngSignature) + chunk("IHDR", ihdr) +
-         chunk("IDAT", zlib(std::string("\0\x10\x20\x30\xff", 5))) + chunk("IEND", "");
+  return felis::test::zlib_compressed(text);
 }
 
 std::string itxt(const std::string& keyword, const std::string& after_keyword) {

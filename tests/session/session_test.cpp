@@ -11,6 +11,7 @@
 #include "felis/parameters.hpp"
 #include "felis/pso.hpp"
 #include "felis/session.hpp"
+#include "png_files.hpp"
 
 namespace felis {
 namespace {
@@ -467,6 +468,83 @@ TEST_F(AtomicSave, NeverWritesASessionTooLargeToLoad) {
   }
   EXPECT_EQ(read_text(path), before);
   EXPECT_EQ(entries(), std::vector<std::string>{"s.json"});
+}
+
+// Issue 12: a PNG carrying a session is that session, wherever a session file is read (the
+// fixture's temporary folder is AtomicSave's).
+using SessionPng = AtomicSave;
+
+TEST_F(SessionPng, APngCarryingASessionLoadsAsThatSession) {
+  const Session stored = optimized_session(3);  // with a swarm, so every part is compared
+  const std::string json = dump_session(stored);
+  // Told by the content: a PNG named .json is a PNG, a JSON named .png is JSON.
+  const std::filesystem::path png = folder_ / "picture.json";
+  const std::filesystem::path json_named_png = folder_ / "session.png";
+  { std::ofstream(png, std::ios::binary) << test::png_with_session(json); }
+  { std::ofstream(json_named_png, std::ios::binary) << json; }
+  EXPECT_EQ(dump_session(load_session(png)), json);
+  EXPECT_EQ(dump_session(load_session(json_named_png)), json);
+  EXPECT_EQ(session_text(read_text(png), "picture.json"), json);
+  EXPECT_EQ(session_text(json, "s.json"), json);  // a JSON file's text is itself
+}
+
+TEST_F(SessionPng, ItsSessionHasTheSameErrorsAsAJsonFile) {
+  Json doc = preset_json("paper.json");
+  doc["model"]["I1"] = "heavy";
+  for (const std::string& text : {doc.dump(2), std::string("{\"format\": \"felis-session\",,}")}) {
+    { std::ofstream(folder_ / "bad.png", std::ios::binary) << test::png_with_session(text); }
+    { std::ofstream(folder_ / "bad.json", std::ios::binary) << text; }
+    std::string from_json;
+    std::string from_png;
+    try {
+      load_session(folder_ / "bad.json");
+    } catch (const SessionError& e) {
+      from_json = e.message();
+      EXPECT_EQ(e.source(), (folder_ / "bad.json").string());
+    }
+    try {
+      load_session(folder_ / "bad.png");
+    } catch (const SessionError& e) {
+      from_png = std::string(e.path()) + " " + e.message();
+      from_json = std::string(e.path()) + " " + from_json;
+      EXPECT_EQ(e.source(), (folder_ / "bad.png").string());
+    }
+    EXPECT_FALSE(from_png.empty());
+    EXPECT_EQ(from_png, from_json);
+  }
+  // A PNG with no session says so, naming the file.
+  { std::ofstream(folder_ / "plain.png", std::ios::binary) << test::tiny_png(); }
+  try {
+    load_session(folder_ / "plain.png");
+    ADD_FAILURE() << "a PNG without a session loaded";
+  } catch (const SessionError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              (folder_ / "plain.png").string() +
+                  ": this PNG carries no Felis session (felis render, the workbench's snapshots "
+                  "and study plots write one, in an iTXt chunk \"felis-session\")");
+  }
+}
+
+TEST_F(SessionPng, NoSessionIsSavedOverAPng) {
+  // The workbench opens a PNG as a session like any file; its Save must not turn the picture
+  // into JSON.
+  const std::filesystem::path png = folder_ / "picture.png";
+  const std::string picture = test::png_with_session(dump_session(Session{}));
+  { std::ofstream(png, std::ios::binary) << picture; }
+  try {
+    save_session_atomic(Session{}, png);
+    ADD_FAILURE() << "a session was written over a PNG";
+  } catch (const SessionError& e) {
+    EXPECT_EQ(std::string(e.what()), png.string() +
+                                         ": cannot write: is a PNG picture, and a session is "
+                                         "written as JSON: write it to another file (NAME.json)");
+  }
+  EXPECT_THROW(check_session_output(png), SessionError);
+  EXPECT_EQ(read_text(png), picture);
+  EXPECT_EQ(entries(), std::vector<std::string>{"picture.png"});
+  // A .png that holds JSON (a session saved under that name) is a session file.
+  EXPECT_NO_THROW(save_session_atomic(Session{}, folder_ / "session.png"));
+  EXPECT_NO_THROW(save_session_atomic(Session{}, folder_ / "session.png"));
 }
 
 TEST(Presets, AllValidateAndDescribeThemselves) {

@@ -21,6 +21,7 @@
 #include <utility>
 
 #include "felis/io/files.hpp"
+#include "felis/io/png_text.hpp"
 #include "felis/parameters.hpp"
 #include "felis/polish_session.hpp"
 
@@ -787,8 +788,23 @@ Session parse_session(std::string_view text, std::string source_name) {
   return read_current(current, reader);
 }
 
+std::string session_text(std::string file_bytes, const std::string& source_name) {
+  if (!io::is_png(file_bytes)) return file_bytes;
+  std::optional<std::string> text =
+      io::find_png_text(file_bytes, io::kSessionPngKeyword, io::kMaxSessionBytes, source_name);
+  if (!text) {
+    throw SessionError(source_name, "",
+                       "this PNG carries no Felis session (felis render, the workbench's "
+                       "snapshots and study plots write one, in an iTXt chunk \"" +
+                           std::string(io::kSessionPngKeyword) + "\")");
+  }
+  return std::move(*text);
+}
+
 Session load_session(const std::filesystem::path& path) {
-  return parse_session(io::read_file(path, io::kMaxSessionBytes, "a session").text, path.string());
+  const std::string source = path.string();
+  return parse_session(
+      session_text(io::read_file(path, io::kMaxSessionBytes, "a session").text, source), source);
 }
 
 // [SECTION] writing
@@ -917,8 +933,17 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
   io::write_file(path, content, inputs);
 }
 
+void check_session_output(const std::filesystem::path& path) {
+  if (io::is_png_file(path)) {
+    throw SessionError(path.string(), "",
+                       "cannot write: is a PNG picture, and a session is written as JSON: write "
+                       "it to another file (NAME.json)");
+  }
+}
+
 void save_session_atomic(const Session& session, const std::filesystem::path& path,
                          const io::Inputs& inputs) {
+  check_session_output(path);
   const std::string text = dump_session(session);
   // The dump can outgrow what it was read from (control characters escaped as \u0001, ", "
   // between a ui array's values) or the cap altogether (a stored swarm of 3000 particles in 2997

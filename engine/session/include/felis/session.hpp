@@ -142,7 +142,15 @@ Json parse_json(std::string_view text, const std::string& source_name);
 // Reads and validates a session. Every error is a SessionError with the JSON path; invalid JSON
 // reports line and column. source_name names the text in messages (usually the file name).
 Session parse_session(std::string_view text, std::string source_name);
+// A session file: its JSON, or a PNG carrying it (session_text), read with io::kMaxSessionBytes
+// as the cap on the file and on the session inflated from a PNG.
 Session load_session(const std::filesystem::path& path);
+
+// The session's JSON a file's bytes hold: the bytes themselves, or, for a PNG (told by its
+// signature, not its name), the text of its "felis-session" iTXt chunk (felis/io/png_text.hpp),
+// inflated at most to io::kMaxSessionBytes. Throws SessionError(source_name, "", …) for a PNG
+// that carries no session, is truncated or damaged, or holds a session over the cap.
+std::string session_text(std::string file_bytes, const std::string& source_name);
 
 // Pretty JSON (2-space indent, newline at the end). Doubles are written in their shortest
 // representation that reads back bit for bit.
@@ -155,6 +163,10 @@ Json session_to_json(const Session& session);
 // SessionError thrown. Reads cap a session at io::kMaxSessionBytes.
 void save_session_atomic(const Session& session, const std::filesystem::path& path,
                          const io::Inputs& inputs = {});
+// What save_session_atomic refuses beyond the safe writer's rules, for a check before a long run:
+// a PNG at path (a picture opened as a session is never replaced by its JSON). Throws
+// SessionError(path, "", "cannot write: …").
+void check_session_output(const std::filesystem::path& path);
 void write_file_atomic(const std::filesystem::path& path, std::string_view content,
                        const io::Inputs& inputs = {});
 
