@@ -15,6 +15,9 @@
 #include <string>
 #include <thread>
 
+#include "felis/io/files.hpp"
+#include "felis/io/png_text.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -425,5 +428,125 @@ TEST_F(Cli, SimulateReportsADomainViolation) {
   EXPECT_EQ(summary["violation"]["component"], "psi");
   EXPECT_GT(summary["J"].get<double>(), 1e9);
 }
+
+#if FELIS_HAS_UI
+// Issue 12: every PNG Felis writes carries its session; the picture reopens as exactly that
+// session in every command.
+class CliPng : public Cli {
+ protected:
+  // The session text a PNG carries (or "(none)").
+  std::string carried(const std::string& name) const {
+    const std::string png = read_text(dir_ / name);
+    return felis::io::find_png_text(png, felis::io::kSessionPngKeyword, felis::io::kMaxSessionBytes,
+                                    name)
+        .value_or("(none)");
+  }
+  // A path in the folder, quoted for the shell (appended: `"'" + …` makes GCC 12 warn falsely).
+  std::string q(const std::string& name) const {
+    std::string quoted = "'";
+    quoted += path(name);
+    quoted += "'";
+    return quoted;
+  }
+};
+
+TEST_F(CliPng, ARenderedPngReopensAsItsSessionInEveryCommand) {
+  // A session with a run (a swarm to continue), as felis saves it.
+  ASSERT_EQ(felis("optimize '" + preset("paper.json") + "' --iterations 3 --threads 1 -o " +
+                  q("run.json"))
+                .exit_code,
+            0);
+  const std::string saved = read_text(dir_ / "run.json");
+  const Outcome render = felis("render " + q("run.json") + " -o " + q("run.png") +
+                               " --size 320x200 --backend headless");
+  ASSERT_EQ(render.exit_code, 0) << render.err;
+  EXPECT_EQ(carried("run.png"), saved);  // byte for byte
+
+  // validate and simulate: the same answers as for the JSON (CSV bytes equal).
+  const auto named = [](std::string text, const std::string& from, const std::string& to) {
+    for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at)) {
+      text.replace(at, from.size(), to);
+    }
+    return text;
+  };
+  const Outcome valid_png = felis("validate " + q("run.png"));
+  const Outcome valid_json = felis("validate " + q("run.json"));
+  EXPECT_EQ(valid_png.exit_code, 0) << valid_png.err;
+  EXPECT_EQ(named(valid_png.out, "run.png", "run.json"), valid_json.out);
+  const Outcome sim_png = felis("simulate " + q("run.png") + " --csv " + q("png.csv"));
+  const Outcome sim_json = felis("simulate " + q("run.json") + " --csv " + q("json.csv"));
+  ASSERT_EQ(sim_png.exit_code, 0) << sim_png.err;
+  EXPECT_EQ(read_text(dir_ / "png.csv"), read_text(dir_ / "json.csv"));
+  EXPECT_EQ(named(named(sim_png.out, "run.png", "run.json"), "png.csv", "json.csv"), sim_json.out);
+
+  // optimize continues the PNG's swarm as it continues the JSON's (the clock aside), writes JSON
+  // where it is told, and leaves the picture as it was.
+  const std::string picture = read_text(dir_ / "run.png");
+  ASSERT_EQ(
+      felis("optimize " + q("run.png") + " --iterations 2 -o " + q("from-png.json")).exit_code, 0);
+  ASSERT_EQ(
+      felis("optimize " + q("run.json") + " --iterations 2 -o " + q("from-json.json")).exit_code,
+      0);
+  json from_png = json::parse(read_text(dir_ / "from-png.json"));
+  json from_json = json::parse(read_text(dir_ / "from-json.json"));
+  from_png["result"].erase("seconds");
+  from_json["result"].erase("seconds");
+  EXPECT_EQ(from_png, from_json);
+  EXPECT_EQ(read_text(dir_ / "run.png"), picture);
+
+  // A PNG rendered from the PNG carries the same session, and so does each frame of an animation.
+  ASSERT_EQ(felis("render " + q("run.png") + " -o " + q("again.png") +
+                  " --size 320x200 --backend headless")
+                .exit_code,
+            0);
+  EXPECT_EQ(carried("again.png"), saved);
+  ASSERT_EQ(felis("render " + q("run.png") + " --animate --fps 2 --view robot --size 160x120 " +
+                  "--backend headless -o " + q("frames"))
+                .exit_code,
+            0);
+  EXPECT_EQ(carried("frames/frame_00000.png"), saved);
+  EXPECT_EQ(carried("frames/frame_00005.png"), saved);
+}
+
+TEST_F(CliPng, TheWorkbenchOpensAPngAsItsSessionAndItsSnapshotsCarryTheirs) {
+  ASSERT_EQ(felis("optimize '" + preset("paper.json") + "' --iterations 2 --threads 1 -o " +
+                  q("run.json"))
+                .exit_code,
+            0);
+  ASSERT_EQ(felis("render " + q("run.json") + " -o " + q("run.png") +
+                  " --size 320x200 --backend headless")
+                .exit_code,
+            0);
+  write_text(dir_ / "save.json", R"([{"save": "saved.json"}])");
+  const Outcome from_png = felis("gui " + q("run.png") + " --headless --script " + q("save.json") +
+                                 " --out " + q("png-out") + " --size 640x400");
+  ASSERT_EQ(from_png.exit_code, 0) << from_png.err;
+  // Opened unsaved: the picture is never its Save's target.
+  EXPECT_NE(from_png.err.find("run.png is a picture: its session opens unsaved"), std::string::npos)
+      << from_png.err;
+  const Outcome from_json = felis("gui " + q("run.json") + " --headless --script " +
+                                  q("save.json") + " --out " + q("json-out") + " --size 640x400");
+  ASSERT_EQ(from_json.exit_code, 0) << from_json.err;
+  EXPECT_EQ(read_text(dir_ / "png-out" / "saved.json"),
+            read_text(dir_ / "json-out" / "saved.json"));
+  EXPECT_FALSE(read_text(dir_ / "json-out" / "saved.json").empty());
+
+  // A script's snapshot carries the session at that moment, with its run: what Save writes then.
+  write_text(dir_ / "shot.json", R"([{"snapshot": "shot.png"}, {"save": "shot.json"}])");
+  const Outcome shot = felis("gui " + q("run.json") + " --headless --script " + q("shot.json") +
+                             " --out " + q("shot-out") + " --size 640x400");
+  ASSERT_EQ(shot.exit_code, 0) << shot.err;
+  EXPECT_EQ(carried("shot-out/shot.png"), read_text(dir_ / "shot-out" / "shot.json"));
+  EXPECT_NE(read_text(dir_ / "shot-out" / "shot.json").find("\"swarm\""), std::string::npos);
+}
+
+TEST_F(CliPng, AStudyPlotCarriesTheStudysBaseSession) {
+  const std::string study =
+      "study seeds '" + preset("paper.json") + "' --seeds 1..2 --iterations 1";
+  ASSERT_EQ(felis(study + " --out " + q("out")).exit_code, 0);
+  ASSERT_EQ(felis(study + " --emit-jobs " + q("jobs")).exit_code, 0);
+  EXPECT_EQ(carried("out/seeds.png"), read_text(dir_ / "jobs.d" / "base.json"));
+}
+#endif
 
 }  // namespace
