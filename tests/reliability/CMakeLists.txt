@@ -11,7 +11,8 @@ felis_test(reliability_tests
   interrupt_test.cpp
   outputs_test.cpp
 )
-target_link_libraries(reliability_tests PRIVATE felis_session)
+find_package(ZLIB REQUIRED)  # tests/support/png_files.hpp: the PNG rows
+target_link_libraries(reliability_tests PRIVATE felis_session ZLIB::ZLIB)
 add_dependencies(reliability_tests felis_save_loop felis)
 target_compile_definitions(reliability_tests PRIVATE
   FELIS_SAVE_LOOP="$<TARGET_FILE:felis_save_loop>"

@@ -15,6 +15,7 @@
 
 #include "felis/session.hpp"
 #include "felis_process.hpp"
+#include "png_files.hpp"
 
 namespace {
 
@@ -101,6 +102,17 @@ std::function<void(const fs::path&)> study_folder(std::size_t points,
       write_bytes(folder / "d" / (stem + ".result.json"), study.summaries[i]);
     }
   };
+}
+// A "bad.png" with these bytes (issue 12: a session inside a PNG).
+std::function<void(const fs::path&)> png_file(std::string bytes) {
+  return [bytes = std::move(bytes)](const fs::path& folder) {
+    write_bytes(folder / "bad.png", bytes);
+  };
+}
+// bytes with the byte at `at` changed.
+std::string flipped(std::string bytes, std::size_t at) {
+  bytes[at] = static_cast<char>(bytes[at] ^ 0x20);
+  return bytes;
 }
 // "[" × depth, then "]" × depth.
 std::string nested(std::size_t depth) {
@@ -694,6 +706,80 @@ const std::vector<BadInput>& cases() {
        [](const fs::path& folder) { write_bytes(folder / "bad.json", preset_text()); },
        {"study", "seeds", "bad.json", "--seeds", "1..2", "--emit-jobs", "bad.json"},
        "felis: error: bad.json: cannot write: is this command's input; choose another name"},
+      // [SECTION] round two: sessions inside PNGs (issue 12)
+      {"png-without-session",
+       png_file(felis::test::tiny_png()),
+       {"validate", "bad.png"},
+       "felis: error: bad.png: this PNG carries no Felis session (felis render, the workbench's "
+       "snapshots and study plots write one, in an iTXt chunk \"felis-session\")"},
+      {"png-truncated",
+       png_file(felis::test::png_with_session(preset_text()).substr(0, 33 + 40)),
+       {"validate", "bad.png"},
+       "felis: error: bad.png: cannot read: the PNG is truncated (it ends inside its iTXt chunk "
+       "at byte 33)"},
+      {"png-damaged",
+       png_file(flipped(felis::test::png_with_session(preset_text()), 33 + 8 + 30)),
+       {"simulate", "bad.png"},
+       "felis: error: bad.png: cannot read: the PNG is damaged (its iTXt chunk at byte 33 fails "
+       "its CRC check)"},
+      {"png-session-zip-bomb",
+       [](const fs::path& folder) {
+         write_bytes(folder / "bad.png",
+                     felis::test::tiny_png(felis::test::png_chunk(
+                         "iTXt", felis::test::itxt_data("felis-session",
+                                                        felis::test::zlib_spaces(256)))));
+       },
+       {"validate", "bad.png"},
+       "felis: error: bad.png: cannot read: the PNG's \"felis-session\" chunk holds more than 64 "
+       "MiB, the most a session may hold"},
+      {"png-session-not-zlib",
+       png_file(felis::test::tiny_png(felis::test::png_chunk(
+           "iTXt", felis::test::itxt_data("felis-session", "{\"format\": \"felis-session\"}")))),
+       {"validate", "bad.png"},
+       "felis: error: bad.png: cannot read: the PNG's \"felis-session\" chunk is damaged (its "
+       "compressed text: incorrect header check)"},
+      {"png-two-sessions",
+       [](const fs::path& folder) {
+         const std::string chunk = felis::test::png_chunk(
+             "iTXt", felis::test::itxt_data("felis-session",
+                                            felis::test::zlib_compressed(preset_text())));
+         write_bytes(folder / "bad.png", felis::test::tiny_png(chunk + chunk));
+       },
+       {"validate", "bad.png"},
+       "felis: error: bad.png: cannot read: the PNG holds 2 \"felis-session\" chunks: which one "
+       "is its session is not clear"},
+      {"png-invalid-json",
+       png_file(felis::test::png_with_session("{\"format\": \"felis-session\",\n \"version\": 1,,\n}\n")),
+       {"validate", "bad.png"},
+       "felis: error: bad.png: invalid JSON at line 2, column 15: syntax error while parsing "
+       "object key - unexpected ','; expected string literal"},
+      {"png-invalid-session",
+       png_file(felis::test::png_with_session(edited([](Json& d) { d["model"]["I1"] = "heavy"; }))),
+       {"render", "bad.png", "-o", "out.png", "--backend", "headless"},
+       "felis: error: bad.png: /model/I1: expected a number in (0, 1000000], got \"heavy\""},
+      {"optimize-over-its-png",
+       png_file(felis::test::png_with_session(preset_text())),
+       {"optimize", "bad.png", "--iterations", "1"},
+       "felis: error: bad.png: cannot write: is a PNG picture, and a session is written as JSON: "
+       "write it to another file (NAME.json)"},
+      {"optimize-output-is-a-png",
+       [](const fs::path& folder) {
+         write_bytes(folder / "bad.json", preset_text());
+         write_bytes(folder / "picture.png", felis::test::tiny_png());
+       },
+       {"optimize", "bad.json", "--iterations", "1", "-o", "picture.png"},
+       "felis: error: picture.png: cannot write: is a PNG picture, and a session is written as "
+       "JSON: write it to another file (NAME.json)"},
+#if FELIS_HAS_GUI
+      {"gui-png-without-session",
+       [](const fs::path& folder) {
+         write_bytes(folder / "bad.png", felis::test::tiny_png());
+         write_bytes(folder / "s.json", R"([{"frames": 1}])");
+       },
+       {"gui", "bad.png", "--headless", "--script", "s.json", "--out", "out"},
+       "felis: error: bad.png: this PNG carries no Felis session (felis render, the workbench's "
+       "snapshots and study plots write one, in an iTXt chunk \"felis-session\")"},
+#endif
   };
   return table;
 }

@@ -108,6 +108,38 @@ bool images_differ(const std::filesystem::path& a, const std::filesystem::path& 
   return !ca.empty() && !cb.empty() && ca != cb;
 }
 
+// Issue 12: a PNG opened as a session (the Open prompt opens any file load_session reads) is
+// never replaced by Save: Save fails with a message and the picture stays; Save as writes JSON.
+TEST_F(WorkbenchFixture, SaveNeverWritesOverAPngOpenedAsASession) {
+  const auto out = testing::scratch_dir("png-open");
+  const auto paper = testing::source_dir() / "sessions" / "paper.json";
+  ui::Image image;
+  image.width = 4;
+  image.height = 4;
+  image.rgba.assign(4 * 4 * 4, 200);
+  const std::filesystem::path png = out / "picture.png";
+  const std::string session = dump_session(load_session(paper));
+  ui::write_png(png, image, {}, session);
+  const std::string picture = io::read_file(png, io::kMaxSessionBytes, "a picture").text;
+  bench->open(load_session(png), png);
+  EXPECT_EQ(dump_session(bench->session()), session);
+  try {
+    bench->save();
+    ADD_FAILURE() << "Save wrote over the PNG";
+  } catch (const SessionError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot write: is a PNG picture"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(io::read_file(png, io::kMaxSessionBytes, "a picture").text, picture);
+  bench->save_as(out / "picture.json");
+  // The same session, with the workbench's view settings added to its "ui" object.
+  Session saved = load_session(out / "picture.json");
+  Session opened = load_session(png);
+  saved.ui = Json();
+  opened.ui = Json();
+  EXPECT_EQ(dump_session(saved), dump_session(opened));
+}
+
 // The issue's scripted test, in process, against the same widgets a person uses.
 TEST_F(WorkbenchFixture, ScriptedSessionChangesTauRunsDragsAndSaves) {
   const auto out = testing::scratch_dir("scripted");
