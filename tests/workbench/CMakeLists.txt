@@ -14,3 +14,18 @@ target_compile_definitions(workbench_tests PRIVATE
   FELIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FELIS_BINARY="$<TARGET_FILE:felis>")
 add_dependencies(workbench_tests felis)
+
+# The workbench in a real window: the test binary runs under xvfb-run (skipped, exit 77, with a
+# message when xvfb-run is missing). Its screenshots stay in the build folder to be looked at.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
+add_executable(workbench_window_test window_layout_test.cpp)
+target_link_libraries(workbench_window_test PRIVATE felis_workbench PkgConfig::GLFW
+                                                    GTest::gtest_main)
+target_compile_options(workbench_window_test PRIVATE ${FELIS_WARNINGS})
+target_compile_definitions(workbench_window_test PRIVATE
+  FELIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  FELIS_SHOT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+add_test(NAME workbench_window_under_xvfb
+  COMMAND sh -c "command -v xvfb-run >/dev/null 2>&1 || { echo 'SKIPPED: xvfb-run is missing (install the xvfb package) so the window path is not tested'; exit 77; }; exec xvfb-run -a -s '-screen 0 1920x1080x24' \"$0\"" $<TARGET_FILE:workbench_window_test>)
+set_tests_properties(workbench_window_under_xvfb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

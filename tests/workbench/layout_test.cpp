@@ -5,9 +5,6 @@
 // frame's glyph quads (none reaching past its clip rectangle).
 #include <gtest/gtest.h>
 
-#include <sstream>
-
-#include "felis/ui/text_fit.hpp"
 #include "fixture.hpp"
 
 namespace felis::workbench {
@@ -18,22 +15,6 @@ struct LayoutCase {
   int height;
   double scale;
 };
-
-std::string describe(const Workbench& bench, const std::vector<ui::ClippedText>& glyphs) {
-  std::ostringstream out;
-  for (const std::string& name : bench.widgets().cut_off()) {
-    const WidgetRegistry::Rect& r = *bench.widgets().find(name);
-    out << "  widget " << name << " [" << r.min.x << ", " << r.min.y << " – " << r.max.x << ", "
-        << r.max.y << "] in [" << r.clip_min.x << ", " << r.clip_min.y << " – " << r.clip_max.x
-        << ", " << r.clip_max.y << "], label " << r.label_width << " px\n";
-  }
-  for (const ui::ClippedText& g : glyphs) {
-    out << "  text in " << g.window << " at (" << g.min.x << ", " << g.min.y << ") – (" << g.max.x
-        << ", " << g.max.y << ") past [" << g.clip_min.x << ", " << g.clip_min.y << " – "
-        << g.clip_max.x << ", " << g.clip_max.y << "]\n";
-  }
-  return out.str();
-}
 
 class LayoutTest : public ::testing::TestWithParam<LayoutCase> {
  protected:
@@ -61,12 +42,9 @@ class LayoutTest : public ::testing::TestWithParam<LayoutCase> {
   // its top and bottom there, never at its sides).
   void expect_frame_fits(const std::string& where, const std::function<void(ImGuiIO&)>& feed = {}) {
     bench->frame(feed);
-    const auto glyphs = ui::clipped_text(*ImGui::GetDrawData(), {"tab_body"});
-    const std::vector<std::string> cut = bench->widgets().cut_off();
-    EXPECT_TRUE(cut.empty() && glyphs.empty())
-        << GetParam().width << "x" << GetParam().height << " at scale " << GetParam().scale << ", "
-        << where << ":\n"
-        << describe(*bench, glyphs);
+    const std::string problems = testing::layout_problems(*bench);
+    EXPECT_EQ(problems, "") << GetParam().width << "x" << GetParam().height << " at scale "
+                            << GetParam().scale << ", " << where;
     bench->end_frame();
   }
 
