@@ -371,7 +371,7 @@ void draw_robot(Renderer& renderer, const ViewModel& view, DashboardState& state
     ImGui::SetCursorScreenPos(origin);
   }
   SceneSpec spec = scene_for(view, state, static_cast<double>(w) / h);
-  spec.axes = !compact;
+  spec.axes = false;  // the gizmo below shows them
   spec.coarse = compact;
   const SceneView scene = renderer.scene().render(slot, spec, w, h);
   ImGui::Image(texture_id(scene.texture), ImVec2(static_cast<float>(w), static_cast<float>(h)),
@@ -380,14 +380,34 @@ void draw_robot(Renderer& renderer, const ViewModel& view, DashboardState& state
   const ImU32 ink = IM_COL32(25, 28, 35, 255);
   const float line_h = ImGui::GetTextLineHeightWithSpacing();
 
-  // Axis labels at the tips of the world axes.
-  const Eigen::Vector3d axes = axes_origin(spec);
-  const char* axis_names[3] = {"x", "y", "z up"};
-  for (int a = 0; a < 3 && spec.axes; ++a) {
-    Eigen::Vector3d tip = axes;
-    tip[a] += kAxesLength + 0.9;
-    if (const auto p = project(scene, tip)) {
-      text_with_halo(draw, to_screen(origin, *p + Eigen::Vector2f(-4.0f, -8.0f)), ink,
+  // The world axes as a small gizmo in the bottom right corner, turned with the camera: drawn in
+  // the scene at the world origin, they stood over the robot whenever it passed there.
+  if (!compact && w >= 120 && h >= 120) {
+    const float arm = 22.0f;
+    const ImVec2 centre(origin.x + static_cast<float>(w) - arm - 16.0f,
+                        origin.y + static_cast<float>(h) - arm - 14.0f);
+    const auto base = project(scene, spec.camera.target);
+    const char* axis_names[3] = {"x", "y", "z"};
+    const ImU32 axis_colours[3] = {IM_COL32(205, 45, 45, 255), IM_COL32(40, 150, 60, 255),
+                                   IM_COL32(45, 70, 220, 255)};
+    draw->AddCircleFilled(centre, arm + 10.0f, IM_COL32(255, 255, 255, 150), 24);
+    // Each axis a metre from the camera's target, as it appears: the longest is the arm, the
+    // others in proportion (an axis pointing at the eye is short).
+    Eigen::Vector2f d[3];
+    float longest = 0.0f;
+    for (int a = 0; a < 3 && base; ++a) {
+      Eigen::Vector3d tip = spec.camera.target;
+      tip[a] += 1.0;
+      const auto p = project(scene, tip);
+      d[a] = p ? Eigen::Vector2f(*p - *base) : Eigen::Vector2f::Zero();
+      longest = std::max(longest, d[a].norm());
+    }
+    for (int a = 0; a < 3 && longest > 0.0f; ++a) {
+      const Eigen::Vector2f v = d[a] * (arm / longest);
+      const ImVec2 end(centre.x + v.x(), centre.y + v.y());
+      draw->AddLine(centre, end, axis_colours[a], 2.5f);
+      draw->AddCircleFilled(end, 3.0f, axis_colours[a]);
+      text_with_halo(draw, ImVec2(end.x + (v.x() >= 0 ? 3.0f : -10.0f), end.y - 8.0f), ink,
                      axis_names[a]);
     }
   }
