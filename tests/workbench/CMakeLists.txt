@@ -8,6 +8,7 @@ felis_test(workbench_tests
   script_test.cpp
   window_test.cpp
   layout_test.cpp
+  view_test.cpp
 )
 target_link_libraries(workbench_tests PRIVATE felis_workbench)
 target_compile_definitions(workbench_tests PRIVATE

@@ -99,6 +99,14 @@ TEST(ScriptParse, EveryErrorNamesTheAction) {
   EXPECT_DOUBLE_EQ(std::get<double>(ok[0].value), kPi);
   EXPECT_EQ(ok[3].key, 'Z');
   EXPECT_TRUE(ok[3].ctrl && ok[3].shift);
+  // The UI scale's keys: Ctrl+=, Ctrl+-, Ctrl+0.
+  const auto scale =
+      parse_script(R"([{"key": "ctrl+="}, {"key": "ctrl+-"}, {"key": "ctrl+0"}])", "s.json");
+  EXPECT_EQ(scale.at(0).key, keys::kEqual);
+  EXPECT_EQ(scale.at(1).key, keys::kMinus);
+  EXPECT_EQ(scale.at(2).key, '0');
+  EXPECT_TRUE(scale[0].ctrl && scale[1].ctrl && scale[2].ctrl);
+  EXPECT_NE(script_error(R"([{"key": "ctrl+"}])").find("unknown key"), std::string::npos);
 }
 
 bool images_differ(const std::filesystem::path& a, const std::filesystem::path& b) {

@@ -1,0 +1,123 @@
+// The workbench's view settings (issue 12): the UI scale (Ctrl+= / Ctrl+- / Ctrl+0, the largest
+// that fits a small window) and the splitters, both kept in the session's ui block and read back
+// from it; malformed values fall back without failing the load.
+#include <gtest/gtest.h>
+
+#include "fixture.hpp"
+
+namespace felis::workbench {
+namespace {
+
+using testing::WorkbenchFixture;
+
+TEST(ViewSettings, ScaleAndSplittersRoundTripThroughTheUiBlock) {
+  ViewSettings s;
+  s.scale = 1.5;
+  s.layout.left_width = 512.0;
+  s.layout.row_a = 0.5;
+  s.layout.row_b = 0.2;
+  s.layout.robot = 0.4;
+  s.layout.results = 0.6;
+  Json ui = Json::object();
+  ui["workbench"] = view_settings_to_json(s);
+  EXPECT_EQ(view_settings_from_json(ui), s);
+  // Through the session file's text too.
+  EXPECT_EQ(view_settings_from_json(Json::parse(ui.dump())), s);
+}
+
+TEST(ViewSettings, OutOfRangeScaleAndLayoutFallBack) {
+  Json ui = Json::parse(R"({"workbench": {"scale": 7, "layout": {"left_width": -3, "row_a": 5,
+                           "row_b": 0.5, "robot": "wide", "results": 0.02}}})");
+  const ViewSettings s = view_settings_from_json(ui);
+  EXPECT_EQ(s.scale, 3.0);  // the largest scale
+  // row_a clamps to 0.9, and with row_b the rows would leave the results no room: defaults.
+  EXPECT_EQ(s.layout, ViewSettings::Layout{});
+  ui["workbench"]["layout"] = Json::parse(R"({"left_width": 0, "row_a": 0.3, "results": 0.02})");
+  const ViewSettings t = view_settings_from_json(ui);
+  EXPECT_EQ(t.layout.left_width, 0.0);  // automatic
+  EXPECT_EQ(t.layout.row_a, 0.3);
+  EXPECT_EQ(t.layout.results, 0.1);  // clamped
+  EXPECT_EQ(view_settings_from_json(Json::parse(R"({"workbench": {"scale": 1.3}})")).scale, 1.25);
+}
+
+TEST(ViewSettings, ScalesStepThroughTheListAndFitTheWindow) {
+  EXPECT_EQ(step_scale(1.0, 1), 1.1);
+  EXPECT_EQ(step_scale(1.0, -1), 0.9);
+  EXPECT_EQ(step_scale(3.0, 1), 3.0);
+  EXPECT_EQ(step_scale(0.8, -1), 0.8);
+  EXPECT_EQ(step_scale(1.3, 0), 1.25);
+  EXPECT_EQ(fitting_scale(1.5, ImVec2(1920, 1080)), 1.5);
+  EXPECT_EQ(fitting_scale(2.0, ImVec2(1920, 1080)), 1.75);  // 1080 px hold 600 × 1.8
+  EXPECT_EQ(fitting_scale(1.5, ImVec2(800, 600)), 1.0);
+  EXPECT_EQ(fitting_scale(1.0, ImVec2(400, 300)), 0.8);  // never below the smallest
+}
+
+TEST_F(WorkbenchFixture, CtrlPlusAndMinusScaleTheFontsAndTheSessionKeepsIt) {
+  frames(1);
+  const float base = ImGui::GetFontSize();
+  testing::press(*bench, keys::kEqual, true);
+  frames(1);
+  EXPECT_EQ(bench->view_settings().scale, 1.1);
+  EXPECT_NEAR(ImGui::GetFontSize(), base * 1.1f, 0.01f);
+  EXPECT_NE(bench->status().find("UI scale 110 %"), std::string::npos) << bench->status();
+  testing::press(*bench, keys::kEqual, true);
+  testing::press(*bench, keys::kMinus, true);
+  EXPECT_EQ(bench->view_settings().scale, 1.1);
+  // Saved and opened again, the session brings its scale.
+  const Session saved = bench->session_with_run();
+  EXPECT_EQ(saved.ui["workbench"]["scale"], 1.1);
+  testing::press(*bench, '0', true);
+  EXPECT_EQ(bench->view_settings().scale, 1.0);
+  bench->open(saved, {});
+  frames(1);
+  EXPECT_EQ(bench->view_settings().scale, 1.1);
+  EXPECT_NEAR(ImGui::GetFontSize(), base * 1.1f, 0.01f);
+  // The 1280x800 frame holds at most 1.25 (800 px / 600): 2 is asked for, 1.25 is shown.
+  bench->set_scale(2.0);
+  frames(1);
+  EXPECT_EQ(bench->view_settings().scale, 2.0);
+  EXPECT_NEAR(ImGui::GetFontSize(), base * 1.25f, 0.01f);
+  EXPECT_NE(bench->status().find("too small"), std::string::npos) << bench->status();
+}
+
+TEST_F(WorkbenchFixture, DraggingASplitterResizesThePanelsAndTheSessionKeepsIt) {
+  frames(1);
+  const WidgetRegistry::Rect before = *bench->widgets().find("splitter:left");
+  const ImVec2 from = before.centre();
+  const ImVec2 to(from.x + 100.0f, from.y);
+  for (int step = 0; step <= 4; ++step) {
+    testing::input(*bench, [&](ImGuiIO& io) {
+      io.MousePos = ImVec2(from.x + (to.x - from.x) * static_cast<float>(step) / 4.0f, from.y);
+      io.MouseDown[0] = true;
+    });
+  }
+  testing::input(*bench, [&](ImGuiIO& io) {
+    io.MousePos = to;
+    io.MouseDown[0] = false;
+  });
+  frames(1);
+  const WidgetRegistry::Rect after = *bench->widgets().find("splitter:left");
+  EXPECT_NEAR(after.min.x - before.min.x, 100.0f, 1.0f);
+  const double left_width = bench->view_settings().layout.left_width;
+  EXPECT_NEAR(left_width, after.min.x - 6.0f, 2.0f);  // the panel ends where the splitter starts
+  // The figures' row splitter moves the first row's height.
+  const double row_a = bench->view_settings().layout.row_a;
+  const WidgetRegistry::Rect row = *bench->widgets().find("splitter:row_a");
+  for (const float dy : {0.0f, 20.0f, 40.0f}) {  // pressed, moved down while held, released
+    testing::input(*bench, [&](ImGuiIO& io) {
+      io.MousePos = ImVec2(row.centre().x, row.centre().y + dy);
+      io.MouseDown[0] = dy < 40.0f;
+    });
+  }
+  frames(1);
+  EXPECT_GT(bench->view_settings().layout.row_a, row_a);
+  // Kept by the session; a double click puts the left splitter back.
+  const Session saved = bench->session_with_run();
+  EXPECT_EQ(view_settings_from_json(saved.ui).layout, bench->view_settings().layout);
+  const ImVec2 at = bench->widgets().find("splitter:left")->centre();
+  for (int k = 0; k < 2; ++k) testing::click_at(*bench, at);
+  EXPECT_EQ(bench->view_settings().layout.left_width, 0.0);
+}
+
+}  // namespace
+}  // namespace felis::workbench
