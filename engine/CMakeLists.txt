@@ -9,6 +9,7 @@ add_library(felis_engine
   src/pso.cpp
   src/geometry.cpp
   src/pi_fraction.cpp
+  src/trajectory_csv.cpp
   src/thread_pool.cpp
   src/rk4_lanes_sse2.cpp
   src/rk4_lanes_avx.cpp

@@ -2,6 +2,8 @@
 // optionally writes the trajectory as CSV.
 #include <memory>
 
+#include "felis/trajectory_csv.hpp"
+
 #include "cli_support.hpp"
 #include "commands/commands.hpp"
 
@@ -16,24 +18,6 @@ struct SimulateOptions {
   bool json = false;
   std::vector<std::string> settings;
 };
-
-std::string trajectory_csv(const Trajectory& trajectory) {
-  std::string csv = "t";
-  for (const char* name : kStateNames) csv += std::string(",") + name;
-  for (const char* name : kInputNames) csv += std::string(",") + name;
-  csv += '\n';
-  // A row is at most 13 numbers of 24 characters ("%.17g"), 12 commas and a newline: reserving that
-  // keeps a million-sample CSV (at most 325 MB) from doubling its buffer on the way.
-  constexpr std::size_t kMaxRowBytes = (1 + kStateDim + kInputDim) * 25;
-  csv.reserve(csv.size() + trajectory.time.size() * kMaxRowBytes);
-  for (std::size_t k = 0; k < trajectory.time.size(); ++k) {
-    csv += format("%.17g", trajectory.time[k]);
-    for (int i = 0; i < kStateDim; ++i) csv += format(",%.17g", trajectory.states[k][i]);
-    for (int i = 0; i < kInputDim; ++i) csv += format(",%.17g", trajectory.inputs[k][i]);
-    csv += '\n';
-  }
-  return csv;
-}
 
 Json violation_json(const std::optional<DomainViolation>& violation) {
   if (!violation) return nullptr;

@@ -3,6 +3,9 @@
 // from it; malformed values fall back without failing the load.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <fstream>
+
 #include "fixture.hpp"
 
 namespace felis::workbench {
@@ -117,6 +120,63 @@ TEST_F(WorkbenchFixture, DraggingASplitterResizesThePanelsAndTheSessionKeepsIt) 
   const ImVec2 at = bench->widgets().find("splitter:left")->centre();
   for (int k = 0; k < 2; ++k) testing::click_at(*bench, at);
   EXPECT_EQ(bench->view_settings().layout.left_width, 0.0);
+}
+
+std::string file_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+// Issue 12, export: the trajectory CSV is what `felis simulate --csv` writes for the saved
+// session; the pictures carry the session; nothing is written over the session's own file.
+TEST_F(WorkbenchFixture, ExportsWriteWhatTheCommandsWriteAndCarryTheSession) {
+  const auto dir = testing::scratch_dir("export");
+  Session session = load_session(testing::source_dir() / "sessions" / "paper.json");
+  session.controls.coefficients[1][2] = 1.25;  // a motion, not zero torques
+  session.problem.duration = 0.5;               // a short animation
+  save_session_atomic(session, dir / "s.json");
+  bench->open(load_session(dir / "s.json"), dir / "s.json");
+  frames(1);
+
+  bench->export_to(ExportKind::kTrajectoryCsv, dir / "t.csv");
+  const std::string command = std::string(FELIS_BINARY) + " simulate " + (dir / "s.json").string() +
+                              " --csv " + (dir / "cli.csv").string() + " > /dev/null";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  EXPECT_EQ(file_text(dir / "t.csv"), file_text(dir / "cli.csv"));
+  EXPECT_EQ(file_text(dir / "t.csv").rfind("t,psi", 0), 0u)
+      << file_text(dir / "t.csv").substr(0, 40);
+
+  bench->export_to(ExportKind::kDashboardPng, dir / "d.png");
+  bench->export_to(ExportKind::kViewPng, dir / "v.png", ui::View::kRobot);
+  for (const char* name : {"d.png", "v.png"}) {
+    // The picture opens as the session the workbench would save.
+    EXPECT_EQ(session_text(file_text(dir / name), name), dump_session(bench->session_with_run()))
+        << name;
+  }
+  int w = 0, h = 0;
+  {
+    std::ifstream in(dir / "d.png", std::ios::binary);
+    in.seekg(16);
+    unsigned char size[8];
+    in.read(reinterpret_cast<char*>(size), 8);
+    w = (size[0] << 24) | (size[1] << 16) | (size[2] << 8) | size[3];
+    h = (size[4] << 24) | (size[5] << 16) | (size[6] << 8) | size[7];
+  }
+  EXPECT_EQ(w, 1280);
+  EXPECT_EQ(h, 800);
+
+  bench->export_to(ExportKind::kAnimation, dir / "frames");
+  EXPECT_TRUE(std::filesystem::exists(dir / "frames" / "frame_00000.png"));
+
+  // Never over the session's own file; the file is as it was.
+  const std::string before = file_text(dir / "s.json");
+  EXPECT_THROW(bench->export_to(ExportKind::kTrajectoryCsv, dir / "s.json"), SessionError);
+  EXPECT_EQ(file_text(dir / "s.json"), before);
+  // From the menu: a failure goes to the status line.
+  bench->request_export(ExportKind::kTrajectoryCsv, dir / "s.json");
+  frames(1);
+  EXPECT_EQ(bench->status().rfind("could not export", 0), 0u) << bench->status();
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -178,6 +178,7 @@ bool Workbench::button(const char* label, ImVec2 size, bool enabled) {
 }
 
 void Workbench::frame(const std::function<void(ImGuiIO&)>& feed_input) {
+  run_pending_export();  // its pictures are frames of their own, between the workbench's
   // The scale is chosen before the frame starts (the fonts are made again when it changes).
   const ImVec2 display(static_cast<float>(renderer_.backend().width()),
                        static_cast<float>(renderer_.backend().height()));

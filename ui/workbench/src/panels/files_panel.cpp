@@ -20,8 +20,7 @@ void FilesPanel::draw_toolbar(Workbench& wb, float height) {
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("A new session from one of the presets");
   ImGui::SameLine();
   if (wb.button("Open")) {
-    open_path_prompt_ = true;
-    path_prompt_saves_ = false;
+    ask_path(false);
   }
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("Open a session file (Ctrl+O)");
   ImGui::SameLine();
@@ -32,8 +31,29 @@ void FilesPanel::draw_toolbar(Workbench& wb, float height) {
   }
   ImGui::SameLine();
   if (wb.button("Save as")) {
-    open_path_prompt_ = true;
-    path_prompt_saves_ = true;
+    ask_path(true);
+  }
+  ImGui::SameLine();
+  if (wb.button("Export ▾")) ImGui::OpenPopup("export_menu");
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("Write the trajectory, a picture or the animation");
+  if (ImGui::BeginPopup("export_menu")) {
+    const struct {
+      const char* label;
+      ExportKind kind;
+      ui::View view;
+    } items[] = {
+        {"Trajectory and torques (CSV)…", ExportKind::kTrajectoryCsv, ui::View::kDashboard},
+        {"Dashboard picture (PNG)…", ExportKind::kDashboardPng, ui::View::kDashboard},
+        {"3D view picture (PNG)…", ExportKind::kViewPng, ui::View::kRobot},
+        {"Animation (GIF, MP4 or PNG frames)…", ExportKind::kAnimation, ui::View::kDashboard}};
+    for (const auto& item : items) {
+      if (ImGui::Selectable(item.label)) {
+        wb.set_export_view(item.view);
+        ask_export(item.kind, wb.export_suggestion(item.kind, item.view));
+      }
+      wb.name_item(std::string("export:") + item.label);
+    }
+    ImGui::EndPopup();
   }
   ImGui::SameLine(0, wb.px(18));
   if (wb.button("Undo", ImVec2(wb.px(0), 0), wb.document().can_undo())) wb.undo();
@@ -87,51 +107,8 @@ void FilesPanel::draw_toolbar(Workbench& wb, float height) {
   }
 }
 
-// [SECTION] Left panel: run, model, controls, help
-
 void FilesPanel::draw_popups(Workbench& wb) {
-  if (open_path_prompt_) {
-    ImGui::OpenPopup(path_prompt_saves_ ? "Save session as" : "Open session");
-    path_buffer_ = wb.document().path().empty() ? std::string() : wb.document().path().string();
-    open_path_prompt_ = false;
-  }
-  for (const bool saves : {false, true}) {
-    const char* title = saves ? "Save session as" : "Open session";
-    if (!ImGui::BeginPopupModal(title, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) continue;
-    ImGui::TextUnformatted(saves ? "Write the session (settings, knots, swarm, view) to:"
-                                 : "Session file to open:");
-    char buffer[1024];
-    std::snprintf(buffer, sizeof(buffer), "%s", path_buffer_.c_str());
-    ImGui::SetNextItemWidth(wb.px(520));
-    if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
-    // A framed box with a hint: an empty one on the popup's background was invisible.
-    ImGui::PushStyleVar(ImGuiStyleVar_FrameBorderSize, 1.0f);
-    const bool enter = ImGui::InputTextWithHint(
-        "##path", saves ? "a file name such as sessions/mine.json" : "a session file (.json)",
-        buffer, sizeof(buffer), ImGuiInputTextFlags_EnterReturnsTrue);
-    ImGui::PopStyleVar();
-    path_buffer_ = buffer;
-    wb.name_item("path");
-    if (!saves && !wb.recent_files().paths().empty()) {
-      ImGui::TextColored(kMuted, "recent:");
-      for (const std::string& recent : wb.recent_files().paths()) {
-        if (ImGui::Selectable(recent.c_str())) path_buffer_ = recent;
-      }
-    }
-    const bool ok = wb.button("OK", ImVec2(wb.px(100), 0)) || enter;
-    ImGui::SameLine();
-    if (wb.button("Cancel", ImVec2(wb.px(100), 0))) ImGui::CloseCurrentPopup();
-    if (ok && !path_buffer_.empty()) {
-      ImGui::CloseCurrentPopup();
-      if (saves) {
-        wb.save_as_from_prompt(path_buffer_);
-      } else {
-        wb.open_from_prompt(path_buffer_);
-      }
-    }
-    if (ImGui::IsKeyPressed(keys::kEscape, false)) ImGui::CloseCurrentPopup();
-    ImGui::EndPopup();
-  }
+  draw_path_prompt(wb);
 
   if (open_replace_prompt_) {
     ImGui::OpenPopup("Replace file?");
@@ -181,6 +158,116 @@ void FilesPanel::draw_popups(Workbench& wb) {
     if (ImGui::IsKeyPressed(keys::kEscape, false)) ImGui::CloseCurrentPopup();
     ImGui::EndPopup();
   }
+}
+
+void FilesPanel::draw_path_prompt(Workbench& wb) {
+  const char* titles[] = {"Open session", "Save session as", "Export"};
+  const char* title = titles[static_cast<int>(prompt_)];
+  if (open_path_prompt_) {
+    ImGui::OpenPopup(title);
+    if (prompt_ == Prompt::kExport) {
+      path_buffer_ = export_suggestion_.string();
+    } else {
+      path_buffer_ = wb.document().path().empty() ? std::string() : wb.document().path().string();
+    }
+    open_path_prompt_ = false;
+  }
+  if (!ImGui::BeginPopupModal(title, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
+  const char* what[] = {
+      "Session file to open (JSON, or a PNG Felis wrote):",
+      "Write the session (settings, knots, swarm, view) to:", "Write the export to:"};
+  ImGui::TextUnformatted(what[static_cast<int>(prompt_)]);
+  char buffer[1024];
+  std::snprintf(buffer, sizeof(buffer), "%s", path_buffer_.c_str());
+  ImGui::SetNextItemWidth(wb.px(520));
+  if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
+  // A framed box with a hint: an empty one on the popup's background was invisible.
+  ImGui::PushStyleVar(ImGuiStyleVar_FrameBorderSize, 1.0f);
+  const char* hints[] = {"a session file (.json or .png)", "a file name such as sessions/mine.json",
+                         "a file name"};
+  const bool enter = ImGui::InputTextWithHint("##path", hints[static_cast<int>(prompt_)], buffer,
+                                              sizeof(buffer), ImGuiInputTextFlags_EnterReturnsTrue);
+  ImGui::PopStyleVar();
+  path_buffer_ = buffer;
+  wb.name_item("path");
+  // Where a relative path goes, resolved.
+  std::error_code ec;
+  const std::filesystem::path resolved =
+      path_buffer_.empty() ? std::filesystem::current_path(ec)
+                           : std::filesystem::absolute(path_buffer_, ec).lexically_normal();
+  const std::string resolved_text = ui::fit_text("→ " + resolved.string(), wb.px(520));
+  ImGui::TextColored(kMuted, "%s", resolved_text.c_str());
+  draw_browser(wb);
+  if (prompt_ == Prompt::kOpen && !wb.recent_files().paths().empty()) {
+    ImGui::TextColored(kMuted, "recent:");
+    for (const std::string& recent : wb.recent_files().paths()) {
+      if (ImGui::Selectable(ui::fit_text(recent, wb.px(520)).c_str())) path_buffer_ = recent;
+    }
+  }
+  const bool ok = wb.button("OK", ImVec2(wb.px(100), 0)) || enter;
+  ImGui::SameLine();
+  if (wb.button("Cancel", ImVec2(wb.px(100), 0))) ImGui::CloseCurrentPopup();
+  if (ok && !path_buffer_.empty()) {
+    ImGui::CloseCurrentPopup();
+    switch (prompt_) {
+      case Prompt::kOpen:
+        wb.open_from_prompt(path_buffer_);
+        break;
+      case Prompt::kSaveAs:
+        wb.save_as_from_prompt(path_buffer_);
+        break;
+      case Prompt::kExport:
+        wb.request_export(export_kind_, path_buffer_);
+        break;
+    }
+  }
+  if (ImGui::IsKeyPressed(keys::kEscape, false)) ImGui::CloseCurrentPopup();
+  ImGui::EndPopup();
+}
+
+void FilesPanel::draw_browser(Workbench& wb) {
+  // The folder the typed path is in (or the path itself when it is a folder).
+  std::error_code ec;
+  std::filesystem::path folder =
+      path_buffer_.empty() ? std::filesystem::current_path(ec)
+                           : std::filesystem::absolute(path_buffer_, ec).lexically_normal();
+  if (!std::filesystem::is_directory(folder, ec)) folder = folder.parent_path();
+  if (folder != listed_) {
+    // Read once per folder, and at most kMaxEntries of it (a huge folder stays responsive).
+    constexpr std::size_t kMaxEntries = 2000;
+    listed_ = folder;
+    entries_.clear();
+    unlisted_ = 0;
+    for (auto it = std::filesystem::directory_iterator(folder, ec);
+         !ec && it != std::filesystem::directory_iterator(); it.increment(ec)) {
+      const std::string name = it->path().filename().string();
+      if (name.empty() || name[0] == '.') continue;
+      const bool is_folder = it->is_directory(ec);
+      const std::string ext = it->path().extension().string();
+      // Open lists what opens (sessions, pictures that carry one); the others list everything.
+      if (!is_folder && prompt_ == Prompt::kOpen && ext != ".json" && ext != ".png") continue;
+      if (entries_.size() >= kMaxEntries) {
+        ++unlisted_;
+        continue;
+      }
+      entries_.emplace_back(name, is_folder);
+    }
+    std::sort(entries_.begin(), entries_.end(), [](const auto& a, const auto& b) {
+      return a.second != b.second ? a.second : a.first < b.first;
+    });
+  }
+  ImGui::BeginChild("browser", ImVec2(wb.px(520), wb.px(160)), true);
+  if (ImGui::Selectable("..  (up)")) path_buffer_ = (folder.parent_path() / "").string();
+  for (const auto& [name, is_folder] : entries_) {
+    const std::string label = is_folder ? name + "/" : name;
+    if (ImGui::Selectable(label.c_str())) {
+      path_buffer_ = is_folder ? (folder / name / "").string() : (folder / name).string();
+    }
+  }
+  if (unlisted_ > 0) ImGui::TextColored(kMuted, "… and %zu more", unlisted_);
+  if (entries_.empty() && unlisted_ == 0) ImGui::TextColored(kMuted, "(nothing to list here)");
+  ImGui::EndChild();
+  wb.name_item("browser");
 }
 
 }  // namespace felis::workbench

@@ -19,6 +19,15 @@ namespace felis::workbench {
 
 class Workbench;
 
+// What the workbench exports (workbench_export.cpp), with the code `felis simulate --csv` and
+// `felis render` use.
+enum class ExportKind {
+  kTrajectoryCsv,  // t, the nine states and the three torques per sample
+  kDashboardPng,   // the dashboard as `felis render` draws it, at the window's size
+  kViewPng,        // one view (the 3D view, or a figure) alone
+  kAnimation,      // the motion: .gif, .mp4, or a folder of PNG frames
+};
+
 // Text fields for the settings and the knots (settings_panel.cpp): a value counts when its field
 // is left after an edit, and a refused one is shown at its field without moving the layout.
 class Fields {
@@ -46,11 +55,16 @@ class Fields {
 // file dialogs: Open / Save as, "Replace file?", "Unsaved changes" (files_panel.cpp).
 class FilesPanel {
  public:
+  // What the path box is for.
+  enum class Prompt { kOpen, kSaveAs, kExport };
   void draw_toolbar(Workbench& wb, float height);
   void draw_popups(Workbench& wb);
-  void ask_path(bool saves) {  // Open (false) or Save as (true) on the next frame
-    open_path_prompt_ = true;
-    path_prompt_saves_ = saves;
+  void ask_path(bool saves) { ask(saves ? Prompt::kSaveAs : Prompt::kOpen); }
+  // The export box for one kind of export, starting from the suggested file name.
+  void ask_export(ExportKind kind, std::filesystem::path suggestion) {
+    export_kind_ = kind;
+    export_suggestion_ = std::move(suggestion);
+    ask(Prompt::kExport);
   }
   void ask_replace(std::filesystem::path path) {
     replace_path_ = std::move(path);
@@ -59,12 +73,25 @@ class FilesPanel {
   void ask_unsaved() { open_unsaved_prompt_ = true; }
 
  private:
+  void ask(Prompt prompt) {
+    prompt_ = prompt;
+    open_path_prompt_ = true;
+  }
+  void draw_path_prompt(Workbench& wb);
+  // The folder listing under the path box: folders to go into, files to pick.
+  void draw_browser(Workbench& wb);
   bool open_unsaved_prompt_ = false;
   bool open_path_prompt_ = false;
   bool open_replace_prompt_ = false;
-  bool path_prompt_saves_ = false;
+  Prompt prompt_ = Prompt::kOpen;
+  ExportKind export_kind_ = ExportKind::kTrajectoryCsv;
+  std::filesystem::path export_suggestion_;
   std::filesystem::path replace_path_;  // what "Replace file?" asks about
   std::string path_buffer_;
+  // The listed folder and its entries (folders first), read again when the folder changes.
+  std::filesystem::path listed_;
+  std::vector<std::pair<std::string, bool>> entries_;  // (name, is a folder)
+  std::size_t unlisted_ = 0;                           // entries past the listing's cap
 };
 
 // The Run tab: the optimiser's buttons, its progress and statistics, its settings (run_panel.cpp).

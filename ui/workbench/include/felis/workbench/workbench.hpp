@@ -118,6 +118,13 @@ class Workbench {
   void undo();
   void redo();
 
+  // Writes an export now (between frames: pictures are rendered at the window's size): the
+  // trajectory CSV, the dashboard or one view as PNG (carrying the session, as every PNG Felis
+  // writes), or the animation. Through the safe writer, never over the session's file, inside
+  // the script's --out while confined. Throws SessionError naming the path.
+  void export_to(ExportKind kind, const std::filesystem::path& path,
+                 ui::View view = ui::View::kDashboard);
+
   // Window close: true when the application may quit now; otherwise a prompt about unsaved
   // changes is open and the answer decides.
   bool request_quit();
@@ -163,6 +170,14 @@ class Workbench {
   void go_ahead() { finish_pending(); }
   void cancel_pending() { pending_ = Pending::kNone; }
   [[nodiscard]] bool quitting() const { return pending_ == Pending::kQuit; }
+  // The export menu: the view a picture shows, a file name to start from ("paper-trajectory.csv"
+  // beside the session, or inside --out), and the export done before the next frame (its result
+  // goes to the status line).
+  void set_export_view(ui::View view) { export_view_ = view; }
+  [[nodiscard]] std::filesystem::path export_suggestion(ExportKind kind, ui::View view) const;
+  void request_export(ExportKind kind, std::filesystem::path path) {
+    pending_export_ = std::make_pair(kind, std::move(path));
+  }
 
  private:
   enum class Pending { kNone, kOpen, kNew, kQuit };
@@ -231,6 +246,10 @@ class Workbench {
   std::vector<std::filesystem::path> written_;
   std::string write_error_;
   std::uint64_t frames_ = 0;
+
+  ui::View export_view_ = ui::View::kDashboard;
+  std::optional<std::pair<ExportKind, std::filesystem::path>> pending_export_;
+  void run_pending_export();
 
   Pending pending_ = Pending::kNone;
   std::filesystem::path pending_path_;

@@ -1,0 +1,91 @@
+// The workbench's exports: the trajectory as CSV (felis simulate --csv's text), the dashboard or
+// one view as PNG carrying the session (felis render's pictures), the animation (felis render
+// --animate's frames, GIF or MP4), all through the safe writer.
+#include <string>
+#include <utility>
+
+#include "felis/io/files.hpp"
+#include "felis/problem.hpp"
+#include "felis/trajectory_csv.hpp"
+#include "felis/ui/renderer.hpp"
+#include "felis/ui/snapshot.hpp"
+#include "felis/workbench/workbench.hpp"
+
+namespace felis::workbench {
+
+std::filesystem::path Workbench::export_suggestion(ExportKind kind, ui::View view) const {
+  const std::filesystem::path& file = document_.path();
+  const std::string stem = file.empty() ? std::string("session") : file.stem().string();
+  std::string name;
+  switch (kind) {
+    case ExportKind::kTrajectoryCsv:
+      name = stem + "-trajectory.csv";
+      break;
+    case ExportKind::kDashboardPng:
+      name = stem + ".png";
+      break;
+    case ExportKind::kViewPng:
+      name = stem + "-" + ui::to_string(view) + ".png";
+      break;
+    case ExportKind::kAnimation:
+      name = stem + ".gif";
+      break;
+  }
+  if (out_.confined()) return out_.root() / name;
+  return file.empty() ? std::filesystem::path(name) : file.parent_path() / name;
+}
+
+void Workbench::export_to(ExportKind kind, const std::filesystem::path& path, ui::View view) {
+  if (std::string why = out_.outside(path); !why.empty()) throw SessionError("", "", why);
+  // Never over the session's own file (nor the picture it was opened from).
+  io::Inputs inputs;
+  if (!document_.path().empty()) {
+    if (const auto id = io::file_id(document_.path())) inputs.push_back(*id);
+  }
+  const Session& session = document_.session();
+  switch (kind) {
+    case ExportKind::kTrajectoryCsv: {
+      const FlipProblem problem = make_problem(session);
+      write_file_atomic(path, trajectory_csv(problem.simulate(decision_vector(session))), inputs);
+      break;
+    }
+    case ExportKind::kDashboardPng:
+    case ExportKind::kViewPng: {
+      ui::SnapshotOptions options;
+      options.view = kind == ExportKind::kDashboardPng ? ui::View::kDashboard : view;
+      options.state = dashboard_;  // the time, camera and angle unit shown
+      options.state.time = view_settings_.time;
+      options.state.camera = view_settings_.camera;
+      options.state.angle_unit = view_settings_.angle_unit;
+      io::check_output(path, inputs);
+      const ui::Image image = ui::render_snapshot(renderer_, *view_, options);
+      ui::write_png(path, image, inputs, dump_session(session_with_run()));
+      break;
+    }
+    case ExportKind::kAnimation: {
+      ui::AnimationOptions options;
+      options.snapshot.view = ui::View::kDashboard;
+      options.snapshot.state.camera = view_settings_.camera;
+      options.snapshot.state.angle_unit = view_settings_.angle_unit;
+      options.session = dump_session(session_with_run());
+      ui::check_animation_output(path, inputs);
+      ui::write_animation(renderer_, *view_, options, path, inputs);
+      break;
+    }
+  }
+  if (out_.confined()) written_.push_back(path);
+}
+
+void Workbench::run_pending_export() {
+  if (!pending_export_) return;
+  const auto [kind, path] = std::exchange(pending_export_, std::nullopt).value();
+  try {
+    export_to(kind, path, export_view_);
+    status_ = "exported " + path.string();
+  } catch (const SessionError& e) {
+    status_ = std::string("could not export: ") + e.what();
+    if (out_.confined()) write_error_ = e.what();
+  }
+}
+
+}  // namespace felis::workbench
