@@ -5,6 +5,7 @@ endif()
 felis_test(ui_tests
   render_test.cpp
   plot_test.cpp
+  plot_menu_test.cpp
 )
 target_link_libraries(ui_tests PRIVATE felis_ui)
 

@@ -148,6 +148,7 @@ PlotSpec torque_figure(const ViewModel& view) {
     knots.line = false;
     knots.markers = true;
     knots.in_legend = false;
+    knots.shown_with = names[j];  // hidden with its curve
     spec.series.push_back(std::move(knots));
   }
   return spec;

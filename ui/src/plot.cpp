@@ -1,18 +1,23 @@
-// The plot widget: ticks, fitting, drawing and interaction.
+// The plot widget: ticks, fitting, drawing and interaction, and its menu.
 //
 // [SECTION] Ticks and labels
 // [SECTION] Samples to draw
+// [SECTION] Series shown, values copied, axis ranges typed
 // [SECTION] Fit
+// [SECTION] Menu
 // [SECTION] Drawing
 #include "felis/ui/plot.hpp"
 
 #include "felis/pi_fraction.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <limits>
+#include <string_view>
 
 #include "felis/model.hpp"
 
@@ -214,15 +219,165 @@ std::vector<std::size_t> display_samples(const std::vector<double>& x, const std
   return kept;
 }
 
+// [SECTION] Series shown, values copied, axis ranges typed
+
+namespace {
+
+constexpr const char* kRangeNames[AxisRangeForm::kFields] = {"x min", "x max", "y min", "y max"};
+constexpr const char* kLongestRangeError = "must be > 0 on a log axis";
+
+// A series with an entry of its own in the legend (and the menu).
+bool legend_entry(const PlotSeries& s) {
+  return s.in_legend && !s.label.empty();
+}
+
+// The shortest text that reads back as exactly v.
+std::string shortest_text(double v) {
+  char text[40];
+  const auto [end, ec] = std::to_chars(text, text + sizeof(text), v);
+  return ec == std::errc() ? std::string(text, end) : std::string();
+}
+
+void toggle_series(PlotState& state, const std::string& label) {
+  const auto it = std::find(state.hidden.begin(), state.hidden.end(), label);
+  if (it == state.hidden.end()) {
+    state.hidden.push_back(label);
+  } else {
+    state.hidden.erase(it);
+  }
+}
+
+// A typed number: blanks around it, an optional sign (ASCII or the tick labels' U+2212), and
+// nothing after it; nullopt unless it is a finite number.
+std::optional<double> parse_field(const char* typed) {
+  std::string_view t(typed);
+  while (!t.empty() && (t.front() == ' ' || t.front() == '\t')) t.remove_prefix(1);
+  while (!t.empty() && (t.back() == ' ' || t.back() == '\t')) t.remove_suffix(1);
+  std::string text;
+  constexpr std::string_view kMinus = "\xE2\x88\x92";
+  if (t.substr(0, kMinus.size()) == kMinus) {
+    text = "-";
+    t.remove_prefix(kMinus.size());
+  } else if (!t.empty() && t.front() == '+') {  // from_chars reads no plus sign
+    t.remove_prefix(1);
+  }
+  text += t;
+  double value = 0.0;
+  const char* const end = text.data() + text.size();
+  const auto [stop, ec] = std::from_chars(text.data(), end, value);
+  if (text.empty() || ec != std::errc() || stop != end || !std::isfinite(value))
+    return std::nullopt;
+  return value;
+}
+
+}  // namespace
+
+AxisScale shown_y_scale(const PlotSpec& spec, const PlotState& state) {
+  return state.y_scale.value_or(spec.y_scale);
+}
+
+bool series_shown(const PlotState& state, const PlotSeries& series) {
+  const std::string& entry = series.shown_with.empty() ? series.label : series.shown_with;
+  if (entry.empty()) return true;
+  return std::find(state.hidden.begin(), state.hidden.end(), entry) == state.hidden.end();
+}
+
+std::string plot_values_text(const PlotSpec& spec, const PlotState& state) {
+  const double factor = y_factor(spec.y_format, spec.angle_unit);
+  std::vector<const PlotSeries*> columns;
+  for (const PlotSeries& s : spec.series) {
+    if (!legend_entry(s) || !series_shown(state, s)) continue;
+    const bool repeated = std::any_of(columns.begin(), columns.end(),
+                                      [&](const PlotSeries* c) { return c->label == s.label; });
+    if (!repeated) columns.push_back(&s);
+  }
+  std::string out = spec.x_label.empty() ? "x" : spec.x_label;
+  std::vector<double> xs;
+  for (const PlotSeries* s : columns) {
+    out += '\t';
+    out += s->label;
+    if (!spec.y_label.empty()) out += " [" + spec.y_label + "]";
+    for (std::size_t i = 0; i < s->x.size() && i < s->y.size(); ++i) {
+      if (std::isfinite(s->x[i])) xs.push_back(s->x[i]);
+    }
+  }
+  out += '\n';
+  std::sort(xs.begin(), xs.end());
+  xs.erase(std::unique(xs.begin(), xs.end()), xs.end());
+  // Each series' x increases, so its samples are met in order: one pass per series.
+  std::vector<std::size_t> next(columns.size(), 0);
+  for (const double x : xs) {
+    out += shortest_text(x);
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+      out += '\t';
+      const PlotSeries& s = *columns[k];
+      const std::size_t n = std::min(s.x.size(), s.y.size());
+      while (next[k] < n && !(s.x[next[k]] >= x)) ++next[k];
+      if (next[k] < n && s.x[next[k]] == x) out += shortest_text(s.y[next[k]++] * factor);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+void fill_axis_range_form(const PlotSpec& spec, PlotState& state) {
+  const bool log = shown_y_scale(spec, state) == AxisScale::kLog;
+  const std::array<double, AxisRangeForm::kFields> values = {
+      state.x_min, state.x_max, log ? std::pow(10.0, state.y_min) : state.y_min,
+      log ? std::pow(10.0, state.y_max) : state.y_max};
+  for (std::size_t k = 0; k < AxisRangeForm::kFields; ++k) {
+    std::array<char, 40>& field = state.ranges.text[k];
+    const std::string text = shortest_text(values[k]);
+    const std::size_t n = std::min(text.size(), field.size() - 1);
+    std::memcpy(field.data(), text.data(), n);
+    field[n] = '\0';
+    state.ranges.error[k].clear();
+  }
+}
+
+bool apply_axis_range_form(const PlotSpec& spec, PlotState& state) {
+  AxisRangeForm& form = state.ranges;
+  const bool log = shown_y_scale(spec, state) == AxisScale::kLog;
+  std::array<double, AxisRangeForm::kFields> values{};
+  for (std::size_t k = 0; k < AxisRangeForm::kFields; ++k) {
+    form.error[k].clear();
+    const std::optional<double> value = parse_field(form.text[k].data());
+    if (!value) {
+      form.error[k] = "not a number";
+    } else if (log && k >= 2 && !(*value > 0.0)) {
+      form.error[k] = kLongestRangeError;
+    } else {
+      values[k] = *value;
+    }
+  }
+  for (std::size_t lo = 0; lo < AxisRangeForm::kFields; lo += 2) {
+    if (form.error[lo].empty() && form.error[lo + 1].empty() && !(values[lo] < values[lo + 1])) {
+      form.error[lo + 1] = "must be above the min";
+    }
+  }
+  for (const std::string& error : form.error) {
+    if (!error.empty()) return false;
+  }
+  state.x_min = values[0];
+  state.x_max = values[1];
+  state.y_min = log ? std::log10(values[2]) : values[2];
+  state.y_max = log ? std::log10(values[3]) : values[3];
+  state.fit = false;
+  return true;
+}
+
 namespace {
 
 // [SECTION] Fit
 
-void fit(const PlotSpec& spec, PlotState& state) {
+// The ranges of the shown series and the targets, padded in y; x too unless keep_x.
+void fit(const PlotSpec& spec, PlotState& state, bool keep_x = false) {
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   const double factor = y_factor(spec.y_format, spec.angle_unit);
-  const bool log = spec.y_scale == AxisScale::kLog;
+  const AxisScale scale = shown_y_scale(spec, state);
+  const bool log = scale == AxisScale::kLog;
   for (const PlotSeries& s : spec.series) {
+    if (!series_shown(state, s)) continue;
     // The plotted value rises with the data value: the lowest and highest drawable data values
     // give the range, one log10 each instead of one per sample of a long series.
     double lowest = std::numeric_limits<double>::infinity(), highest = -lowest;
@@ -235,11 +390,11 @@ void fit(const PlotSpec& spec, PlotState& state) {
       highest = std::max(highest, s.y[i]);
     }
     if (lowest > highest) continue;
-    y0 = std::min(y0, to_plot(lowest, spec.y_scale, spec.y_format, spec.angle_unit));
-    y1 = std::max(y1, to_plot(highest, spec.y_scale, spec.y_format, spec.angle_unit));
+    y0 = std::min(y0, to_plot(lowest, scale, spec.y_format, spec.angle_unit));
+    y1 = std::max(y1, to_plot(highest, scale, spec.y_format, spec.angle_unit));
   }
   for (const PlotTarget& t : spec.targets) {
-    const double y = to_plot(t.value, spec.y_scale, spec.y_format, spec.angle_unit);
+    const double y = to_plot(t.value, scale, spec.y_format, spec.angle_unit);
     if (!std::isfinite(y)) continue;
     y0 = std::min(y0, y);
     y1 = std::max(y1, y);
@@ -260,11 +415,99 @@ void fit(const PlotSpec& spec, PlotState& state) {
     y1 += pad;
   }
   const double pad = (y1 - y0) * 0.07;
-  state.x_min = x0;
-  state.x_max = x1;
+  if (!keep_x) {
+    state.x_min = x0;
+    state.x_max = x1;
+  }
   state.y_min = y0 - pad;
   state.y_max = y1 + pad;
   state.fit = false;
+}
+
+// [SECTION] Menu
+
+// The right-click menu of the item just drawn (the plot), and the axis-range popup it opens.
+void draw_menu(const PlotSpec& spec, PlotState& state) {
+  bool open_ranges = false;
+  if (ImGui::BeginPopupContextItem("menu")) {
+    if (ImGui::MenuItem("Fit to data", "double-click")) state.fit = true;
+    const bool log = shown_y_scale(spec, state) == AxisScale::kLog;
+    if (ImGui::MenuItem(log ? "Linear scale" : "Log scale")) {
+      state.y_scale = log ? AxisScale::kLinear : AxisScale::kLog;
+      // A range in one scale means nothing in the other: y is fitted again, x stays.
+      fit(spec, state, true);
+    }
+    std::vector<const std::string*> entries;
+    for (const PlotSeries& s : spec.series) {
+      if (!legend_entry(s)) continue;
+      if (std::any_of(entries.begin(), entries.end(),
+                      [&](const std::string* e) { return *e == s.label; })) {
+        continue;  // one entry per label: the same label hides together
+      }
+      if (entries.empty()) ImGui::Separator();
+      entries.push_back(&s.label);
+      if (ImGui::MenuItem(s.label.c_str(), nullptr, series_shown(state, s))) {
+        toggle_series(state, s.label);
+      }
+    }
+    ImGui::Separator();
+    if (ImGui::MenuItem("Copy values")) {
+      ImGui::SetClipboardText(plot_values_text(spec, state).c_str());
+    }
+    if (ImGui::MenuItem("Save PNG…")) state.save_requested = true;
+    if (ImGui::MenuItem("Axis ranges…")) open_ranges = true;
+    if (ImGui::MenuItem(state.maximised ? "Restore" : "Maximise", "M")) {
+      state.maximised = !state.maximised;
+    }
+    ImGui::EndPopup();
+  }
+  // Opened here, at the plot's level, so that it stays open when the menu closes.
+  if (open_ranges) {
+    fill_axis_range_form(spec, state);
+    ImGui::OpenPopup("Axis ranges");
+  }
+  if (ImGui::BeginPopup("Axis ranges")) {
+    const bool log = shown_y_scale(spec, state) == AxisScale::kLog;
+    ImGui::TextUnformatted("Axis ranges");
+    const std::string x_unit = spec.x_label.empty() ? "x" : "x: " + spec.x_label;
+    const std::string y_unit = (spec.y_label.empty() ? "y" : "y: " + spec.y_label) +
+                               (log ? ", log axis (values, not powers of ten)" : "");
+    ImGui::TextDisabled("%s;  %s", x_unit.c_str(), y_unit.c_str());
+    bool apply = false;
+    const int enter = ImGui::GetKeyIndex(ImGuiKey_Enter);
+    const int keypad_enter = ImGui::GetKeyIndex(ImGuiKey_KeyPadEnter);
+    const ImGuiStyle& style = ImGui::GetStyle();
+    const float label_w = ImGui::CalcTextSize("y max").x + style.ItemSpacing.x;
+    const float field_w = ImGui::GetFontSize() * 9.0f;
+    for (std::size_t k = 0; k < AxisRangeForm::kFields; ++k) {
+      ImGui::AlignTextToFramePadding();
+      ImGui::TextUnformatted(kRangeNames[k]);
+      ImGui::SameLine(label_w + style.WindowPadding.x);
+      ImGui::SetNextItemWidth(field_w);
+      const std::string field_id = std::string("##") + kRangeNames[k];
+      // Not EnterReturnsTrue: with it ImGui keeps what was typed from the buffer until Enter, and
+      // a click on Apply would apply the old text.
+      ImGui::InputText(field_id.c_str(), state.ranges.text[k].data(), state.ranges.text[k].size(),
+                       ImGuiInputTextFlags_AutoSelectAll);
+      if (ImGui::IsItemDeactivated() &&
+          (ImGui::IsKeyPressed(enter, false) || ImGui::IsKeyPressed(keypad_enter, false))) {
+        apply = true;
+      }
+      if (!state.ranges.error[k].empty()) {
+        ImGui::SameLine();
+        ImGui::TextColored(ImVec4(0.8f, 0.15f, 0.15f, 1.0f), "%s", state.ranges.error[k].c_str());
+      }
+    }
+    // The popup is as wide as its longest message from the start, so that a refusal neither
+    // widens it nor pushes it off the screen.
+    ImGui::Dummy(ImVec2(
+        label_w + field_w + style.ItemSpacing.x + ImGui::CalcTextSize(kLongestRangeError).x, 0.0f));
+    if (ImGui::Button("Apply")) apply = true;
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+    if (apply && apply_axis_range_form(spec, state)) ImGui::CloseCurrentPopup();
+    ImGui::EndPopup();
+  }
 }
 
 // [SECTION] Drawing
@@ -318,8 +561,11 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
   size.x = std::max(size.x, 80.0f);
   size.y = std::max(size.y, 60.0f);
   ImGui::InvisibleButton("plot", size);
+  // The plot's item state, read before the menu submits items of its own.
   const bool hovered = ImGui::IsItemHovered();
   const bool active = ImGui::IsItemActive();
+  const bool released = ImGui::IsItemDeactivated();
+  draw_menu(spec, state);
   const ImGuiID layer_id = ImGui::GetID("layer");
   ImDrawList* const window = ImGui::GetWindowDrawList();
   // The still layer: drawn into its own list when cached, straight into the window otherwise.
@@ -331,6 +577,7 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
   }
   ImDrawList* draw = cache != nullptr ? &layer : window;
   const float line_h = ImGui::GetTextLineHeight();
+  const AxisScale y_scale = shown_y_scale(spec, state);
 
   if (state.fit) fit(spec, state);
 
@@ -351,13 +598,41 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
   state.area_min = area_min;
   state.area_max = area_max;
 
+  const ImGuiIO& io = ImGui::GetIO();
+  if (hovered && !io.WantTextInput && !io.KeyCtrl && ImGui::IsKeyPressed('M', false)) {
+    state.maximised = !state.maximised;  // letters are their ASCII codes (felis/ui/keys.hpp)
+  }
+
+  // Legend, top left inside the plot area: one entry per label, where a click toggles it.
+  struct LegendEntry {
+    const PlotSeries* series;
+    ImVec2 min, max;
+  };
+  std::vector<LegendEntry> legend;
+  {
+    float lx = area_min.x + 6.0f;
+    const float ly = area_min.y + 4.0f;
+    for (const PlotSeries& s : spec.series) {
+      if (!legend_entry(s)) continue;
+      const float entry_w = ImGui::CalcTextSize(s.label.c_str()).x + 30.0f;
+      legend.push_back({&s, ImVec2(lx, ly), ImVec2(lx + entry_w, ly + line_h)});
+      lx += entry_w;
+    }
+  }
+  auto legend_hit = [&](ImVec2 p) -> const PlotSeries* {
+    for (const LegendEntry& e : legend) {
+      if (p.x >= e.min.x && p.x < e.max.x && p.y >= e.min.y && p.y < e.max.y) return e.series;
+    }
+    return nullptr;
+  };
+
   const double xr = std::max(state.x_max - state.x_min, 1e-12);
   const double yr = std::max(state.y_max - state.y_min, 1e-12);
   auto px = [&](double x) { return area_min.x + static_cast<float>((x - state.x_min) / xr) * w; };
   auto py = [&](double y) { return area_max.y - static_cast<float>((y - state.y_min) / yr) * h; };
 
-  // Interaction: wheel zoom around the mouse, drag pan, double-click fit, click moves the cursor.
-  const ImGuiIO& io = ImGui::GetIO();
+  // Interaction: wheel zoom around the mouse, drag pan, double-click fit, a click toggles a legend
+  // entry or moves the cursor.
   if (hovered && io.MouseWheel != 0.0f) {
     const double factor = std::pow(0.85, static_cast<double>(io.MouseWheel));
     const double mx = state.x_min + (io.MousePos.x - area_min.x) / w * xr;
@@ -375,11 +650,17 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
     state.y_min += io.MouseDelta.y / h * yr;
     state.y_max += io.MouseDelta.y / h * yr;
   }
-  if (hovered && ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) state.fit = true;
-  if (time_cursor != nullptr && ImGui::IsItemDeactivated() &&
-      io.MouseDragMaxDistanceSqr[0] < 16.0f) {
-    *time_cursor =
-        std::clamp(state.x_min + (io.MousePos.x - area_min.x) / w * xr, state.x_min, state.x_max);
+  const PlotSeries* const under_mouse = legend_hit(io.MousePos);
+  if (hovered && under_mouse == nullptr && ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) {
+    state.fit = true;
+  }
+  if (released && io.MouseDragMaxDistanceSqr[0] < 16.0f) {
+    if (under_mouse != nullptr) {
+      toggle_series(state, under_mouse->label);
+    } else if (time_cursor != nullptr) {
+      *time_cursor =
+          std::clamp(state.x_min + (io.MousePos.x - area_min.x) / w * xr, state.x_min, state.x_max);
+    }
   }
 
   // Title.
@@ -399,14 +680,14 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
     const ImVec2 ts = ImGui::CalcTextSize(t.label.c_str());
     draw->AddText(ImVec2(x - ts.x * 0.5f, area_max.y + 2.0f), tick_text, t.label.c_str());
   }
-  for (const Tick& t : make_ticks(state.y_min, state.y_max, y_target, spec.y_scale, spec.y_format,
-                                  spec.angle_unit)) {
+  for (const Tick& t :
+       make_ticks(state.y_min, state.y_max, y_target, y_scale, spec.y_format, spec.angle_unit)) {
     const float y = py(t.value);
     draw->AddLine(ImVec2(area_min.x, y), ImVec2(area_max.x, y), grid);
     const ImVec2 ts = ImGui::CalcTextSize(t.label.c_str());
     draw->AddText(ImVec2(area_min.x - ts.x - 4.0f, y - ts.y * 0.5f), tick_text, t.label.c_str());
   }
-  if (state.y_min < 0.0 && state.y_max > 0.0 && spec.y_scale == AxisScale::kLinear) {
+  if (state.y_min < 0.0 && state.y_max > 0.0 && y_scale == AxisScale::kLinear) {
     draw->AddLine(ImVec2(area_min.x, py(0.0)), ImVec2(area_max.x, py(0.0)),
                   IM_COL32(180, 184, 192, 255));
   }
@@ -424,7 +705,7 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
   draw->PushClipRect(area_min, area_max, true);
   // Targets under the data.
   for (const PlotTarget& t : spec.targets) {
-    const double y = to_plot(t.value, spec.y_scale, spec.y_format, spec.angle_unit);
+    const double y = to_plot(t.value, y_scale, spec.y_format, spec.angle_unit);
     if (!std::isfinite(y)) continue;
     dashed_line(draw, ImVec2(area_min.x, py(y)), ImVec2(area_max.x, py(y)),
                 with_alpha(t.colour, 200), 1.5f);
@@ -440,8 +721,9 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
   map.x_scale = static_cast<double>(w) / xr;
   map.x_origin = static_cast<double>(area_min.x) - state.x_min * map.x_scale;
   map.y_factor = y_factor(spec.y_format, spec.angle_unit);
-  map.y_log = spec.y_scale == AxisScale::kLog;
+  map.y_log = y_scale == AxisScale::kLog;
   for (const PlotSeries& s : spec.series) {
+    if (!series_shown(state, s)) continue;
     // A long series is drawn at a few samples per pixel column, the same picture: ImGui's
     // AddPolyline puts 3–5 normals per point on the stack (alloca; 400k points overflow it) and
     // writes a polyline's vertices under one 16-bit index base (past 32,768 points they wrap).
@@ -450,7 +732,7 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
     map.right = static_cast<double>(area_max.x) + reach;
     points.clear();
     for (const std::size_t i : display_samples(s.x, s.y, map)) {
-      const double y = to_plot(s.y[i], spec.y_scale, spec.y_format, spec.angle_unit);
+      const double y = to_plot(s.y[i], y_scale, spec.y_format, spec.angle_unit);
       if (!std::isfinite(y)) continue;
       points.emplace_back(px(s.x[i]), py(y));
     }
@@ -473,23 +755,21 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
                   spec.note.c_str(), nullptr, wrap);
   }
 
-  // Legend, top left inside the plot area.
-  float lx = area_min.x + 6.0f;
-  const float ly = area_min.y + 4.0f;
-  float legend_w = 0.0f;
-  for (const PlotSeries& s : spec.series) {
-    if (s.in_legend && !s.label.empty()) legend_w += ImGui::CalcTextSize(s.label.c_str()).x + 30.0f;
-  }
-  if (legend_w > 0.0f) {
-    draw->AddRectFilled(ImVec2(lx - 3.0f, ly - 1.0f), ImVec2(lx + legend_w, ly + line_h + 2.0f),
+  // Legend: a hidden series' entry greyed, so that it can be switched on again.
+  if (!legend.empty()) {
+    draw->AddRectFilled(ImVec2(legend.front().min.x - 3.0f, legend.front().min.y - 1.0f),
+                        ImVec2(legend.back().max.x, legend.back().max.y + 2.0f),
                         IM_COL32(255, 255, 255, 215), 2.0f);
-    for (const PlotSeries& s : spec.series) {
-      if (!s.in_legend || s.label.empty()) continue;
-      const float cy = ly + line_h * 0.5f;
-      draw->AddLine(ImVec2(lx, cy), ImVec2(lx + 16.0f, cy), s.colour, 3.0f);
-      if (s.markers) draw->AddCircle(ImVec2(lx + 8.0f, cy), 3.5f, s.colour, 12, 1.5f);
-      draw->AddText(ImVec2(lx + 20.0f, ly), IM_COL32(40, 42, 48, 255), s.label.c_str());
-      lx += ImGui::CalcTextSize(s.label.c_str()).x + 30.0f;
+    for (const LegendEntry& e : legend) {
+      const PlotSeries& s = *e.series;
+      const bool shown = series_shown(state, s);
+      const ImU32 colour = shown ? s.colour : IM_COL32(190, 193, 200, 255);
+      const float cy = e.min.y + line_h * 0.5f;
+      draw->AddLine(ImVec2(e.min.x, cy), ImVec2(e.min.x + 16.0f, cy), colour, 3.0f);
+      if (s.markers) draw->AddCircle(ImVec2(e.min.x + 8.0f, cy), 3.5f, colour, 12, 1.5f);
+      draw->AddText(ImVec2(e.min.x + 20.0f, e.min.y),
+                    shown ? IM_COL32(40, 42, 48, 255) : IM_COL32(160, 163, 170, 255),
+                    s.label.c_str());
     }
   }
 
@@ -503,7 +783,7 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
     draw->PopClipRect();
   }
 
-  // Hover readout: the samples nearest the mouse's x in every series.
+  // Hover readout: the samples nearest the mouse's x in every series shown.
   if (hovered && io.MousePos.x >= area_min.x && io.MousePos.x <= area_max.x) {
     const double mx = state.x_min + (io.MousePos.x - area_min.x) / w * xr;
     draw->AddLine(ImVec2(io.MousePos.x, area_min.y), ImVec2(io.MousePos.x, area_max.y),
@@ -517,7 +797,7 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
     }
     for (const PlotSeries& s : spec.series) {
       const std::size_t n = std::min(s.x.size(), s.y.size());
-      if (n == 0 || s.label.empty()) continue;
+      if (n == 0 || s.label.empty() || !series_shown(state, s)) continue;
       const auto end = s.x.begin() + static_cast<std::ptrdiff_t>(n);
       const auto it = std::lower_bound(s.x.begin(), end, mx);
       std::size_t i = static_cast<std::size_t>(std::distance(s.x.begin(), it));
@@ -526,7 +806,7 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
       ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(s.colour),
                          spec.x_whole ? "%s(%.0f) = %s" : "%s(%.3f) = %s", s.label.c_str(), s.x[i],
                          value.c_str());
-      const double y = to_plot(s.y[i], spec.y_scale, spec.y_format, spec.angle_unit);
+      const double y = to_plot(s.y[i], y_scale, spec.y_format, spec.angle_unit);
       if (std::isfinite(y)) draw->AddCircleFilled(ImVec2(px(s.x[i]), py(y)), 3.5f, s.colour);
     }
     for (const PlotTarget& t : spec.targets) {

@@ -1,11 +1,14 @@
 // A small reusable plot widget drawn on ImGui's ImDrawList (no ImGui plotting library is packaged):
 // axes with ticks and labels, title, legend, several series, hover readout, fit, zoom and pan, a
-// vertical time cursor shared with the 3D view, horizontal target markers, and a log scale.
+// vertical time cursor shared with the 3D view, horizontal target markers, a log scale, and a
+// right-click menu (fit, log/linear, series on and off, copy values, save, axis ranges, maximise).
 #pragma once
 
 #include <imgui.h>
 
+#include <array>
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +28,9 @@ struct PlotSeries {
   bool line = true;
   bool markers = false;  // a ring at every drawn sample (e.g. spline knots; see display_samples)
   bool in_legend = true;
+  // The legend entry (by label) whose switch also shows and hides this series, for a series that
+  // has none of its own (a curve's knots follow the curve). Empty: shown whenever its own entry is.
+  std::string shown_with = {};
 };
 
 // A horizontal dashed line at a value (e.g. the target x_f of one state).
@@ -47,13 +53,52 @@ struct PlotSpec {
   bool x_whole = false;  // x counts something (iterations): the hover readout shows whole numbers
 };
 
-// Data range shown; owned by the caller so zoom and pan persist across frames (no statics).
+// The "Axis ranges…" popup's fields while it is open: x min, x max, y min, y max as typed, in the
+// units the axes show (degrees on a degree axis, data values on a log axis, not their log10), and
+// why each was refused (empty when it was not).
+struct AxisRangeForm {
+  static constexpr std::size_t kFields = 4;
+  std::array<std::array<char, 40>, kFields> text{};
+  std::array<std::string, kFields> error;
+};
+
+// Everything a plot remembers between frames; owned by the caller so that zoom, pan and the menu's
+// choices persist across frames (no statics: a frame is a function of this state and the input).
 struct PlotState {
   double x_min = 0.0, x_max = 1.0, y_min = 0.0, y_max = 1.0;  // y in plotted units (log10 on log)
   bool fit = true;                                            // refit to the data on the next draw
   // Written by draw_plot: the data area's screen rectangle in the last draw (for overlays).
   ImVec2 area_min = ImVec2(0, 0), area_max = ImVec2(0, 0);
+  // The y scale chosen in the menu; unset: the spec's (see shown_y_scale).
+  std::optional<AxisScale> y_scale;
+  // Labels of the legend entries switched off: not drawn, not fitted, greyed in the legend.
+  std::vector<std::string> hidden;
+  // Set by the menu ("Maximise"/"Restore") and by M over the plot: the caller gives this plot the
+  // room of its panel while it is set. draw_plot only toggles it.
+  bool maximised = false;
+  // Set by the menu's "Save PNG…": the caller saves the plot as a picture and clears it (a plot
+  // writes no files).
+  bool save_requested = false;
+  AxisRangeForm ranges;
 };
+
+// The y scale the plot shows: the menu's choice, else the spec's.
+AxisScale shown_y_scale(const PlotSpec& spec, const PlotState& state);
+// Whether a series is drawn and fitted: its legend entry (or that of shown_with) is not hidden.
+bool series_shown(const PlotState& state, const PlotSeries& series);
+
+// "Copy values": a tab-separated table with a header row (the x label, then each shown series of
+// the legend with the y unit) and one row per distinct sample x of those series, in increasing x;
+// each series' y at its own samples, an empty cell where a series has no sample at that x. Values
+// in the units shown (degrees on a degree axis), each in the shortest text that reads back exactly.
+std::string plot_values_text(const PlotSpec& spec, const PlotState& state);
+
+// The axis-range form filled with the state's ranges in the units shown, errors cleared.
+void fill_axis_range_form(const PlotSpec& spec, PlotState& state);
+// Applies the form to the state's ranges when every field is valid (a number; min < max; > 0 on
+// a log axis) and returns true; otherwise writes each refused field's reason into the form,
+// changes no range and returns false.
+bool apply_axis_range_form(const PlotSpec& spec, PlotState& state);
 
 // A tick at value (plotted units) with its text.
 struct Tick {
@@ -110,8 +155,9 @@ class LayerCache {
 
 // Draws the plot at the cursor in the current window with the given size. time_cursor (optional) is
 // drawn as a vertical line; a click without dragging in the plot moves it. Wheel zooms around the
-// mouse, drag pans, double-click fits. With a cache, everything but the cursor and the hover
-// readout is drawn through it; the picture is the same either way.
+// mouse, drag pans, double-click fits, a click on a legend entry shows or hides its series, the
+// right button opens the plot's menu and M toggles state.maximised. With a cache, everything but
+// the cursor and the hover readout is drawn through it; the picture is the same either way.
 void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 size,
                double* time_cursor = nullptr, LayerCache* cache = nullptr);
 
