@@ -1,5 +1,6 @@
 // The plot's right-click menu driven headless with scripted mouse and keys: fit, log/linear, series
-// on and off (menu and legend), copy values, save and maximise requests, and typed axis ranges.
+// on and off (menu and legend), copy values, save and maximise requests, typed axis ranges; and
+// where the legend and the target labels go (issue 12, defect 10).
 #include <gtest/gtest.h>
 #include <imgui_internal.h>  // the open popup and the hovered item, to find menu items by label
 
@@ -150,17 +151,16 @@ class PlotMenu : public ::testing::Test {
     frame(ImVec2(-100, -100));
   }
 
-  // The centre of a legend entry: entries in a row from the plot area's top left, each its line
-  // (20 px), its label and a 10 px gap.
+  // The centre of a legend entry where draw_plot put it in the last frame.
   [[nodiscard]] ImVec2 legend_entry_centre(const std::string& label) const {
-    float x = state.area_min.x + 6.0f;
+    std::size_t k = 0;
     for (const PlotSeries& s : spec.series) {
-      const float text = ImGui::CalcTextSize(s.label.c_str()).x;
-      if (s.label == label) {
-        return ImVec2(x + 20.0f + text * 0.5f,
-                      state.area_min.y + 4.0f + ImGui::GetTextLineHeight() * 0.5f);
+      if (!s.in_legend || s.label.empty()) continue;
+      if (s.label == label && k < state.layout.entries.size()) {
+        const PlotRect& e = state.layout.entries[k];
+        return ImVec2((e.min.x + e.max.x) * 0.5f, (e.min.y + e.max.y) * 0.5f);
       }
-      x += text + 30.0f;
+      ++k;
     }
     ADD_FAILURE() << "no legend entry " << label;
     return ImVec2(-100, -100);
@@ -410,6 +410,133 @@ TEST_F(PlotMenu, RefusedRangesChangeNothingAndSayWhy) {
   EXPECT_EQ(open_popups(), 0);
   EXPECT_EQ(state.x_min, applied.x_min);
   EXPECT_EQ(state.y_max, applied.y_max);
+}
+
+// [SECTION] Legend and target labels (issue 12, defect 10)
+
+// A 300×200 area, text 15 px high.
+LegendLayoutInput area_300_by_200() {
+  LegendLayoutInput input;
+  input.area = {ImVec2(50, 40), ImVec2(350, 240)};
+  input.line_height = 15.0f;
+  return input;
+}
+
+void expect_apart_and_inside(const LegendLayoutInput& input, const LegendLayout& layout,
+                             const std::string& what) {
+  EXPECT_TRUE(layout.legend.empty() || contains(input.area, layout.legend)) << what;
+  for (const PlotRect& e : layout.entries) {
+    EXPECT_TRUE(contains(layout.legend, e)) << what;
+  }
+  for (std::size_t k = 0; k < layout.target_labels.size(); ++k) {
+    const PlotRect& label = layout.target_labels[k];
+    if (label.empty()) continue;
+    EXPECT_TRUE(contains(input.area, label)) << what << ": label " << k;
+    EXPECT_FALSE(overlaps(label, layout.legend)) << what << ": label " << k;
+    for (std::size_t j = 0; j < k; ++j) {
+      EXPECT_FALSE(overlaps(label, layout.target_labels[j])) << what << ": labels " << j << k;
+    }
+  }
+}
+
+TEST(LegendLayout, TheLegendKeepsItsCornerWhenNothingIsInTheWay) {
+  LegendLayoutInput input = area_300_by_200();
+  input.entry_widths = {20.0f, 30.0f};
+  input.target_lines = {200.0f};
+  input.target_label_sizes = {ImVec2(60, 15)};
+  const LegendLayout layout = legend_and_target_label_rects(input);
+  // Where the legend always was: 3 px in from the top left; the label at the line's right end.
+  EXPECT_EQ(layout.legend.min.x, 53.0f);
+  EXPECT_EQ(layout.legend.min.y, 43.0f);
+  EXPECT_EQ(layout.legend.max.x, 56.0f + 50.0f + 60.0f);
+  ASSERT_EQ(layout.entries.size(), 2u);
+  EXPECT_EQ(layout.entries[1].min.x, 56.0f + 50.0f);
+  ASSERT_EQ(layout.target_labels.size(), 1u);
+  EXPECT_EQ(layout.target_labels[0].max.x, 346.0f);
+  EXPECT_EQ(layout.target_labels[0].max.y, 199.0f);  // above its line
+  expect_apart_and_inside(input, layout, "plain");
+}
+
+TEST(LegendLayout, ALabelUnderTheLegendOrCutByTheTopMovesAndTheLegendMakesWay) {
+  LegendLayoutInput input = area_300_by_200();
+  // A legend as wide as the area, a label on a line 6 px under the top (no room above it) and
+  // another near the bottom: neither corner row is free.
+  input.entry_widths = {60.0f, 60.0f, 60.0f};
+  input.target_lines = {46.0f, 228.0f};
+  input.target_label_sizes = {ImVec2(70, 15), ImVec2(90, 15)};
+  const LegendLayout layout = legend_and_target_label_rects(input);
+  expect_apart_and_inside(input, layout, "wide legend");
+  ASSERT_EQ(layout.target_labels.size(), 2u);
+  EXPECT_GT(layout.target_labels[0].min.y, 46.0f);  // below the line at the top
+  EXPECT_LT(layout.target_labels[1].max.y, 228.0f);
+  // Data in the middle band keeps the legend off it where a free band exists.
+  for (float x = 50.0f; x < 350.0f; x += 4.0f) input.data.emplace_back(x, 140.0f);
+  const LegendLayout avoiding = legend_and_target_label_rects(input);
+  expect_apart_and_inside(input, avoiding, "wide legend, data in the middle");
+  EXPECT_FALSE(avoiding.legend.min.y <= 140.0f && avoiding.legend.max.y > 140.0f);
+}
+
+TEST(LegendLayout, EntriesWrapIntoRowsNoWiderThanTheArea) {
+  LegendLayoutInput input = area_300_by_200();
+  input.entry_widths = {100.0f, 100.0f, 100.0f};  // 130 px each with line and gap: two rows
+  const LegendLayout layout = legend_and_target_label_rects(input);
+  ASSERT_EQ(layout.entries.size(), 3u);
+  EXPECT_EQ(layout.entries[1].min.y, layout.entries[0].min.y);
+  EXPECT_EQ(layout.entries[2].min.y, layout.entries[0].min.y + 17.0f);
+  EXPECT_EQ(layout.entries[2].min.x, layout.entries[0].min.x);
+  expect_apart_and_inside(input, layout, "wrapped");
+  // A line out of view has no label; no entries, no legend.
+  input.entry_widths.clear();
+  input.target_lines = {10.0f};
+  input.target_label_sizes = {ImVec2(40, 15)};
+  const LegendLayout none = legend_and_target_label_rects(input);
+  EXPECT_TRUE(none.legend.empty());
+  ASSERT_EQ(none.target_labels.size(), 1u);
+  EXPECT_TRUE(none.target_labels[0].empty());
+}
+
+// The paper's Figs. 3, 4 and 5 through draw_plot at the sizes the dashboard and the workbench give
+// them (a 1280×800 dashboard's cells are about 345×350, an 800×600 one's 215×260): the legend and
+// the target labels the plot drew are apart and inside its area.
+TEST_F(PlotMenu, ThePapersFiguresKeepLegendAndTargetLabelsApart) {
+  const ViewModel view = paper_view();
+  for (const AngleUnit unit : {AngleUnit::kRadians, AngleUnit::kDegrees}) {
+    const PlotSpec figures[3] = {angle_figure(view, unit), euler_figure(view, unit),
+                                 rate_figure(view, unit)};
+    for (const PlotSpec& figure : figures) {
+      for (const ImVec2 cell : {ImVec2(215, 260), ImVec2(260, 300), ImVec2(345, 350),
+                                ImVec2(420, 260), ImVec2(600, 390)}) {
+        spec = figure;
+        state = PlotState{};
+        Image image;
+        for (int k = 0; k < 2; ++k) {
+          renderer_.new_frame();
+          ImGui::SetNextWindowPos(ImVec2(0, 0));
+          ImGui::SetNextWindowSize(ImGui::GetIO().DisplaySize);
+          ImGui::Begin("plot", nullptr, ImGuiWindowFlags_NoDecoration);
+          draw_plot("figure", spec, state, cell);
+          ImGui::End();
+          renderer_.render();
+          image = renderer_.read_pixels();
+          renderer_.end_frame();
+        }
+        const std::string what = spec.title + (unit == AngleUnit::kDegrees ? " deg " : " rad ") +
+                                 std::to_string(static_cast<int>(cell.x)) + "x" +
+                                 std::to_string(static_cast<int>(cell.y));
+        LegendLayoutInput area;
+        area.area = {state.area_min, state.area_max};
+        ASSERT_EQ(state.layout.target_labels.size(), spec.targets.size()) << what;
+        for (const PlotRect& label : state.layout.target_labels) {
+          EXPECT_FALSE(label.empty()) << what;  // every target is in view after a fit
+        }
+        EXPECT_EQ(state.layout.entries.size(), 3u) << what;
+        expect_apart_and_inside(area, state.layout, what);
+        if (cell.x == 215.0f && unit == AngleUnit::kRadians) {
+          test::keep(image, "layout_" + std::to_string(spec.title[5] - '0') + ".png");
+        }
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 // [SECTION] Series shown, values copied, axis ranges typed
 // [SECTION] Fit
 // [SECTION] Menu
+// [SECTION] Legend and target labels
 // [SECTION] Drawing
 #include "felis/ui/plot.hpp"
 
@@ -20,6 +21,7 @@
 #include <string_view>
 
 #include "felis/model.hpp"
+#include "felis/ui/dashboard.hpp"  // fit_text
 
 namespace felis::ui {
 namespace {
@@ -510,6 +512,143 @@ void draw_menu(const PlotSpec& spec, PlotState& state) {
   }
 }
 
+}  // namespace
+
+// [SECTION] Legend and target labels
+
+bool overlaps(const PlotRect& a, const PlotRect& b) {
+  if (a.empty() || b.empty()) return false;
+  return a.min.x < b.max.x && b.min.x < a.max.x && a.min.y < b.max.y && b.min.y < a.max.y;
+}
+
+bool contains(const PlotRect& outer, const PlotRect& inner) {
+  return inner.min.x >= outer.min.x && inner.max.x <= outer.max.x && inner.min.y >= outer.min.y &&
+         inner.max.y <= outer.max.y;
+}
+
+LegendLayout legend_and_target_label_rects(const LegendLayoutInput& input) {
+  const PlotRect& area = input.area;
+  const float line_h = input.line_height;
+  // Entries in rows from the first entry's origin: a 20 px line, the label, a 10 px gap.
+  const float room = std::max(area.max.x - area.min.x - 12.0f, 1.0f);
+  std::vector<ImVec2> offsets;
+  float x = 0.0f, y = 0.0f, widest = 0.0f;
+  for (const float text : input.entry_widths) {
+    const float entry_w = text + 30.0f;
+    if (x > 0.0f && x + entry_w > room) {
+      x = 0.0f;
+      y += line_h + 2.0f;
+    }
+    offsets.emplace_back(x, y);
+    x += entry_w;
+    widest = std::max(widest, x);
+  }
+  const float rows_h = y + line_h;
+  // The box reaches 3 px left of and 1 px above the first entry, 2 px below the last row, and
+  // sits 3 px from the area's edges (where the legend always sat, at the top left). Its top is at
+  // `top` when given, else at the top or bottom edge.
+  auto legend_at = [&](bool right, bool bottom, std::optional<float> top = std::nullopt) {
+    const float ox = right ? area.max.x - 3.0f - widest : area.min.x + 6.0f;
+    const float oy = top ? *top + 1.0f : (bottom ? area.max.y - 5.0f - rows_h : area.min.y + 4.0f);
+    LegendLayout layout;
+    if (offsets.empty()) return layout;
+    layout.legend = {ImVec2(ox - 3.0f, oy - 1.0f), ImVec2(ox + widest, oy + rows_h + 2.0f)};
+    for (std::size_t k = 0; k < offsets.size(); ++k) {
+      const ImVec2 at(ox + offsets[k].x, oy + offsets[k].y);
+      layout.entries.push_back({at, ImVec2(at.x + input.entry_widths[k] + 30.0f, at.y + line_h)});
+    }
+    return layout;
+  };
+  // Labels inside the area by a pixel; one whose line is out of view is not drawn (nor its line).
+  const PlotRect inside = {ImVec2(area.min.x + 1.0f, area.min.y + 1.0f),
+                           ImVec2(area.max.x - 1.0f, area.max.y - 1.0f)};
+  auto place_labels = [&](LegendLayout& layout) {
+    int unplaced = 0;
+    for (std::size_t k = 0; k < input.target_lines.size(); ++k) {
+      const float line = input.target_lines[k];
+      const ImVec2 size =
+          k < input.target_label_sizes.size() ? input.target_label_sizes[k] : ImVec2(0, 0);
+      PlotRect chosen;
+      if (size.x > 0.0f && size.y > 0.0f && line >= area.min.y && line <= area.max.y) {
+        const float right_x = std::max(area.max.x - size.x - 4.0f, area.min.x + 4.0f);
+        const float left_x = area.min.x + 4.0f;
+        const float above = line - size.y - 1.0f, below = line + 2.0f;
+        const std::array<ImVec2, 4> candidates = {ImVec2(right_x, above), ImVec2(right_x, below),
+                                                  ImVec2(left_x, above), ImVec2(left_x, below)};
+        bool clear = false, found_inside = false;
+        for (const ImVec2& at : candidates) {
+          const PlotRect r = {at, ImVec2(at.x + size.x, at.y + size.y)};
+          if (!contains(inside, r)) continue;
+          if (!found_inside) {
+            chosen = r;  // the fallback: inside, though not clear
+            found_inside = true;
+          }
+          const bool apart =
+              !overlaps(r, layout.legend) &&
+              std::none_of(layout.target_labels.begin(), layout.target_labels.end(),
+                           [&](const PlotRect& other) { return overlaps(r, other); });
+          if (apart) {
+            chosen = r;
+            clear = true;
+            break;
+          }
+        }
+        if (!found_inside) {  // a plot too short for the label: at the right end, clamped
+          const float top =
+              std::clamp(above, inside.min.y, std::max(inside.max.y - size.y, inside.min.y));
+          chosen = {ImVec2(right_x, top), ImVec2(right_x + size.x, top + size.y)};
+        }
+        if (!clear) ++unplaced;
+      }
+      layout.target_labels.push_back(chosen);
+    }
+    return unplaced;
+  };
+  auto covered = [&](const PlotRect& legend) {
+    if (legend.empty()) return 0;
+    int count = 0;
+    for (const ImVec2& p : input.data) {
+      if (p.x >= legend.min.x && p.x < legend.max.x && p.y >= legend.min.y && p.y < legend.max.y) {
+        ++count;
+      }
+    }
+    for (const float line : input.target_lines) {  // a dashed line under the box: a point per 8 px
+      if (line >= legend.min.y && line < legend.max.y) {
+        count += static_cast<int>((legend.max.x - legend.min.x) / 8.0f);
+      }
+    }
+    return count;
+  };
+  LegendLayout best;
+  int best_unplaced = 0, best_covered = 0;
+  bool first = true;
+  auto consider = [&](LegendLayout layout) {
+    const int unplaced = place_labels(layout);
+    const int cover = covered(layout.legend);
+    if (first || unplaced < best_unplaced || (unplaced == best_unplaced && cover < best_covered)) {
+      best = std::move(layout);
+      best_unplaced = unplaced;
+      best_covered = cover;
+      first = false;
+    }
+  };
+  for (int corner = 0; corner < (offsets.empty() ? 1 : 4); ++corner) {
+    consider(legend_at(corner % 2 == 1, corner >= 2));
+  }
+  // When every corner hides a label or data (a legend as wide as a narrow plot, a label near
+  // each end), the legend may also sit at the left or right edge at any height, a line apart.
+  const float box_h = rows_h + 3.0f;
+  if (!offsets.empty() && (best_unplaced > 0 || best_covered > 0)) {
+    for (float top = area.min.y + 3.0f + line_h; top + box_h <= area.max.y - 3.0f; top += line_h) {
+      consider(legend_at(false, false, top));
+      consider(legend_at(true, false, top));
+    }
+  }
+  return best;
+}
+
+namespace {
+
 // [SECTION] Drawing
 
 void dashed_line(ImDrawList* draw, ImVec2 a, ImVec2 b, ImU32 colour, float thickness) {
@@ -603,53 +742,105 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
     state.maximised = !state.maximised;  // letters are their ASCII codes (felis/ui/keys.hpp)
   }
 
-  // Legend, top left inside the plot area: one entry per label, where a click toggles it.
-  struct LegendEntry {
-    const PlotSeries* series;
-    ImVec2 min, max;
-  };
-  std::vector<LegendEntry> legend;
+  // Interaction: wheel zoom around the mouse, drag pan.
   {
-    float lx = area_min.x + 6.0f;
-    const float ly = area_min.y + 4.0f;
-    for (const PlotSeries& s : spec.series) {
-      if (!legend_entry(s)) continue;
-      const float entry_w = ImGui::CalcTextSize(s.label.c_str()).x + 30.0f;
-      legend.push_back({&s, ImVec2(lx, ly), ImVec2(lx + entry_w, ly + line_h)});
-      lx += entry_w;
+    const double xr = std::max(state.x_max - state.x_min, 1e-12);
+    const double yr = std::max(state.y_max - state.y_min, 1e-12);
+    if (hovered && io.MouseWheel != 0.0f) {
+      const double factor = std::pow(0.85, static_cast<double>(io.MouseWheel));
+      const double mx = state.x_min + (io.MousePos.x - area_min.x) / w * xr;
+      const double my = state.y_min + (area_max.y - io.MousePos.y) / h * yr;
+      state.x_min = mx + (state.x_min - mx) * factor;
+      state.x_max = mx + (state.x_max - mx) * factor;
+      if (!io.KeyShift) {
+        state.y_min = my + (state.y_min - my) * factor;
+        state.y_max = my + (state.y_max - my) * factor;
+      }
+    }
+    if (active && ImGui::IsMouseDragging(ImGuiMouseButton_Left, 2.0f)) {
+      state.x_min -= io.MouseDelta.x / w * xr;
+      state.x_max -= io.MouseDelta.x / w * xr;
+      state.y_min += io.MouseDelta.y / h * yr;
+      state.y_max += io.MouseDelta.y / h * yr;
     }
   }
-  auto legend_hit = [&](ImVec2 p) -> const PlotSeries* {
-    for (const LegendEntry& e : legend) {
-      if (p.x >= e.min.x && p.x < e.max.x && p.y >= e.min.y && p.y < e.max.y) return e.series;
-    }
-    return nullptr;
-  };
-
   const double xr = std::max(state.x_max - state.x_min, 1e-12);
   const double yr = std::max(state.y_max - state.y_min, 1e-12);
   auto px = [&](double x) { return area_min.x + static_cast<float>((x - state.x_min) / xr) * w; };
   auto py = [&](double y) { return area_max.y - static_cast<float>((y - state.y_min) / yr) * h; };
 
-  // Interaction: wheel zoom around the mouse, drag pan, double-click fit, a click toggles a legend
-  // entry or moves the cursor.
-  if (hovered && io.MouseWheel != 0.0f) {
-    const double factor = std::pow(0.85, static_cast<double>(io.MouseWheel));
-    const double mx = state.x_min + (io.MousePos.x - area_min.x) / w * xr;
-    const double my = state.y_min + (area_max.y - io.MousePos.y) / h * yr;
-    state.x_min = mx + (state.x_min - mx) * factor;
-    state.x_max = mx + (state.x_max - mx) * factor;
-    if (!io.KeyShift) {
-      state.y_min = my + (state.y_min - my) * factor;
-      state.y_max = my + (state.y_max - my) * factor;
+  // Texts cut to the room they have (whole when they fit).
+  std::vector<std::string> legend_labels;
+  std::vector<const PlotSeries*> legend_series;
+  for (const PlotSeries& s : spec.series) {
+    if (!legend_entry(s)) continue;
+    legend_series.push_back(&s);
+    legend_labels.push_back(fit_text(s.label, std::max(w - 42.0f, 10.0f)));
+  }
+  std::vector<std::string> target_labels;
+  for (const PlotTarget& t : spec.targets) {
+    target_labels.push_back(t.label.empty() ? std::string() : fit_text(t.label, w - 8.0f));
+  }
+
+  // The series' screen points, and the legend and target labels placed around them.
+  std::vector<std::vector<ImVec2>> series_points(spec.series.size());
+  SampleMap map;
+  map.x_scale = static_cast<double>(w) / xr;
+  map.x_origin = static_cast<double>(area_min.x) - state.x_min * map.x_scale;
+  map.y_factor = y_factor(spec.y_format, spec.angle_unit);
+  map.y_log = y_scale == AxisScale::kLog;
+  auto lay_out = [&] {
+    LegendLayoutInput input;
+    input.area = {area_min, area_max};
+    input.line_height = line_h;
+    for (const std::string& label : legend_labels) {
+      input.entry_widths.push_back(ImGui::CalcTextSize(label.c_str()).x);
     }
-  }
-  if (active && ImGui::IsMouseDragging(ImGuiMouseButton_Left, 2.0f)) {
-    state.x_min -= io.MouseDelta.x / w * xr;
-    state.x_max -= io.MouseDelta.x / w * xr;
-    state.y_min += io.MouseDelta.y / h * yr;
-    state.y_max += io.MouseDelta.y / h * yr;
-  }
+    for (std::size_t k = 0; k < spec.targets.size(); ++k) {
+      const double y = to_plot(spec.targets[k].value, y_scale, spec.y_format, spec.angle_unit);
+      // A line out of view (or not drawable) is placed beyond the area: its label is not drawn.
+      input.target_lines.push_back(std::isfinite(y) ? py(y) : area_min.y - 1e6f);
+      input.target_label_sizes.push_back(
+          target_labels[k].empty() ? ImVec2(0, 0) : ImGui::CalcTextSize(target_labels[k].c_str()));
+    }
+    for (std::size_t k = 0; k < spec.series.size(); ++k) {
+      const PlotSeries& s = spec.series[k];
+      std::vector<ImVec2>& points = series_points[k];
+      points.clear();
+      if (!series_shown(state, s)) continue;
+      // A long series is drawn at a few samples per pixel column, the same picture: ImGui's
+      // AddPolyline puts 3–5 normals per point on the stack (alloca; 400k points overflow it) and
+      // writes a polyline's vertices under one 16-bit index base (past 32,768 points they wrap).
+      const double reach = 6.0 + static_cast<double>(s.thickness);  // a line's width, a marker
+      map.left = static_cast<double>(area_min.x) - reach;
+      map.right = static_cast<double>(area_max.x) + reach;
+      for (const std::size_t i : display_samples(s.x, s.y, map)) {
+        const double y = to_plot(s.y[i], y_scale, spec.y_format, spec.angle_unit);
+        if (!std::isfinite(y)) continue;
+        points.emplace_back(px(s.x[i]), py(y));
+      }
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        input.data.push_back(points[i]);
+        if (i + 1 < points.size()) {  // and between samples, for a sparse series
+          input.data.emplace_back((points[i].x + points[i + 1].x) * 0.5f,
+                                  (points[i].y + points[i + 1].y) * 0.5f);
+        }
+      }
+    }
+    state.layout = legend_and_target_label_rects(input);
+  };
+  lay_out();
+  auto legend_hit = [&](ImVec2 p) -> const PlotSeries* {
+    for (std::size_t k = 0; k < state.layout.entries.size(); ++k) {
+      const PlotRect& e = state.layout.entries[k];
+      if (p.x >= e.min.x && p.x < e.max.x && p.y >= e.min.y && p.y < e.max.y) {
+        return legend_series[k];
+      }
+    }
+    return nullptr;
+  };
+
+  // Interaction: double-click fits, a click toggles a legend entry or moves the cursor.
   const PlotSeries* const under_mouse = legend_hit(io.MousePos);
   if (hovered && under_mouse == nullptr && ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) {
     state.fit = true;
@@ -657,16 +848,25 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
   if (released && io.MouseDragMaxDistanceSqr[0] < 16.0f) {
     if (under_mouse != nullptr) {
       toggle_series(state, under_mouse->label);
+      lay_out();  // this frame shows it
     } else if (time_cursor != nullptr) {
       *time_cursor =
           std::clamp(state.x_min + (io.MousePos.x - area_min.x) / w * xr, state.x_min, state.x_max);
     }
   }
 
-  // Title.
-  const ImVec2 title_size = ImGui::CalcTextSize(spec.title.c_str());
-  draw->AddText(ImVec2(origin.x + (size.x - title_size.x) * 0.5f, origin.y + line_h * 0.2f),
-                IM_COL32(30, 32, 38, 255), spec.title.c_str());
+  // Title: centred on the frame, moved right and then cut where it would run into the y unit.
+  {
+    const float room_min =
+        origin.x + 6.0f +
+        (spec.y_label.empty() ? 0.0f : ImGui::CalcTextSize(spec.y_label.c_str()).x + 8.0f);
+    const float room_max = frame_max.x - 6.0f;
+    const std::string title = fit_text(spec.title, std::max(room_max - room_min, 10.0f));
+    const ImVec2 title_size = ImGui::CalcTextSize(title.c_str());
+    const float centred = origin.x + (size.x - title_size.x) * 0.5f;
+    const float x = centred >= room_min ? centred : room_min;
+    draw->AddText(ImVec2(x, origin.y + line_h * 0.2f), IM_COL32(30, 32, 38, 255), title.c_str());
+  }
 
   // Grid and ticks.
   const ImU32 grid = IM_COL32(232, 234, 238, 255);
@@ -703,39 +903,22 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
   }
 
   draw->PushClipRect(area_min, area_max, true);
-  // Targets under the data.
-  for (const PlotTarget& t : spec.targets) {
+  // Targets under the data, their labels where the layout put them.
+  for (std::size_t k = 0; k < spec.targets.size(); ++k) {
+    const PlotTarget& t = spec.targets[k];
     const double y = to_plot(t.value, y_scale, spec.y_format, spec.angle_unit);
     if (!std::isfinite(y)) continue;
     dashed_line(draw, ImVec2(area_min.x, py(y)), ImVec2(area_max.x, py(y)),
                 with_alpha(t.colour, 200), 1.5f);
-    if (!t.label.empty()) {
-      const ImVec2 ts = ImGui::CalcTextSize(t.label.c_str());
-      draw->AddText(ImVec2(area_max.x - ts.x - 4.0f, py(y) - ts.y - 1.0f),
-                    with_alpha(t.colour, 230), t.label.c_str());
+    const PlotRect& label = state.layout.target_labels[k];
+    if (!target_labels[k].empty() && !label.empty()) {
+      draw->AddText(label.min, with_alpha(t.colour, 230), target_labels[k].c_str());
     }
   }
   bool any_data = false;
-  std::vector<ImVec2> points;
-  SampleMap map;
-  map.x_scale = static_cast<double>(w) / xr;
-  map.x_origin = static_cast<double>(area_min.x) - state.x_min * map.x_scale;
-  map.y_factor = y_factor(spec.y_format, spec.angle_unit);
-  map.y_log = y_scale == AxisScale::kLog;
-  for (const PlotSeries& s : spec.series) {
-    if (!series_shown(state, s)) continue;
-    // A long series is drawn at a few samples per pixel column, the same picture: ImGui's
-    // AddPolyline puts 3–5 normals per point on the stack (alloca; 400k points overflow it) and
-    // writes a polyline's vertices under one 16-bit index base (past 32,768 points they wrap).
-    const double reach = 6.0 + static_cast<double>(s.thickness);  // a line's width, a marker
-    map.left = static_cast<double>(area_min.x) - reach;
-    map.right = static_cast<double>(area_max.x) + reach;
-    points.clear();
-    for (const std::size_t i : display_samples(s.x, s.y, map)) {
-      const double y = to_plot(s.y[i], y_scale, spec.y_format, spec.angle_unit);
-      if (!std::isfinite(y)) continue;
-      points.emplace_back(px(s.x[i]), py(y));
-    }
+  for (std::size_t k = 0; k < spec.series.size(); ++k) {
+    const PlotSeries& s = spec.series[k];
+    const std::vector<ImVec2>& points = series_points[k];
     if (points.empty()) continue;
     any_data = true;
     if (s.line && points.size() > 1) draw_line(draw, points, s.colour, s.thickness);
@@ -756,20 +939,20 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
   }
 
   // Legend: a hidden series' entry greyed, so that it can be switched on again.
-  if (!legend.empty()) {
-    draw->AddRectFilled(ImVec2(legend.front().min.x - 3.0f, legend.front().min.y - 1.0f),
-                        ImVec2(legend.back().max.x, legend.back().max.y + 2.0f),
+  if (!state.layout.legend.empty()) {
+    draw->AddRectFilled(state.layout.legend.min, state.layout.legend.max,
                         IM_COL32(255, 255, 255, 215), 2.0f);
-    for (const LegendEntry& e : legend) {
-      const PlotSeries& s = *e.series;
+    for (std::size_t k = 0; k < state.layout.entries.size(); ++k) {
+      const PlotSeries& s = *legend_series[k];
+      const ImVec2 at = state.layout.entries[k].min;
       const bool shown = series_shown(state, s);
       const ImU32 colour = shown ? s.colour : IM_COL32(190, 193, 200, 255);
-      const float cy = e.min.y + line_h * 0.5f;
-      draw->AddLine(ImVec2(e.min.x, cy), ImVec2(e.min.x + 16.0f, cy), colour, 3.0f);
-      if (s.markers) draw->AddCircle(ImVec2(e.min.x + 8.0f, cy), 3.5f, colour, 12, 1.5f);
-      draw->AddText(ImVec2(e.min.x + 20.0f, e.min.y),
+      const float cy = at.y + line_h * 0.5f;
+      draw->AddLine(ImVec2(at.x, cy), ImVec2(at.x + 16.0f, cy), colour, 3.0f);
+      if (s.markers) draw->AddCircle(ImVec2(at.x + 8.0f, cy), 3.5f, colour, 12, 1.5f);
+      draw->AddText(ImVec2(at.x + 20.0f, at.y),
                     shown ? IM_COL32(40, 42, 48, 255) : IM_COL32(160, 163, 170, 255),
-                    s.label.c_str());
+                    legend_labels[k].c_str());
     }
   }
 

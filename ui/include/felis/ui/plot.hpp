@@ -62,6 +62,43 @@ struct AxisRangeForm {
   std::array<std::string, kFields> error;
 };
 
+// A screen rectangle, min inclusive, max exclusive; empty when it has no area.
+struct PlotRect {
+  ImVec2 min = ImVec2(0, 0), max = ImVec2(0, 0);
+  [[nodiscard]] bool empty() const { return !(max.x > min.x && max.y > min.y); }
+};
+// Whether two rectangles share any pixel (an empty one shares none).
+bool overlaps(const PlotRect& a, const PlotRect& b);
+// Whether inner lies wholly within outer.
+bool contains(const PlotRect& outer, const PlotRect& inner);
+
+// What draw_plot places the legend and the target labels from, in screen pixels.
+struct LegendLayoutInput {
+  PlotRect area;                           // the data area
+  float line_height = 0.0f;                // of the font
+  std::vector<float> entry_widths;         // each legend entry's label width
+  std::vector<float> target_lines;         // each target's dashed line (screen y)
+  std::vector<ImVec2> target_label_sizes;  // each target's label size; zero: no label
+  std::vector<ImVec2> data;                // points of the series shown, which the legend avoids
+};
+
+// Where they go (legend_and_target_label_rects).
+struct LegendLayout {
+  PlotRect legend;                      // the legend's box; empty without entries
+  std::vector<PlotRect> entries;        // each entry's line and label, where a click toggles it
+  std::vector<PlotRect> target_labels;  // each label's text; empty when its line is out of view
+};
+
+// The legend and the target labels, apart and inside the area (issue 12, defect 10: legends
+// covered the targets' labels, and a label at the top was cut by the plot's edge). The legend's
+// entries wrap into rows no wider than the area; the legend goes in the corner of the area (top
+// left, top right, bottom left, bottom right: the first of the best) where fewest target labels
+// cannot be placed clear of it, then where it covers fewest data points and target lines. Each
+// label goes at its line's right end above it, else below it, else at the left end above or
+// below: the first of these inside the area that overlaps neither the legend nor an earlier label
+// (the first inside the area when none is clear).
+LegendLayout legend_and_target_label_rects(const LegendLayoutInput& input);
+
 // Everything a plot remembers between frames; owned by the caller so that zoom, pan and the menu's
 // choices persist across frames (no statics: a frame is a function of this state and the input).
 struct PlotState {
@@ -80,6 +117,8 @@ struct PlotState {
   // writes no files).
   bool save_requested = false;
   AxisRangeForm ranges;
+  // Written by draw_plot: where the legend and the target labels went in the last draw.
+  LegendLayout layout;
 };
 
 // The y scale the plot shows: the menu's choice, else the spec's.
