@@ -470,7 +470,7 @@ TEST(LegendLayout, ALabelUnderTheLegendOrCutByTheTopMovesAndTheLegendMakesWay) {
   EXPECT_GT(layout.target_labels[0].min.y, 46.0f);  // below the line at the top
   EXPECT_LT(layout.target_labels[1].max.y, 228.0f);
   // Data in the middle band keeps the legend off it where a free band exists.
-  for (float x = 50.0f; x < 350.0f; x += 4.0f) input.data.emplace_back(x, 140.0f);
+  input.data = {{ImVec2(50.0f, 140.0f), ImVec2(350.0f, 140.0f)}};  // one segment, no sample inside
   const LegendLayout avoiding = legend_and_target_label_rects(input);
   expect_apart_and_inside(input, avoiding, "wide legend, data in the middle");
   EXPECT_FALSE(avoiding.legend.min.y <= 140.0f && avoiding.legend.max.y > 140.0f);

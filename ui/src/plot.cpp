@@ -526,6 +526,32 @@ bool contains(const PlotRect& outer, const PlotRect& inner) {
          inner.max.y <= outer.max.y;
 }
 
+namespace {
+
+// The length of the segment a–b inside r (Liang–Barsky clipping).
+float length_inside(const PlotRect& r, ImVec2 a, ImVec2 b) {
+  const float dx = b.x - a.x, dy = b.y - a.y;
+  const float p[4] = {-dx, dx, -dy, dy};
+  const float q[4] = {a.x - r.min.x, r.max.x - a.x, a.y - r.min.y, r.max.y - a.y};
+  float t0 = 0.0f, t1 = 1.0f;
+  for (int i = 0; i < 4; ++i) {
+    if (p[i] == 0.0f) {
+      if (q[i] < 0.0f) return 0.0f;  // parallel to this edge and outside it
+      continue;
+    }
+    const float t = q[i] / p[i];
+    if (p[i] < 0.0f) {
+      t0 = std::max(t0, t);
+    } else {
+      t1 = std::min(t1, t);
+    }
+    if (t0 >= t1) return 0.0f;
+  }
+  return (t1 - t0) * std::hypot(dx, dy);
+}
+
+}  // namespace
+
 LegendLayout legend_and_target_label_rects(const LegendLayoutInput& input) {
   const PlotRect& area = input.area;
   const float line_h = input.line_height;
@@ -604,27 +630,35 @@ LegendLayout legend_and_target_label_rects(const LegendLayoutInput& input) {
     }
     return unplaced;
   };
+  // How much of the data and the target lines the legend would hide: the length of the series'
+  // lines inside its box, a marker's width per lone point, the box's width per target line (the
+  // length of the points' count would miss a steep line crossing between two samples).
   auto covered = [&](const PlotRect& legend) {
-    if (legend.empty()) return 0;
-    int count = 0;
-    for (const ImVec2& p : input.data) {
-      if (p.x >= legend.min.x && p.x < legend.max.x && p.y >= legend.min.y && p.y < legend.max.y) {
-        ++count;
+    if (legend.empty()) return 0.0f;
+    float length = 0.0f;
+    for (const std::vector<ImVec2>& line : input.data) {
+      if (line.size() == 1) {
+        const ImVec2 p = line.front();
+        const bool in =
+            p.x >= legend.min.x && p.x < legend.max.x && p.y >= legend.min.y && p.y < legend.max.y;
+        length += in ? 9.0f : 0.0f;
+      }
+      for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+        length += length_inside(legend, line[i], line[i + 1]);
       }
     }
-    for (const float line : input.target_lines) {  // a dashed line under the box: a point per 8 px
-      if (line >= legend.min.y && line < legend.max.y) {
-        count += static_cast<int>((legend.max.x - legend.min.x) / 8.0f);
-      }
+    for (const float line : input.target_lines) {
+      if (line >= legend.min.y && line < legend.max.y) length += legend.max.x - legend.min.x;
     }
-    return count;
+    return length;
   };
   LegendLayout best;
-  int best_unplaced = 0, best_covered = 0;
+  int best_unplaced = 0;
+  float best_covered = 0.0f;
   bool first = true;
   auto consider = [&](LegendLayout layout) {
     const int unplaced = place_labels(layout);
-    const int cover = covered(layout.legend);
+    const float cover = covered(layout.legend);
     if (first || unplaced < best_unplaced || (unplaced == best_unplaced && cover < best_covered)) {
       best = std::move(layout);
       best_unplaced = unplaced;
@@ -638,7 +672,7 @@ LegendLayout legend_and_target_label_rects(const LegendLayoutInput& input) {
   // When every corner hides a label or data (a legend as wide as a narrow plot, a label near
   // each end), the legend may also sit at the left or right edge at any height, a line apart.
   const float box_h = rows_h + 3.0f;
-  if (!offsets.empty() && (best_unplaced > 0 || best_covered > 0)) {
+  if (!offsets.empty() && (best_unplaced > 0 || best_covered > 0.0f)) {
     for (float top = area.min.y + 3.0f + line_h; top + box_h <= area.max.y - 3.0f; top += line_h) {
       consider(legend_at(false, false, top));
       consider(legend_at(true, false, top));
@@ -819,12 +853,10 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
         if (!std::isfinite(y)) continue;
         points.emplace_back(px(s.x[i]), py(y));
       }
-      for (std::size_t i = 0; i < points.size(); ++i) {
-        input.data.push_back(points[i]);
-        if (i + 1 < points.size()) {  // and between samples, for a sparse series
-          input.data.emplace_back((points[i].x + points[i + 1].x) * 0.5f,
-                                  (points[i].y + points[i + 1].y) * 0.5f);
-        }
+      if (s.line) {
+        input.data.push_back(points);
+      } else {
+        for (const ImVec2& p : points) input.data.push_back({p});
       }
     }
     state.layout = legend_and_target_label_rects(input);

@@ -79,7 +79,9 @@ struct LegendLayoutInput {
   std::vector<float> entry_widths;         // each legend entry's label width
   std::vector<float> target_lines;         // each target's dashed line (screen y)
   std::vector<ImVec2> target_label_sizes;  // each target's label size; zero: no label
-  std::vector<ImVec2> data;                // points of the series shown, which the legend avoids
+  // The series shown as screen polylines (a lone point for a series of markers), which the
+  // legend avoids.
+  std::vector<std::vector<ImVec2>> data;
 };
 
 // Where they go (legend_and_target_label_rects).
@@ -93,8 +95,8 @@ struct LegendLayout {
 // covered the targets' labels, and a label at the top was cut by the plot's edge). The legend's
 // entries wrap into rows no wider than the area; the legend goes in the corner of the area (top
 // left, top right, bottom left, bottom right: the first of the best) where fewest target labels
-// cannot be placed clear of it, then where it covers fewest data points and target lines. Each
-// label goes at its line's right end above it, else below it, else at the left end above or
+// cannot be placed clear of it, then where it hides the least length of series and target lines.
+// Each label goes at its line's right end above it, else below it, else at the left end above or
 // below: the first of these inside the area that overlaps neither the legend nor an earlier label
 // (the first inside the area when none is clear).
 LegendLayout legend_and_target_label_rects(const LegendLayoutInput& input);
