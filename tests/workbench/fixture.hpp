@@ -76,7 +76,8 @@ inline void press(Workbench& bench, int key, bool ctrl = false) {
 
 // What of the frame just drawn (before end_frame) is cut off: named widgets outside their clip
 // rectangle or with a label wider than their frame, and glyphs reaching past their clip rectangle
-// (the left panel's tab body scrolls: cut at its top and bottom is allowed). "" when all fits.
+// (the left panel's tab body and the file list scroll: cut at their top and bottom is allowed). ""
+// when all fits.
 inline std::string layout_problems(const Workbench& bench) {
   std::ostringstream out;
   for (const std::string& name : bench.widgets().cut_off()) {
@@ -85,7 +86,8 @@ inline std::string layout_problems(const Workbench& bench) {
         << r.max.y << "] in [" << r.clip_min.x << ", " << r.clip_min.y << " – " << r.clip_max.x
         << ", " << r.clip_max.y << "], label " << r.label_width << " px\n";
   }
-  for (const ui::ClippedText& g : ui::clipped_text(*ImGui::GetDrawData(), {"tab_body"})) {
+  for (const ui::ClippedText& g :
+       ui::clipped_text(*ImGui::GetDrawData(), {"tab_body", "browser"})) {
     out << "  text in " << g.window << " at (" << g.min.x << ", " << g.min.y << ") – (" << g.max.x
         << ", " << g.max.y << ") past [" << g.clip_min.x << ", " << g.clip_min.y << " – "
         << g.clip_max.x << ", " << g.clip_max.y << "]\n";

@@ -133,7 +133,7 @@ TEST_F(WorkbenchFixture, ExportsWriteWhatTheCommandsWriteAndCarryTheSession) {
   const auto dir = testing::scratch_dir("export");
   Session session = load_session(testing::source_dir() / "sessions" / "paper.json");
   session.controls.coefficients[1][2] = 1.25;  // a motion, not zero torques
-  session.problem.duration = 0.5;               // a short animation
+  session.problem.duration = 0.5;              // a short animation
   save_session_atomic(session, dir / "s.json");
   bench->open(load_session(dir / "s.json"), dir / "s.json");
   frames(1);
@@ -176,6 +176,49 @@ TEST_F(WorkbenchFixture, ExportsWriteWhatTheCommandsWriteAndCarryTheSession) {
   bench->request_export(ExportKind::kTrajectoryCsv, dir / "s.json");
   frames(1);
   EXPECT_EQ(bench->status().rfind("could not export", 0), 0u) << bench->status();
+  std::filesystem::remove_all(dir);
+}
+
+// A plot's menu asks; the workbench gives a maximised plot the right side, saves a plot's PNG
+// through the export box, and keeps a range the user chose when new data comes.
+TEST_F(WorkbenchFixture, PlotsMaximiseSaveThemselvesAndKeepAChosenRange) {
+  const auto dir = testing::scratch_dir("plots");
+  save_session_atomic(load_session(testing::source_dir() / "sessions" / "paper.json"),
+                      dir / "s.json");
+  bench->open(load_session(dir / "s.json"), dir / "s.json");
+  frames(2);
+  ASSERT_NE(bench->widgets().find("3D view"), nullptr);
+  bench->dashboard().angles.maximised = true;
+  frames(1);
+  EXPECT_EQ(bench->widgets().find("3D view"), nullptr);  // the figure has the right side
+  EXPECT_EQ(bench->widgets().find("knot:2:1"), nullptr);
+  bench->dashboard().euler.maximised = true;  // another asked for: it takes the place
+  frames(1);
+  EXPECT_FALSE(bench->dashboard().angles.maximised);
+  bench->dashboard().euler.maximised = false;  // restored
+  frames(1);
+  EXPECT_NE(bench->widgets().find("3D view"), nullptr);
+
+  bench->dashboard().rates.save_requested = true;
+  frames(2);
+  EXPECT_FALSE(bench->dashboard().rates.save_requested);
+  ASSERT_NE(bench->widgets().find("path"), nullptr);  // the export box, at s-rates.png
+  testing::click(*bench, "OK");
+  frames(1);
+  EXPECT_TRUE(std::filesystem::exists(dir / "s-rates.png")) << bench->status();
+
+  // A chosen range stays through an edit; an untouched plot refits to the new data.
+  ui::PlotState& angles = bench->dashboard().angles;
+  angles.x_min = 0.5;
+  angles.x_max = 1.0;
+  angles.user_range = true;
+  const double euler_max = bench->dashboard().euler.x_max;
+  bench->dashboard().euler.x_max = 99.0;
+  ASSERT_TRUE(bench->set_parameter(*find_parameter("problem.penalty"), 150.0));
+  frames(1);
+  EXPECT_EQ(angles.x_min, 0.5);
+  EXPECT_EQ(angles.x_max, 1.0);
+  EXPECT_EQ(bench->dashboard().euler.x_max, euler_max);
   std::filesystem::remove_all(dir);
 }
 

@@ -365,6 +365,7 @@ bool apply_axis_range_form(const PlotSpec& spec, PlotState& state) {
   state.y_min = log ? std::log10(values[2]) : values[2];
   state.y_max = log ? std::log10(values[3]) : values[3];
   state.fit = false;
+  state.user_range = true;
   return true;
 }
 
@@ -432,7 +433,10 @@ void fit(const PlotSpec& spec, PlotState& state, bool keep_x = false) {
 void draw_menu(const PlotSpec& spec, PlotState& state) {
   bool open_ranges = false;
   if (ImGui::BeginPopupContextItem("menu")) {
-    if (ImGui::MenuItem("Fit to data", "double-click")) state.fit = true;
+    if (ImGui::MenuItem("Fit to data", "double-click")) {
+      state.fit = true;
+      state.user_range = false;
+    }
     const bool log = shown_y_scale(spec, state) == AxisScale::kLog;
     if (ImGui::MenuItem(log ? "Linear scale" : "Log scale")) {
       state.y_scale = log ? AxisScale::kLinear : AxisScale::kLog;
@@ -786,6 +790,7 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
       const double my = state.y_min + (area_max.y - io.MousePos.y) / h * yr;
       state.x_min = mx + (state.x_min - mx) * factor;
       state.x_max = mx + (state.x_max - mx) * factor;
+      state.user_range = true;
       if (!io.KeyShift) {
         state.y_min = my + (state.y_min - my) * factor;
         state.y_max = my + (state.y_max - my) * factor;
@@ -796,6 +801,7 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
       state.x_max -= io.MouseDelta.x / w * xr;
       state.y_min += io.MouseDelta.y / h * yr;
       state.y_max += io.MouseDelta.y / h * yr;
+      state.user_range = true;
     }
   }
   const double xr = std::max(state.x_max - state.x_min, 1e-12);
@@ -876,6 +882,7 @@ void draw_plot(const char* id, const PlotSpec& spec, PlotState& state, ImVec2 si
   const PlotSeries* const under_mouse = legend_hit(io.MousePos);
   if (hovered && under_mouse == nullptr && ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) {
     state.fit = true;
+    state.user_range = false;
   }
   if (released && io.MouseDragMaxDistanceSqr[0] < 16.0f) {
     if (under_mouse != nullptr) {

@@ -301,7 +301,59 @@ bool Workbench::splitter(const char* id, ImVec2 pos, ImVec2 size, bool vertical,
   return true;
 }
 
+bool Workbench::draw_maximised_plot(ImVec2 origin, ImVec2 size) {
+  // A plot maximised (its menu, or M over it) takes the whole right side until it is restored; the
+  // last one asked for wins.
+  struct Plot {
+    ui::PlotState* state;
+    std::function<void(ImVec2)> draw;
+  };
+  const Plot plots[] = {
+      {&torque_plot_, [&](ImVec2 area) { ControlsPanel::draw_plot(*this, area); }},
+      {&dashboard_.angles, [&](ImVec2 area) { ResultsPanel::draw_figure(*this, 0, area); }},
+      {&dashboard_.euler, [&](ImVec2 area) { ResultsPanel::draw_figure(*this, 1, area); }},
+      {&dashboard_.rates, [&](ImVec2 area) { ResultsPanel::draw_figure(*this, 2, area); }},
+      {&dashboard_.convergence, [&](ImVec2 area) { ResultsPanel::draw_convergence(*this, area); }}};
+  const Plot* shown = nullptr;
+  for (const Plot& plot : plots) {  // one asked for since the last frame
+    if (plot.state->maximised && plot.state != maximised_) shown = &plot;
+  }
+  for (const Plot& plot : plots) {  // else the one shown already
+    if (shown == nullptr && plot.state->maximised) shown = &plot;
+  }
+  for (const Plot& plot : plots) {
+    if (&plot != shown) plot.state->maximised = false;
+  }
+  maximised_ = shown != nullptr ? shown->state : nullptr;
+  if (shown == nullptr) return false;
+  ImGui::SetCursorPos(origin);
+  ImGui::BeginChild("maximised", size, false,
+                    ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse);
+  shown->draw(ImGui::GetContentRegionAvail());
+  ImGui::EndChild();
+  return true;
+}
+
+void Workbench::take_plot_requests() {
+  // "Save PNG…" in a plot's menu: the export box for that view, as the plot shows it now.
+  const std::pair<ui::PlotState*, ui::View> plots[] = {
+      {&torque_plot_, ui::View::kTorques},
+      {&dashboard_.angles, ui::View::kAngles},
+      {&dashboard_.euler, ui::View::kEuler},
+      {&dashboard_.rates, ui::View::kRates},
+      {&dashboard_.convergence, ui::View::kConvergence}};
+  for (const auto& [state, view] : plots) {
+    if (!std::exchange(state->save_requested, false)) continue;
+    set_export_view(view);
+    files_.ask_export(ExportKind::kViewPng, export_suggestion(ExportKind::kViewPng, view));
+  }
+}
+
 void Workbench::draw_right_panels(ImVec2 origin, ImVec2 size, float gap) {
+  if (draw_maximised_plot(origin, size)) {
+    take_plot_requests();
+    return;
+  }
   // Three rows: the 3D view beside the torques; the three figures; the results beside the
   // convergence plot. Splitters in the gaps move the rows' heights and the columns' widths; each
   // panel keeps the room its content needs.
@@ -446,6 +498,7 @@ void Workbench::draw_right_panels(ImVec2 origin, ImVec2 size, float gap) {
       layout.results = defaults.results;
     }
   }
+  take_plot_requests();
 }
 
 }  // namespace felis::workbench

@@ -292,11 +292,11 @@ void Workbench::rebuild_view() {
     }
   }
   if (!dragging_knot_) {
-    torque_plot_.fit = true;
-    dashboard_.angles.fit = true;
-    dashboard_.euler.fit = true;
-    dashboard_.rates.fit = true;
-    dashboard_.convergence.fit = true;
+    // New data refits each plot, except one whose range the user chose (zoomed, panned, typed).
+    for (ui::PlotState* plot : {&torque_plot_, &dashboard_.angles, &dashboard_.euler,
+                                &dashboard_.rates, &dashboard_.convergence}) {
+      if (!plot->user_range) plot->fit = true;
+    }
   }
 }
 

@@ -53,7 +53,8 @@ void Workbench::export_to(ExportKind kind, const std::filesystem::path& path, ui
     case ExportKind::kViewPng: {
       ui::SnapshotOptions options;
       options.view = kind == ExportKind::kDashboardPng ? ui::View::kDashboard : view;
-      options.state = dashboard_;  // the time, camera and angle unit shown
+      options.state = dashboard_;  // the time, camera, angle unit and plot ranges shown
+      options.state.torques = torque_plot_;
       options.state.time = view_settings_.time;
       options.state.camera = view_settings_.camera;
       options.state.angle_unit = view_settings_.angle_unit;

@@ -106,6 +106,9 @@ LegendLayout legend_and_target_label_rects(const LegendLayoutInput& input);
 struct PlotState {
   double x_min = 0.0, x_max = 1.0, y_min = 0.0, y_max = 1.0;  // y in plotted units (log10 on log)
   bool fit = true;                                            // refit to the data on the next draw
+  // The user chose the range (wheel, drag, typed ranges): a caller refitting after new data
+  // leaves it; Fit (double-click, the menu) clears it.
+  bool user_range = false;
   // Written by draw_plot: the data area's screen rectangle in the last draw (for overlays).
   ImVec2 area_min = ImVec2(0, 0), area_max = ImVec2(0, 0);
   // The y scale chosen in the menu; unset: the spec's (see shown_y_scale).

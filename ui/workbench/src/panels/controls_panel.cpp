@@ -88,13 +88,18 @@ void ControlsPanel::draw_tab(Workbench& wb, Fields& fields) {
 void ControlsPanel::draw_plot(Workbench& wb, ImVec2 size) {
   const ControlsConfig& c = wb.session().controls;
   const ImVec2 origin = ImGui::GetCursorScreenPos();
-  // Knot handles go in before the plot, so that they, not the plot's pan, take the mouse.
-  if (c.basis == BasisKind::kSpline && wb.torque_plot().area_max.x > wb.torque_plot().area_min.x) {
+  // Knot handles go in before the plot, so that they, not the plot's pan, take the mouse: on a
+  // linear axis (a log one has no place for negative torques) and for the inputs shown.
+  const ui::PlotSpec spec = ui::torque_figure(wb.view_model());
+  const bool linear = ui::shown_y_scale(spec, wb.torque_plot()) == ui::AxisScale::kLinear;
+  if (c.basis == BasisKind::kSpline && linear &&
+      wb.torque_plot().area_max.x > wb.torque_plot().area_min.x) {
     const ui::PlotState& s = wb.torque_plot();
     const float w = s.area_max.x - s.area_min.x;
     const double xr = std::max(s.x_max - s.x_min, 1e-12);
     const double yr = std::max(s.y_max - s.y_min, 1e-12);
     for (int j = 0; j < kInputDim; ++j) {
+      if (!ui::series_shown(wb.torque_plot(), spec.series[static_cast<std::size_t>(j)])) continue;
       for (int k = 0; k <= c.intervals; ++k) {
         if (c.zero_ends && (k == 0 || k == c.intervals)) continue;
         const double t = wb.session().problem.duration * k / c.intervals;

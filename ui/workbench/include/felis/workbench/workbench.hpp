@@ -199,6 +199,11 @@ class Workbench {
   void advance_playback();
   void draw_left_panel(ImVec2 size);
   void draw_right_panels(ImVec2 origin, ImVec2 size, float gap);
+  // The maximised plot over the whole right side, when one is (false: none).
+  bool draw_maximised_plot(ImVec2 origin, ImVec2 size);
+  // A plot's "Save PNG…": the export box for its view.
+  void take_plot_requests();
+  ui::PlotState* maximised_ = nullptr;
   // A splitter (widget `id`) at pos in the window: dragging it moves fraction by the mouse's
   // motion over extent, within [low, high]; true when it moved.
   bool splitter(const char* id, ImVec2 pos, ImVec2 size, bool vertical, double& fraction,
