@@ -222,5 +222,48 @@ TEST_F(WorkbenchFixture, PlotsMaximiseSaveThemselvesAndKeepAChosenRange) {
   std::filesystem::remove_all(dir);
 }
 
+// Compare (issue 12): a pinned result or another session is drawn as ghosts in every figure and as
+// a faded robot beside this one, with the differences; clearing it takes them away.
+TEST_F(WorkbenchFixture, AReferenceIsDrawnAsGhostsWithItsDifferences) {
+  Session session = load_session(testing::source_dir() / "sessions" / "paper.json");
+  session.controls.coefficients[1][2] = 1.25;
+  bench->open(session, {});
+  frames(1);
+  bench->pin_reference();
+  const double pinned_cost = bench->view_model().evaluation.cost;
+  ASSERT_TRUE(bench->set_knot(1, 2, -2.0));
+  frames(1);
+  ASSERT_NE(bench->reference(), nullptr);
+  EXPECT_EQ(bench->reference()->evaluation.cost, pinned_cost);
+  ui::DashboardState& d = bench->dashboard();
+  ASSERT_EQ(d.reference, bench->reference());
+  for (ui::View view :
+       {ui::View::kTorques, ui::View::kAngles, ui::View::kEuler, ui::View::kRates}) {
+    const ui::PlotSpec with = ui::figure(view, bench->view_model(), d);
+    // The reference's curves are the ghosts: the same samples as its own figure's.
+    const ui::PlotSpec own = ui::figure(view, *bench->reference(), ui::DashboardState{});
+    std::size_t ghosts = 0;
+    for (const ui::PlotSeries& s : with.series) {
+      if (s.shown_with != "reference") continue;
+      EXPECT_EQ(s.y, own.series[ghosts].y) << ui::to_string(view);
+      ++ghosts;
+    }
+    EXPECT_EQ(ghosts, 3u) << ui::to_string(view);
+  }
+  // The robot and its faded reference at the same instant.
+  const ui::SceneSpec scene = ui::scene_for(bench->view_model(), d, 1.5);
+  ASSERT_EQ(scene.poses.size(), 2u);
+  EXPECT_GT(scene.poses[1].fade, 0.0f);
+  EXPECT_NE(scene.poses[0].state, scene.poses[1].state);
+  EXPECT_NE(bench->status().find("reference"), std::string::npos);
+  bench->clear_reference();
+  frames(1);
+  EXPECT_EQ(ui::scene_for(bench->view_model(), bench->dashboard(), 1.5).poses.size(), 1u);
+  // Another session as the reference; a file that is not one says why.
+  bench->load_reference(testing::source_dir() / "sessions" / "paper.json");
+  EXPECT_EQ(bench->reference_name(), "paper.json");
+  EXPECT_THROW(bench->load_reference(testing::source_dir() / "missing.json"), SessionError);
+}
+
 }  // namespace
 }  // namespace felis::workbench

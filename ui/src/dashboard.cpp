@@ -246,6 +246,55 @@ const PlotSpec& convergence_figure(const ViewModel& view) {
 
 // [SECTION] 3D view
 
+void add_reference(PlotSpec& figure, const PlotSpec& reference) {
+  PlotSeries entry;
+  entry.label = "reference";
+  entry.colour = IM_COL32(120, 120, 130, 160);
+  entry.thickness = 1.5f;
+  figure.series.push_back(entry);
+  for (const PlotSeries& s : reference.series) {
+    if (s.markers || s.x.empty()) continue;
+    PlotSeries ghost = s;
+    ghost.label.clear();
+    ghost.in_legend = false;
+    ghost.shown_with = "reference";
+    ghost.colour = (s.colour & 0x00FFFFFFu) | (IM_COL32(0, 0, 0, 110) & 0xFF000000u);
+    ghost.thickness = 1.5f;
+    figure.series.push_back(std::move(ghost));
+  }
+}
+
+PlotSpec figure(View which, const ViewModel& view, const DashboardState& state) {
+  const auto make = [&](const ViewModel& v) {
+    switch (which) {
+      case View::kAngles:
+        return angle_figure(v, state.angle_unit);
+      case View::kEuler:
+        return euler_figure(v, state.angle_unit);
+      case View::kRates:
+        return rate_figure(v, state.angle_unit);
+      case View::kConvergence:
+        return convergence_figure(v);
+      default:
+        return torque_figure(v);
+    }
+  };
+  PlotSpec spec = make(view);
+  if (state.reference != nullptr) add_reference(spec, make(*state.reference));
+  return spec;
+}
+
+void draw_convergence_plot(const ViewModel& view, DashboardState& state, ImVec2 size,
+                           LayerCache* cache) {
+  // Without a reference the cached figure is drawn as it is (no copy of a long history).
+  if (state.reference == nullptr) {
+    draw_plot("convergence", convergence_figure(view), state.convergence, size, nullptr, cache);
+  } else {
+    draw_plot("convergence", figure(View::kConvergence, view, state), state.convergence, size,
+              nullptr, cache);
+  }
+}
+
 SceneSpec scene_for(const ViewModel& view, const DashboardState& state, double aspect) {
   SceneSpec spec;
   const BodyDimensions dims = dimensions_for(view.model);
@@ -273,6 +322,16 @@ SceneSpec scene_for(const ViewModel& view, const DashboardState& state, double a
     ScenePose pose;
     pose.state = state_at(view, shown_time(view, state));
     spec.poses.push_back(pose);
+    if (state.reference != nullptr) {
+      // The reference at the same instant, faded, beside the robot; the camera looks between.
+      ScenePose ghost;
+      ghost.state = state_at(*state.reference,
+                             std::clamp(shown_time(view, state), 0.0, state.reference->end_time()));
+      ghost.offset = Eigen::Vector3d(0.0, 3.2 * dims.half_length + 2.0 * dims.radius, 0.0);
+      ghost.fade = 0.6f;
+      spec.poses.push_back(ghost);
+      spec.camera.target += ghost.offset / 2.0;
+    }
   }
   return spec;
 }
@@ -671,24 +730,23 @@ void draw_view(Renderer& renderer, const ViewModel& view, DashboardState& state,
       draw_robot(renderer, view, state, size);
       break;
     case View::kTorques:
-      draw_plot("torques", torque_figure(view), state.torques, size, time_cursor,
+      draw_plot("torques", figure(which, view, state), state.torques, size, time_cursor,
                 &renderer.layers());
       break;
     case View::kAngles:
-      draw_plot("angles", angle_figure(view, state.angle_unit), state.angles, size, time_cursor,
+      draw_plot("angles", figure(which, view, state), state.angles, size, time_cursor,
                 &renderer.layers());
       break;
     case View::kEuler:
-      draw_plot("euler", euler_figure(view, state.angle_unit), state.euler, size, time_cursor,
+      draw_plot("euler", figure(which, view, state), state.euler, size, time_cursor,
                 &renderer.layers());
       break;
     case View::kRates:
-      draw_plot("rates", rate_figure(view, state.angle_unit), state.rates, size, time_cursor,
+      draw_plot("rates", figure(which, view, state), state.rates, size, time_cursor,
                 &renderer.layers());
       break;
     case View::kConvergence:
-      draw_plot("convergence", convergence_figure(view), state.convergence, size, nullptr,
-                &renderer.layers());
+      draw_convergence_plot(view, state, size, &renderer.layers());
       break;
     case View::kDashboard: {
       const ImVec2 start = ImGui::GetCursorPos();
@@ -726,10 +784,7 @@ void draw_view(Renderer& renderer, const ViewModel& view, DashboardState& state,
       panel(
           "convergence", ImVec2(start.x + table_w + gap, lower_y),
           ImVec2(left_w - table_w - gap, lower_h),
-          [&](ImVec2 avail) {
-            draw_plot("convergence", convergence_figure(view), state.convergence, avail, nullptr,
-                      &renderer.layers());
-          },
+          [&](ImVec2 avail) { draw_convergence_plot(view, state, avail, &renderer.layers()); },
           false);
       const float right_x = start.x + left_w + gap;
       const float right_w = size.x - left_w - gap;

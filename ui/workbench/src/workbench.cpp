@@ -195,6 +195,8 @@ void Workbench::frame(const std::function<void(ImGuiIO&)>& feed_input) {
   handle_shortcuts();
   if (view_dirty_) rebuild_view();
   advance_playback();
+  dashboard_.reference = reference_.get();
+  dashboard_.angle_unit = view_settings_.angle_unit;
 
   const ImGuiViewport* viewport = ImGui::GetMainViewport();
   ImGui::SetNextWindowPos(viewport->Pos);

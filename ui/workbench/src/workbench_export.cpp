@@ -1,8 +1,11 @@
 // The workbench's exports: the trajectory as CSV (felis simulate --csv's text), the dashboard or
 // one view as PNG carrying the session (felis render's pictures), the animation (felis render
 // --animate's frames, GIF or MP4), all through the safe writer.
+#include <cstdio>
+#include <memory>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "felis/io/files.hpp"
 #include "felis/problem.hpp"
@@ -87,6 +90,38 @@ void Workbench::run_pending_export() {
     status_ = std::string("could not export: ") + e.what();
     if (out_.confined()) write_error_ = e.what();
   }
+}
+
+void Workbench::pin_reference() {
+  reference_ = std::make_shared<const ui::ViewModel>(*view_);
+  char name[96];
+  std::snprintf(name, sizeof name, "pinned J = %.5g", view_->evaluation.cost);
+  reference_name_ = name;
+  status_ = "reference: the result shown now (" + reference_name_ + ")";
+}
+
+void Workbench::load_reference(const std::filesystem::path& path) {
+  const Session session = load_session(path);
+  const FlipProblem problem = make_problem(session);
+  std::vector<double> history = session.result ? session.result->history : std::vector<double>{};
+  reference_ = std::make_shared<const ui::ViewModel>(
+      ui::make_view_model(problem, decision_vector(session), std::move(history),
+                          path.filename().string(), session.description));
+  reference_name_ = path.filename().string();
+  status_ = "reference: " + path.string();
+}
+
+void Workbench::reference_from_prompt(const std::filesystem::path& path) {
+  try {
+    load_reference(path);
+  } catch (const SessionError& e) {
+    status_ = std::string("could not load the reference: ") + e.what();
+  }
+}
+
+void Workbench::clear_reference() {
+  reference_.reset();
+  reference_name_.clear();
 }
 
 }  // namespace felis::workbench

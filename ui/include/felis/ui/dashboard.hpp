@@ -46,7 +46,20 @@ struct DashboardState {
   Camera camera;
   bool interactive = false;  // camera drag/zoom and preset buttons (off in snapshots)
   PlotState torques, angles, euler, rates, convergence;
+  // A result to compare with (a pinned result or another session), drawn as ghost curves in every
+  // figure and a faded robot beside this one; null for none. Not owned.
+  const ViewModel* reference = nullptr;
 };
+
+// A figure with the reference's curves as ghosts: the same colours, faint and thin, under one
+// legend entry "reference" that hides them all (knot rings are left out).
+void add_reference(PlotSpec& figure, const PlotSpec& reference);
+// The figure a view shows (kTorques, kAngles, kEuler, kRates, kConvergence), with the state's
+// angle unit and its reference's ghosts.
+PlotSpec figure(View which, const ViewModel& view, const DashboardState& state);
+// The convergence plot (the cached figure when there is no reference to add).
+void draw_convergence_plot(const ViewModel& view, DashboardState& state, ImVec2 size,
+                           LayerCache* cache);
 
 // The figures as plot specs (Figs. 2–5 and the convergence curve), with x_f as target markers.
 PlotSpec torque_figure(const ViewModel& view);

@@ -55,6 +55,24 @@ void FilesPanel::draw_toolbar(Workbench& wb, float height) {
     }
     ImGui::EndPopup();
   }
+  ImGui::SameLine();
+  if (wb.button("Compare ▾")) ImGui::OpenPopup("compare_menu");
+  if (ImGui::IsItemHovered()) {
+    ImGui::SetTooltip("Draw another result beside this one: ghost curves, a faded robot, ΔJ");
+  }
+  if (ImGui::BeginPopup("compare_menu")) {
+    if (ImGui::Selectable("Pin the result shown now")) wb.pin_reference();
+    wb.name_item("compare:pin");
+    if (ImGui::Selectable("Load a session as the reference…")) ask_reference();
+    wb.name_item("compare:load");
+    if (wb.reference() != nullptr) {
+      if (ImGui::Selectable(("Clear the reference (" + wb.reference_name() + ")").c_str())) {
+        wb.clear_reference();
+      }
+      wb.name_item("compare:clear");
+    }
+    ImGui::EndPopup();
+  }
   ImGui::SameLine(0, wb.px(18));
   if (wb.button("Undo", ImVec2(wb.px(0), 0), wb.document().can_undo())) wb.undo();
   if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) {
@@ -67,22 +85,35 @@ void FilesPanel::draw_toolbar(Workbench& wb, float height) {
   }
   ImGui::SameLine(0, wb.px(18));
   ImGui::AlignTextToFramePadding();
+  // The file's name, the unsaved marker and the status share what is left of the row: the name
+  // first (shortened if it must be), the marker as "●" alone when its words do not fit, the status
+  // in the rest (in full when hovered), or not at all in a sliver.
+  const std::string file = wb.document().path().empty() ? std::string("unsaved session")
+                                                        : wb.document().path().filename().string();
+  const char* marker = "● unsaved changes";
+  const float spacing = ImGui::GetStyle().ItemSpacing.x;
+  const float marker_w = wb.modified() ? ImGui::CalcTextSize(marker).x + spacing : 0.0f;
   ImGui::PushFont(wb.renderer().fonts().heading);
-  ImGui::TextUnformatted(wb.document().path().empty()
-                             ? "unsaved session"
-                             : wb.document().path().filename().string().c_str());
+  const float name_room =
+      ImGui::GetContentRegionAvail().x - std::min(marker_w, ImGui::CalcTextSize("●").x + spacing);
+  const std::string name = ui::fit_text(file, name_room);
+  ImGui::TextUnformatted(name.c_str());
   ImGui::PopFont();
+  if (name != file && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", file.c_str());
   if (wb.modified()) {
     ImGui::SameLine();
-    ImGui::TextColored(ImVec4(0.85f, 0.45f, 0.05f, 1.0f), "● unsaved changes");
+    const bool words = ImGui::GetContentRegionAvail().x >= marker_w;
+    ImGui::TextColored(ImVec4(0.85f, 0.45f, 0.05f, 1.0f), "%s", words ? marker : "●");
+    if (!words && ImGui::IsItemHovered()) ImGui::SetTooltip("unsaved changes");
   }
   if (const std::string& status = wb.status(); !status.empty()) {
     ImGui::SameLine(0, wb.px(18));
-    const bool failed = status.starts_with("could not");
-    // As much as the toolbar has room for; all of it when hovered.
-    const std::string shown = ui::fit_text(status, ImGui::GetContentRegionAvail().x);
-    ImGui::TextColored(failed ? kBad : kMuted, "%s", shown.c_str());
-    if (shown != status && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", status.c_str());
+    if (const float room = ImGui::GetContentRegionAvail().x; room >= wb.px(60)) {
+      const bool failed = status.starts_with("could not");
+      const std::string shown = ui::fit_text(status, room);
+      ImGui::TextColored(failed ? kBad : kMuted, "%s", shown.c_str());
+      if (shown != status && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", status.c_str());
+    }
   }
   ImGui::EndGroup();
   ImGui::SetCursorPosY(ImGui::GetCursorStartPos().y + height);
@@ -98,9 +129,9 @@ void FilesPanel::draw_toolbar(Workbench& wb, float height) {
     if (presets.empty())
       ImGui::TextColored(kBad, "no presets in %s", wb.options().presets_dir.c_str());
     for (const auto& preset : presets) {
-      const std::string name = preset.filename().string();
-      if (ImGui::Selectable(name.c_str())) wb.open_preset(preset);
-      wb.name_item("preset:" + name);
+      const std::string preset_name = preset.filename().string();
+      if (ImGui::Selectable(preset_name.c_str())) wb.open_preset(preset);
+      wb.name_item("preset:" + preset_name);
     }
     if (ImGui::IsKeyPressed(keys::kEscape, false)) ImGui::CloseCurrentPopup();
     ImGui::EndPopup();
@@ -161,11 +192,13 @@ void FilesPanel::draw_popups(Workbench& wb) {
 }
 
 void FilesPanel::draw_path_prompt(Workbench& wb) {
-  const char* titles[] = {"Open session", "Save session as", "Export"};
+  const char* titles[] = {"Open session", "Save session as", "Export", "Reference session"};
   const char* title = titles[static_cast<int>(prompt_)];
   if (open_path_prompt_) {
     ImGui::OpenPopup(title);
-    if (prompt_ == Prompt::kExport) {
+    if (prompt_ == Prompt::kReference) {
+      path_buffer_.clear();
+    } else if (prompt_ == Prompt::kExport) {
       path_buffer_ = export_suggestion_.string();
     } else {
       path_buffer_ = wb.document().path().empty() ? std::string() : wb.document().path().string();
@@ -184,7 +217,7 @@ void FilesPanel::draw_path_prompt(Workbench& wb) {
   // A framed box with a hint: an empty one on the popup's background was invisible.
   ImGui::PushStyleVar(ImGuiStyleVar_FrameBorderSize, 1.0f);
   const char* hints[] = {"a session file (.json or .png)", "a file name such as sessions/mine.json",
-                         "a file name"};
+                         "a file name", "a session file (.json or .png)"};
   const bool enter = ImGui::InputTextWithHint("##path", hints[static_cast<int>(prompt_)], buffer,
                                               sizeof(buffer), ImGuiInputTextFlags_EnterReturnsTrue);
   ImGui::PopStyleVar();
@@ -219,6 +252,9 @@ void FilesPanel::draw_path_prompt(Workbench& wb) {
       case Prompt::kExport:
         wb.request_export(export_kind_, path_buffer_);
         break;
+      case Prompt::kReference:
+        wb.reference_from_prompt(path_buffer_);
+        break;
     }
   }
   if (ImGui::IsKeyPressed(keys::kEscape, false)) ImGui::CloseCurrentPopup();
@@ -245,7 +281,8 @@ void FilesPanel::draw_browser(Workbench& wb) {
       const bool is_folder = it->is_directory(ec);
       const std::string ext = it->path().extension().string();
       // Open lists what opens (sessions, pictures that carry one); the others list everything.
-      if (!is_folder && prompt_ == Prompt::kOpen && ext != ".json" && ext != ".png") continue;
+      const bool opens = prompt_ == Prompt::kOpen || prompt_ == Prompt::kReference;
+      if (!is_folder && opens && ext != ".json" && ext != ".png") continue;
       if (entries_.size() >= kMaxEntries) {
         ++unlisted_;
         continue;

@@ -37,6 +37,20 @@ void ResultsPanel::draw_summary(Workbench& wb) {
     same_line_if_fits(ImGui::CalcTextSize(text).x);
     ImGui::TextColored(kMuted, "%s", text);
   }
+  if (const ui::ViewModel* ref = wb.dashboard().reference) {
+    // Against the reference: how much better or worse, and how far apart the landings are.
+    const Evaluation& r = ref->evaluation;
+    std::snprintf(text, sizeof text, "vs %s: ΔJ = %+.5g", wb.reference_name().c_str(),
+                  e.cost - r.cost);
+    ImGui::TextColored(kMuted, "%s", text);
+    std::snprintf(text, sizeof text, "Δenergy = %+.5g", e.energy - r.energy);
+    same_line_if_fits(ImGui::CalcTextSize(text).x);
+    ImGui::TextColored(kMuted, "%s", text);
+    std::snprintf(text, sizeof text, "‖x(T) − x_ref(T)‖ = %.4g",
+                  (e.final_state - r.final_state).norm());
+    same_line_if_fits(ImGui::CalcTextSize(text).x);
+    ImGui::TextColored(kMuted, "%s", text);
+  }
   ui::draw_terminal_state(view, wb.view().angle_unit, ui::TableLayout::kColumns);
   ImGui::PushTextWrapPos(0.0f);
   ImGui::TextColored(kMuted, "error = x(T) − x_f per component; green < 0.05, red ≥ 0.3");
@@ -50,30 +64,20 @@ float ResultsPanel::width_needed(Workbench& wb) {
 
 void ResultsPanel::draw_figure(Workbench& wb, int which, ImVec2 size) {
   const ui::ViewModel& view = wb.view_model();
-  const ui::AngleUnit unit = wb.view().angle_unit;
   ui::DashboardState& dashboard = wb.dashboard();
   double time = ui::shown_time(view, dashboard);
   const double before = time;
-  switch (which) {
-    case 0:
-      ui::draw_plot("angles", ui::angle_figure(view, unit), dashboard.angles, size, &time,
-                    &wb.renderer().layers());
-      break;
-    case 1:
-      ui::draw_plot("euler", ui::euler_figure(view, unit), dashboard.euler, size, &time,
-                    &wb.renderer().layers());
-      break;
-    default:
-      ui::draw_plot("rates", ui::rate_figure(view, unit), dashboard.rates, size, &time,
-                    &wb.renderer().layers());
-      break;
-  }
+  const char* ids[3] = {"angles", "euler", "rates"};
+  const ui::View views[3] = {ui::View::kAngles, ui::View::kEuler, ui::View::kRates};
+  ui::PlotState* states[3] = {&dashboard.angles, &dashboard.euler, &dashboard.rates};
+  const int k = std::clamp(which, 0, 2);
+  ui::draw_plot(ids[k], ui::figure(views[k], view, dashboard), *states[k], size, &time,
+                &wb.renderer().layers());
   if (time != before) wb.show_time(time);
 }
 
 void ResultsPanel::draw_convergence(Workbench& wb, ImVec2 size) {
-  ui::draw_plot("convergence", ui::convergence_figure(wb.view_model()), wb.dashboard().convergence,
-                size, nullptr, &wb.renderer().layers());
+  ui::draw_convergence_plot(wb.view_model(), wb.dashboard(), size, &wb.renderer().layers());
 }
 
 }  // namespace felis::workbench

@@ -56,10 +56,11 @@ class Fields {
 class FilesPanel {
  public:
   // What the path box is for.
-  enum class Prompt { kOpen, kSaveAs, kExport };
+  enum class Prompt { kOpen, kSaveAs, kExport, kReference };
   void draw_toolbar(Workbench& wb, float height);
   void draw_popups(Workbench& wb);
   void ask_path(bool saves) { ask(saves ? Prompt::kSaveAs : Prompt::kOpen); }
+  void ask_reference() { ask(Prompt::kReference); }
   // The export box for one kind of export, starting from the suggested file name.
   void ask_export(ExportKind kind, std::filesystem::path suggestion) {
     export_kind_ = kind;

@@ -125,6 +125,15 @@ class Workbench {
   void export_to(ExportKind kind, const std::filesystem::path& path,
                  ui::View view = ui::View::kDashboard);
 
+  // Compare: a result drawn beside this one (ghost curves, a faded robot, the differences). Pin
+  // takes the result shown now; a session file (JSON or a PNG carrying one) is simulated as it
+  // is. load_reference throws SessionError.
+  void pin_reference();
+  void load_reference(const std::filesystem::path& path);
+  void clear_reference();
+  [[nodiscard]] const ui::ViewModel* reference() const { return reference_.get(); }
+  [[nodiscard]] const std::string& reference_name() const { return reference_name_; }
+
   // Window close: true when the application may quit now; otherwise a prompt about unsaved
   // changes is open and the answer decides.
   bool request_quit();
@@ -175,6 +184,8 @@ class Workbench {
   // goes to the status line).
   void set_export_view(ui::View view) { export_view_ = view; }
   [[nodiscard]] std::filesystem::path export_suggestion(ExportKind kind, ui::View view) const;
+  // Compare's "Load a session…" box: loads it as the reference, a failure to the status line.
+  void reference_from_prompt(const std::filesystem::path& path);
   void request_export(ExportKind kind, std::filesystem::path path) {
     pending_export_ = std::make_pair(kind, std::move(path));
   }
@@ -252,6 +263,8 @@ class Workbench {
   std::string write_error_;
   std::uint64_t frames_ = 0;
 
+  std::shared_ptr<const ui::ViewModel> reference_;
+  std::string reference_name_;
   ui::View export_view_ = ui::View::kDashboard;
   std::optional<std::pair<ExportKind, std::filesystem::path>> pending_export_;
   void run_pending_export();
