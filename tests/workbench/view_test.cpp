@@ -21,6 +21,7 @@ TEST(ViewSettings, ScaleAndSplittersRoundTripThroughTheUiBlock) {
   s.layout.row_b = 0.2;
   s.layout.robot = 0.4;
   s.layout.results = 0.6;
+  s.follow = true;
   Json ui = Json::object();
   ui["workbench"] = view_settings_to_json(s);
   EXPECT_EQ(view_settings_from_json(ui), s);
@@ -263,6 +264,37 @@ TEST_F(WorkbenchFixture, AReferenceIsDrawnAsGhostsWithItsDifferences) {
   bench->load_reference(testing::source_dir() / "sessions" / "paper.json");
   EXPECT_EQ(bench->reference_name(), "paper.json");
   EXPECT_THROW(bench->load_reference(testing::source_dir() / "missing.json"), SessionError);
+}
+
+// The View menu: degrees for every angle shown, and a 3D view that follows the robot (its
+// orientation taken out of the pose, its shape kept).
+TEST_F(WorkbenchFixture, TheViewMenuSwitchesToDegreesAndFollowsTheRobot) {
+  Session session = load_session(testing::source_dir() / "sessions" / "paper.json");
+  session.controls.coefficients[1][2] = 1.25;
+  bench->open(session, {});
+  frames(1);
+  testing::click(*bench, "View ▾");
+  frames(1);  // the menu opens
+  testing::click(*bench, "view:degrees");
+  frames(1);
+  EXPECT_EQ(bench->view_settings().angle_unit, ui::AngleUnit::kDegrees);
+  EXPECT_EQ(ui::figure(ui::View::kAngles, bench->view_model(), bench->dashboard()).angle_unit,
+            ui::AngleUnit::kDegrees);
+  bench->view().time = 2.0;
+  frames(1);
+  const ui::SceneSpec still = ui::scene_for(bench->view_model(), bench->dashboard(), 1.5);
+  testing::click(*bench, "View ▾");
+  frames(1);
+  testing::click(*bench, "view:follow");
+  frames(1);
+  ASSERT_TRUE(bench->view_settings().follow);
+  const ui::SceneSpec followed = ui::scene_for(bench->view_model(), bench->dashboard(), 1.5);
+  ASSERT_EQ(followed.poses.size(), 1u);
+  for (int i = 0; i < kStateDim; ++i) {
+    const bool orientation = i == kEuler1 || i == kEuler2 || i == kEuler3;
+    EXPECT_EQ(followed.poses[0].state[i], orientation ? 0.0 : still.poses[0].state[i]) << i;
+  }
+  EXPECT_NE(still.poses[0].state[kEuler2], 0.0);  // it had turned: following changes the view
 }
 
 }  // namespace

@@ -333,6 +333,11 @@ SceneSpec scene_for(const ViewModel& view, const DashboardState& state, double a
       spec.camera.target += ghost.offset / 2.0;
     }
   }
+  if (state.follow) {
+    for (ScenePose& pose : spec.poses) {
+      for (int i : {kEuler1, kEuler2, kEuler3}) pose.state[i] = 0.0;
+    }
+  }
   return spec;
 }
 

@@ -119,6 +119,7 @@ Json view_settings_to_json(const ViewSettings& s) {
   camera["field_of_view"] = s.camera.field_of_view;
   j["camera"] = camera;
   j["scale"] = s.scale;
+  j["follow"] = s.follow;
   j["layout"] = {{"left_width", s.layout.left_width},
                  {"row_a", s.layout.row_a},
                  {"row_b", s.layout.row_b},
@@ -163,6 +164,7 @@ ViewSettings view_settings_from_json(const Json& ui) {
       }
     }
   }
+  boolean("follow", s.follow);
   number(j, "scale", s.scale);
   s.scale = step_scale(s.scale, 0);
   if (j.contains("layout") && j["layout"].is_object()) {

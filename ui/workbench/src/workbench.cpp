@@ -197,6 +197,7 @@ void Workbench::frame(const std::function<void(ImGuiIO&)>& feed_input) {
   advance_playback();
   dashboard_.reference = reference_.get();
   dashboard_.angle_unit = view_settings_.angle_unit;
+  dashboard_.follow = view_settings_.follow;
 
   const ImGuiViewport* viewport = ImGui::GetMainViewport();
   ImGui::SetNextWindowPos(viewport->Pos);

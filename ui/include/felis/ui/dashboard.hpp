@@ -49,6 +49,9 @@ struct DashboardState {
   // A result to compare with (a pinned result or another session), drawn as ghost curves in every
   // figure and a faded robot beside this one; null for none. Not owned.
   const ViewModel* reference = nullptr;
+  // The view follows the robot: its orientation (χ1, χ2, χ3) is taken out of the poses shown, so
+  // the 3D view turns with the robot and shows only its bending and twisting.
+  bool follow = false;
 };
 
 // A figure with the reference's curves as ghosts: the same colours, faint and thin, under one

@@ -73,6 +73,35 @@ void FilesPanel::draw_toolbar(Workbench& wb, float height) {
     }
     ImGui::EndPopup();
   }
+  ImGui::SameLine();
+  if (wb.button("View ▾")) ImGui::OpenPopup("view_menu");
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("Angles, UI scale, camera, layout");
+  if (ImGui::BeginPopup("view_menu")) {
+    ViewSettings& view = wb.view();
+    if (ImGui::MenuItem("Angles in radians", nullptr, view.angle_unit == ui::AngleUnit::kRadians)) {
+      view.angle_unit = ui::AngleUnit::kRadians;
+    }
+    wb.name_item("view:radians");
+    if (ImGui::MenuItem("Angles in degrees", nullptr, view.angle_unit == ui::AngleUnit::kDegrees)) {
+      view.angle_unit = ui::AngleUnit::kDegrees;
+    }
+    wb.name_item("view:degrees");
+    ImGui::Separator();
+    if (ImGui::MenuItem("Larger", "Ctrl+=")) wb.set_scale(step_scale(view.scale, +1));
+    if (ImGui::MenuItem("Smaller", "Ctrl+-")) wb.set_scale(step_scale(view.scale, -1));
+    if (ImGui::MenuItem("Actual size", "Ctrl+0")) wb.set_scale(1.0);
+    ImGui::Separator();
+    ImGui::MenuItem("Follow the robot (the view turns with it)", nullptr, &view.follow);
+    wb.name_item("view:follow");
+    if (ImGui::MenuItem("Reset the camera")) view.camera = ui::Camera{};
+    if (ImGui::MenuItem("Reset the panels' sizes")) view.layout = ViewSettings::Layout{};
+    if (ImGui::MenuItem("Screenshot of the 3D view…")) {
+      wb.set_export_view(ui::View::kRobot);
+      ask_export(ExportKind::kViewPng,
+                 wb.export_suggestion(ExportKind::kViewPng, ui::View::kRobot));
+    }
+    ImGui::EndPopup();
+  }
   ImGui::SameLine(0, wb.px(18));
   if (wb.button("Undo", ImVec2(wb.px(0), 0), wb.document().can_undo())) wb.undo();
   if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) {

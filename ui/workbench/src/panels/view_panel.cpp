@@ -89,20 +89,35 @@ void ViewPanel::draw(Workbench& wb, ImVec2 size) {
   }
   const float right_room = ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x -
                            ImGui::GetItemRectMax().x - wb.px(6);
+  // The screenshot button ends the row: the 3D view as a PNG (the export box, as in Export).
+  const auto screenshot = [&](bool menu) {
+    const bool pressed = menu ? ImGui::Selectable("screenshot (PNG)…") : wb.button("PNG");
+    if (menu) wb.name_item("screenshot");
+    if (!menu && ImGui::IsItemHovered()) ImGui::SetTooltip("Save the 3D view as a PNG picture");
+    if (pressed) {
+      wb.set_export_view(ui::View::kRobot);
+      wb.ask_export(ExportKind::kViewPng,
+                    wb.export_suggestion(ExportKind::kViewPng, ui::View::kRobot));
+    }
+  };
+  buttons_w += ImGui::CalcTextSize("PNG").x + 2 * style.FramePadding.x + style.ItemSpacing.x;
   if (buttons_w <= right_room) {
     for (ui::CameraPreset preset : kPresets) {
       ImGui::SameLine();
       if (wb.button(ui::to_string(preset))) camera = ui::camera_preset(preset);
     }
+    ImGui::SameLine();
+    screenshot(false);
   } else {
     ImGui::SameLine();
-    if (wb.button("view ▾")) ImGui::OpenPopup("camera_presets");
+    if (wb.button("camera ▾")) ImGui::OpenPopup("camera_presets");
     if (ImGui::IsItemHovered()) ImGui::SetTooltip("Camera presets (three-quarter resets the view)");
     if (ImGui::BeginPopup("camera_presets")) {
       for (ui::CameraPreset preset : kPresets) {
         if (ImGui::Selectable(ui::to_string(preset))) camera = ui::camera_preset(preset);
         wb.name_item(ui::to_string(preset));
       }
+      screenshot(true);
       ImGui::EndPopup();
     }
   }

@@ -59,6 +59,7 @@ struct ViewSettings {
   bool loop = true;
   ui::AngleUnit angle_unit = ui::AngleUnit::kRadians;
   ui::Camera camera;
+  bool follow = false;  // the 3D view turns with the robot (ui::DashboardState::follow)
   // The UI scale (fonts and sizes), one of kUiScales; a window too small for it draws at the
   // largest that fits (kMinWindow per unit of scale).
   double scale = 1.0;

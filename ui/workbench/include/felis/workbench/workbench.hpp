@@ -168,6 +168,9 @@ class Workbench {
   [[nodiscard]] const std::string& status() const { return status_; }
   // Open and Save as ask for a path (the files panel's box).
   void ask_path(bool saves) { files_.ask_path(saves); }
+  void ask_export(ExportKind kind, std::filesystem::path suggestion) {
+    files_.ask_export(kind, std::move(suggestion));
+  }
   // New from a preset, Open: asks about unsaved changes first.
   void open_preset(const std::filesystem::path& preset) { start_pending(Pending::kNew, preset); }
   void open_from_prompt(const std::filesystem::path& path) { start_pending(Pending::kOpen, path); }
