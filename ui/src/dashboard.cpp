@@ -448,7 +448,7 @@ void draw_robot(Renderer& renderer, const ViewModel& view, DashboardState& state
   // The world axes as a small gizmo in the bottom right corner, turned with the camera: drawn in
   // the scene at the world origin, they stood over the robot whenever it passed there.
   if (!compact && w >= 120 && h >= 120) {
-    const float arm = 22.0f;
+    const float arm = h < 260 ? 14.0f : 22.0f;  // smaller in a small view
     const ImVec2 centre(origin.x + static_cast<float>(w) - arm - 16.0f,
                         origin.y + static_cast<float>(h) - arm - 14.0f);
     const auto base = project(scene, spec.camera.target);
@@ -508,21 +508,24 @@ void draw_robot(Renderer& renderer, const ViewModel& view, DashboardState& state
     text_with_halo(draw, cursor, ink, fit_text(time_line, room).c_str());
     hint_left = cursor.x + ImGui::CalcTextSize(time_line.c_str()).x + 12.0f;
     cursor.y += line_h;
-    const std::string bend = "ψ = " + angle_text(x[kBend], state.angle_unit) +
-                             "   χ2 = " + angle_text(x[kEuler2], state.angle_unit);
-    const std::string twists = "θ1 = " + angle_text(x[kTwistFront], state.angle_unit) +
-                               "   θ2 = " + angle_text(x[kTwistRear], state.angle_unit);
-    const std::string angles = bend + "   " + twists;
-    if (ImGui::CalcTextSize(angles.c_str()).x <= room) {
-      text_with_halo(draw, cursor, ink, angles.c_str());
-    } else {
-      text_with_halo(draw, cursor, ink, fit_text(bend, room).c_str());
+    // A small view keeps its room for the robot: the angles and the posture are in the figures.
+    if (h >= 220) {
+      const std::string bend = "ψ = " + angle_text(x[kBend], state.angle_unit) +
+                               "   χ2 = " + angle_text(x[kEuler2], state.angle_unit);
+      const std::string twists = "θ1 = " + angle_text(x[kTwistFront], state.angle_unit) +
+                                 "   θ2 = " + angle_text(x[kTwistRear], state.angle_unit);
+      const std::string angles = bend + "   " + twists;
+      if (ImGui::CalcTextSize(angles.c_str()).x <= room) {
+        text_with_halo(draw, cursor, ink, angles.c_str());
+      } else {
+        text_with_halo(draw, cursor, ink, fit_text(bend, room).c_str());
+        cursor.y += line_h;
+        text_with_halo(draw, cursor, ink, fit_text(twists, room).c_str());
+      }
       cursor.y += line_h;
-      text_with_halo(draw, cursor, ink, fit_text(twists, room).c_str());
+      text_with_halo(draw, cursor, IM_COL32(60, 60, 70, 255),
+                     fit_text(posture(x, spec.half_length), room).c_str());
     }
-    cursor.y += line_h;
-    text_with_halo(draw, cursor, IM_COL32(60, 60, 70, 255),
-                   fit_text(posture(x, spec.half_length), room).c_str());
   }
   // Legend, bottom left, where the view is tall enough for the robot to show above it.
   if (h >= 200) {

@@ -425,11 +425,10 @@ void Workbench::draw_right_panels(ImVec2 origin, ImVec2 size, float gap) {
   // The results beside the convergence plot, or under tabs when the terminal table would not fit
   // beside it.
   const float row_c_y = origin.y + row_a + row_b + 2 * gap;
-  const bool side_by_side = ResultsPanel::width_needed(*this) + gap + min_cell <= size.x;
+  const float results_need = ResultsPanel::width_needed(*this);
+  const bool side_by_side = results_need + gap + min_cell <= size.x;
   const float shown_results_w =
-      side_by_side ? std::max(results_w,
-                              std::min(ResultsPanel::width_needed(*this), size.x - gap - min_cell))
-                   : size.x;
+      side_by_side ? std::max(results_w, std::min(results_need, size.x - gap - min_cell)) : size.x;
   if (side_by_side) {
     child(
         "results", ImVec2(origin.x, row_c_y), ImVec2(shown_results_w, row_c),
@@ -493,7 +492,7 @@ void Workbench::draw_right_panels(ImVec2 origin, ImVec2 size, float gap) {
   if (side_by_side) {
     f = shown_results_w / size.x;
     if (splitter("splitter:results", ImVec2(origin.x + shown_results_w, row_c_y),
-                 ImVec2(gap, row_c), true, f, size.x, ResultsPanel::width_needed(*this) / size.x,
+                 ImVec2(gap, row_c), true, f, size.x, results_need / size.x,
                  1.0 - (gap + min_cell) / size.x)) {
       layout.results = f;
     }

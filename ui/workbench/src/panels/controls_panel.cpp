@@ -90,7 +90,7 @@ void ControlsPanel::draw_plot(Workbench& wb, ImVec2 size) {
   const ImVec2 origin = ImGui::GetCursorScreenPos();
   // Knot handles go in before the plot, so that they, not the plot's pan, take the mouse: on a
   // linear axis (a log one has no place for negative torques) and for the inputs shown.
-  const ui::PlotSpec spec = ui::figure(ui::View::kTorques, wb.view_model(), wb.dashboard());
+  ui::PlotSpec spec = ui::figure(ui::View::kTorques, wb.view_model(), wb.dashboard());
   const bool linear = ui::shown_y_scale(spec, wb.torque_plot()) == ui::AxisScale::kLinear;
   if (c.basis == BasisKind::kSpline && linear &&
       wb.torque_plot().area_max.x > wb.torque_plot().area_min.x) {
@@ -138,11 +138,14 @@ void ControlsPanel::draw_plot(Workbench& wb, ImVec2 size) {
     }
     ImGui::SetCursorScreenPos(origin);
   }
-  const ui::ViewModel& view = wb.fresh_view_model();  // a drag moved the knots just now
+  // A drag moved the knots just now: the figure is made again from the new view model (once a
+  // frame otherwise: it copies every curve).
+  const bool stale = wb.view_stale();
+  const ui::ViewModel& view = wb.fresh_view_model();
+  if (stale) spec = ui::figure(ui::View::kTorques, view, wb.dashboard());
   double time = ui::shown_time(view, wb.dashboard());
   const double before = time;
-  ui::draw_plot("torques", ui::figure(ui::View::kTorques, view, wb.dashboard()), wb.torque_plot(),
-                size, &time, &wb.renderer().layers());
+  ui::draw_plot("torques", spec, wb.torque_plot(), size, &time, &wb.renderer().layers());
   if (time != before) wb.show_time(time);
 }
 

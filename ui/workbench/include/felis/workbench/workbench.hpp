@@ -154,6 +154,7 @@ class Workbench {
   [[nodiscard]] ui::PlotState& torque_plot() { return torque_plot_; }
   // The view model made again now when an edit made it stale (the torque panel draws after a drag).
   const ui::ViewModel& fresh_view_model();
+  [[nodiscard]] bool view_stale() const { return view_dirty_; }
   // The time cursor set from a plot: shown, and playback pauses.
   void show_time(double time);
   // Names the last item ImGui drew (or a rectangle) for scripts and tests.
