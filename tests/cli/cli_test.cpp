@@ -519,13 +519,13 @@ TEST_F(CliPng, TheWorkbenchOpensAPngAsItsSessionAndItsSnapshotsCarryTheirs) {
             0);
   write_text(dir_ / "save.json", R"([{"save": "saved.json"}])");
   const Outcome from_png = felis("gui " + q("run.png") + " --headless --script " + q("save.json") +
-                                 " --out " + q("png-out") + " --size 640x400");
+                                 " --out " + q("png-out") + " --size 800x600");
   ASSERT_EQ(from_png.exit_code, 0) << from_png.err;
   // Opened unsaved: the picture is never its Save's target.
   EXPECT_NE(from_png.err.find("run.png is a picture: its session opens unsaved"), std::string::npos)
       << from_png.err;
   const Outcome from_json = felis("gui " + q("run.json") + " --headless --script " +
-                                  q("save.json") + " --out " + q("json-out") + " --size 640x400");
+                                  q("save.json") + " --out " + q("json-out") + " --size 800x600");
   ASSERT_EQ(from_json.exit_code, 0) << from_json.err;
   EXPECT_EQ(read_text(dir_ / "png-out" / "saved.json"),
             read_text(dir_ / "json-out" / "saved.json"));
@@ -534,7 +534,7 @@ TEST_F(CliPng, TheWorkbenchOpensAPngAsItsSessionAndItsSnapshotsCarryTheirs) {
   // A script's snapshot carries the session at that moment, with its run: what Save writes then.
   write_text(dir_ / "shot.json", R"([{"snapshot": "shot.png"}, {"save": "shot.json"}])");
   const Outcome shot = felis("gui " + q("run.json") + " --headless --script " + q("shot.json") +
-                             " --out " + q("shot-out") + " --size 640x400");
+                             " --out " + q("shot-out") + " --size 800x600");
   ASSERT_EQ(shot.exit_code, 0) << shot.err;
   EXPECT_EQ(carried("shot-out/shot.png"), read_text(dir_ / "shot-out" / "shot.json"));
   EXPECT_NE(read_text(dir_ / "shot-out" / "shot.json").find("\"swarm\""), std::string::npos);

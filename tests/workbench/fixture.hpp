@@ -95,6 +95,30 @@ inline std::string layout_problems(const Workbench& bench) {
   return out.str();
 }
 
+// A workbench on renderer showing the paper's problem set for a short run (4 iterations of 8
+// particles), at a UI scale: what the layout tests draw.
+inline std::unique_ptr<Workbench> short_run_workbench(ui::Renderer& renderer, double scale) {
+  WorkbenchOptions options;
+  options.presets_dir = source_dir() / "sessions";
+  auto bench = std::make_unique<Workbench>(renderer, options);
+  Session session = load_session(source_dir() / "sessions" / "paper.json");
+  session.optimizer.iterations = 4;
+  session.optimizer.pso.particles = 8;
+  bench->open(std::move(session), {});
+  bench->set_scale(scale);
+  return bench;
+}
+
+// Optimise clicked, the run waited for and taken up: the screen shows a result.
+inline void optimise_and_show(Workbench& bench) {
+  input(bench, {});
+  click(bench, "Optimise");
+  bench.runner().wait_idle(60.0);
+  bench.take_up_run_now();
+  input(bench, {});
+  EXPECT_TRUE(bench.run().has_run());
+}
+
 class WorkbenchFixture : public ::testing::Test {
  protected:
   void SetUp() override {

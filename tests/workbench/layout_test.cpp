@@ -24,14 +24,7 @@ class LayoutTest : public ::testing::TestWithParam<LayoutCase> {
     options.backend.width = GetParam().width;
     options.backend.height = GetParam().height;
     renderer = std::make_unique<ui::Renderer>(options);
-    WorkbenchOptions wb;
-    wb.presets_dir = testing::source_dir() / "sessions";
-    bench = std::make_unique<Workbench>(*renderer, wb);
-    Session session = load_session(testing::source_dir() / "sessions" / "paper.json");
-    session.optimizer.iterations = 4;
-    session.optimizer.pso.particles = 8;
-    bench->open(std::move(session), {});
-    bench->set_scale(GetParam().scale);
+    bench = testing::short_run_workbench(*renderer, GetParam().scale);
   }
   void TearDown() override {
     bench.reset();
@@ -53,11 +46,7 @@ class LayoutTest : public ::testing::TestWithParam<LayoutCase> {
 };
 
 TEST_P(LayoutTest, EveryWidgetAndTextFitsOnEveryTabAndPrompt) {
-  testing::input(*bench, {});
-  testing::click(*bench, "Optimise");
-  bench->runner().wait_idle(60.0);
-  bench->take_up_run_now();
-  testing::input(*bench, {});
+  testing::optimise_and_show(*bench);
   ASSERT_TRUE(bench->run().has_run());
 
   for (Tab tab : kTabs) {

@@ -35,14 +35,7 @@ class WindowLayout : public ::testing::TestWithParam<WindowCase> {
     options.backend.min_height = 600;
     options.interactive = true;  // ImGui's GLFW input, as `felis gui` has it
     renderer = std::make_unique<ui::Renderer>(options);
-    WorkbenchOptions wb;
-    wb.presets_dir = testing::source_dir() / "sessions";
-    bench = std::make_unique<Workbench>(*renderer, wb);
-    Session session = load_session(testing::source_dir() / "sessions" / "paper.json");
-    session.optimizer.iterations = 4;
-    session.optimizer.pso.particles = 8;
-    bench->open(std::move(session), {});
-    bench->set_scale(GetParam().scale);
+    bench = testing::short_run_workbench(*renderer, GetParam().scale);
   }
   void TearDown() override {
     bench.reset();
@@ -60,11 +53,7 @@ class WindowLayout : public ::testing::TestWithParam<WindowCase> {
 TEST_P(WindowLayout, EveryTabFitsAndIsKeptAsAScreenshot) {
   ASSERT_FALSE(renderer->backend().is_headless());
   ASSERT_EQ(renderer->backend().width(), GetParam().width);
-  testing::input(*bench, {});
-  testing::click(*bench, "Optimise");
-  bench->runner().wait_idle(60.0);
-  bench->take_up_run_now();
-  testing::input(*bench, {});
+  testing::optimise_and_show(*bench);
   ASSERT_TRUE(bench->run().has_run());
   for (Tab tab : kTabs) {
     const std::string label = std::string("tab:") + tab_label(tab);
