@@ -146,6 +146,7 @@ TEST_F(WorkbenchFixture, SaveNeverWritesOverAPngOpenedAsASession) {
   saved.ui = Json();
   opened.ui = Json();
   EXPECT_EQ(dump_session(saved), dump_session(opened));
+  std::filesystem::remove_all(out);
 }
 
 // The scripted test, in process, against the same widgets a person uses.
