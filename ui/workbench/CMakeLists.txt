@@ -7,6 +7,7 @@ add_library(felis_workbench
   src/out_dir.cpp
   src/view_settings.cpp
   src/workbench.cpp
+  src/layout.cpp
   src/workbench_edits.cpp
   src/workbench_files.cpp
   src/workbench_export.cpp
