@@ -782,5 +782,37 @@ TEST(Views, NamesRoundTripAndBadNamesAreRejected) {
   EXPECT_EQ(parse_camera_preset("side"), CameraPreset::kSide);
 }
 
+// Issue 12, defect 11: the world axes stood in the scene and drew over the robot whenever it
+// passed them. They are a gizmo in the view's bottom-right corner now: a camera looking straight at
+// where they stood sees no axis, and the corner shows the gizmo's red and green arms.
+TEST(RobotView, TheWorldAxesAreACornerGizmoNotPartOfTheScene) {
+  const ViewModel view = test::paper_view();
+  SnapshotOptions options;
+  options.width = 480;
+  options.height = 360;
+  options.view = View::kRobot;
+  options.state.camera.target = Eigen::Vector3d(-8.0, 4.0, -6.5);  // where the axes stood
+  options.state.camera.distance = 14.0;
+  const Image image = render_snapshot(view, options);
+  test::keep(image, "axes-gizmo.png");
+  // Saturated red (x) and green (y): the axes' colours, found nowhere on the robot or the ground.
+  const auto count = [&](int x0, int y0, int x1, int y1, bool red) {
+    int n = 0;
+    for (int y = y0; y < y1; ++y) {
+      for (int x = x0; x < x1; ++x) {
+        const std::uint8_t* p = &image.rgba[(static_cast<std::size_t>(y) * image.width + x) * 4];
+        n += red ? (p[0] > 170 && p[1] < 90 && p[2] < 90) : (p[1] > 120 && p[0] < 90 && p[2] < 110);
+      }
+    }
+    return n;
+  };
+  const int w = image.width, h = image.height;
+  const int corner = 90;  // the gizmo's square
+  EXPECT_EQ(count(0, 0, w - corner, h, true) + count(0, 0, w, h - corner, true), 0);
+  EXPECT_EQ(count(0, 0, w - corner, h, false) + count(0, 0, w, h - corner, false), 0);
+  EXPECT_GT(count(w - corner, h - corner, w, h, true), 10);
+  EXPECT_GT(count(w - corner, h - corner, w, h, false), 10);
+}
+
 }  // namespace
 }  // namespace felis::ui
