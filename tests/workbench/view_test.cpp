@@ -260,6 +260,14 @@ TEST_F(WorkbenchFixture, AReferenceIsDrawnAsGhostsWithItsDifferences) {
   bench->clear_reference();
   frames(1);
   EXPECT_EQ(ui::scene_for(bench->view_model(), bench->dashboard(), 1.5).poses.size(), 1u);
+  // Compare ▸ Load asks for the file in its own box (what it asks read past its table before).
+  testing::click(*bench, "Compare ▾");
+  frames(1);
+  testing::click(*bench, "compare:load");
+  frames(2);
+  EXPECT_NE(bench->widgets().find("path"), nullptr);
+  EXPECT_NE(bench->widgets().find("browser"), nullptr);
+  testing::press(*bench, keys::kEscape);
   // Another session as the reference; a file that is not one says why.
   bench->load_reference(testing::source_dir() / "sessions" / "paper.json");
   EXPECT_EQ(bench->reference_name(), "paper.json");

@@ -4,6 +4,7 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <system_error>
 #include <vector>
 
@@ -221,8 +222,23 @@ void FilesPanel::draw_popups(Workbench& wb) {
 }
 
 void FilesPanel::draw_path_prompt(Workbench& wb) {
-  const char* titles[] = {"Open session", "Save session as", "Export", "Reference session"};
-  const char* title = titles[static_cast<int>(prompt_)];
+  // Each prompt's title, what it asks, and the hint in its empty box: one row per Prompt.
+  struct PromptText {
+    const char* title;
+    const char* what;
+    const char* hint;
+  };
+  static constexpr PromptText kTexts[] = {
+      {"Open session",
+       "Session file to open (JSON, or a PNG Felis wrote):", "a session file (.json or .png)"},
+      {"Save session as", "Write the session (settings, knots, swarm, view) to:",
+       "a file name such as sessions/mine.json"},
+      {"Export", "Write the export to:", "a file name"},
+      {"Reference session",
+       "Session to compare with (JSON, or a PNG Felis wrote):", "a session file (.json or .png)"}};
+  static_assert(std::size(kTexts) == static_cast<std::size_t>(Prompt::kReference) + 1);
+  const PromptText& text = kTexts[static_cast<std::size_t>(prompt_)];
+  const char* title = text.title;
   if (open_path_prompt_) {
     ImGui::OpenPopup(title);
     if (prompt_ == Prompt::kReference) {
@@ -235,20 +251,15 @@ void FilesPanel::draw_path_prompt(Workbench& wb) {
     open_path_prompt_ = false;
   }
   if (!ImGui::BeginPopupModal(title, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
-  const char* what[] = {
-      "Session file to open (JSON, or a PNG Felis wrote):",
-      "Write the session (settings, knots, swarm, view) to:", "Write the export to:"};
-  ImGui::TextUnformatted(what[static_cast<int>(prompt_)]);
+  ImGui::TextUnformatted(text.what);
   char buffer[1024];
   std::snprintf(buffer, sizeof(buffer), "%s", path_buffer_.c_str());
   ImGui::SetNextItemWidth(wb.px(520));
   if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
   // A framed box with a hint: an empty one on the popup's background was invisible.
   ImGui::PushStyleVar(ImGuiStyleVar_FrameBorderSize, 1.0f);
-  const char* hints[] = {"a session file (.json or .png)", "a file name such as sessions/mine.json",
-                         "a file name", "a session file (.json or .png)"};
-  const bool enter = ImGui::InputTextWithHint("##path", hints[static_cast<int>(prompt_)], buffer,
-                                              sizeof(buffer), ImGuiInputTextFlags_EnterReturnsTrue);
+  const bool enter = ImGui::InputTextWithHint("##path", text.hint, buffer, sizeof(buffer),
+                                              ImGuiInputTextFlags_EnterReturnsTrue);
   ImGui::PopStyleVar();
   path_buffer_ = buffer;
   wb.name_item("path");
