@@ -6,6 +6,7 @@
 #include <functional>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "felis/workbench/workbench.hpp"
 
@@ -33,27 +34,31 @@ bool Workbench::splitter(const char* id, ImVec2 pos, ImVec2 size, bool vertical,
   return true;
 }
 
+std::vector<Workbench::PlotPanel> Workbench::plot_panels() {
+  return {{&torque_plot_, ui::View::kTorques,
+           [this](ImVec2 area) { ControlsPanel::draw_plot(*this, area); }},
+          {&dashboard_.angles, ui::View::kAngles,
+           [this](ImVec2 area) { ResultsPanel::draw_figure(*this, 0, area); }},
+          {&dashboard_.euler, ui::View::kEuler,
+           [this](ImVec2 area) { ResultsPanel::draw_figure(*this, 1, area); }},
+          {&dashboard_.rates, ui::View::kRates,
+           [this](ImVec2 area) { ResultsPanel::draw_figure(*this, 2, area); }},
+          {&dashboard_.convergence, ui::View::kConvergence,
+           [this](ImVec2 area) { ResultsPanel::draw_convergence(*this, area); }}};
+}
+
 bool Workbench::draw_maximised_plot(ImVec2 origin, ImVec2 size) {
   // A plot maximised (its menu, or M over it) takes the whole right side until it is restored; the
   // last one asked for wins.
-  struct Plot {
-    ui::PlotState* state;
-    std::function<void(ImVec2)> draw;
-  };
-  const Plot plots[] = {
-      {&torque_plot_, [&](ImVec2 area) { ControlsPanel::draw_plot(*this, area); }},
-      {&dashboard_.angles, [&](ImVec2 area) { ResultsPanel::draw_figure(*this, 0, area); }},
-      {&dashboard_.euler, [&](ImVec2 area) { ResultsPanel::draw_figure(*this, 1, area); }},
-      {&dashboard_.rates, [&](ImVec2 area) { ResultsPanel::draw_figure(*this, 2, area); }},
-      {&dashboard_.convergence, [&](ImVec2 area) { ResultsPanel::draw_convergence(*this, area); }}};
-  const Plot* shown = nullptr;
-  for (const Plot& plot : plots) {  // one asked for since the last frame
+  const std::vector<PlotPanel> plots = plot_panels();
+  const PlotPanel* shown = nullptr;
+  for (const PlotPanel& plot : plots) {  // one asked for since the last frame
     if (plot.state->maximised && plot.state != maximised_) shown = &plot;
   }
-  for (const Plot& plot : plots) {  // else the one shown already
+  for (const PlotPanel& plot : plots) {  // else the one shown already
     if (shown == nullptr && plot.state->maximised) shown = &plot;
   }
-  for (const Plot& plot : plots) {
+  for (const PlotPanel& plot : plots) {
     if (&plot != shown) plot.state->maximised = false;
   }
   maximised_ = shown != nullptr ? shown->state : nullptr;
@@ -68,16 +73,10 @@ bool Workbench::draw_maximised_plot(ImVec2 origin, ImVec2 size) {
 
 void Workbench::take_plot_requests() {
   // "Save PNG…" in a plot's menu: the export box for that view, as the plot shows it now.
-  const std::pair<ui::PlotState*, ui::View> plots[] = {
-      {&torque_plot_, ui::View::kTorques},
-      {&dashboard_.angles, ui::View::kAngles},
-      {&dashboard_.euler, ui::View::kEuler},
-      {&dashboard_.rates, ui::View::kRates},
-      {&dashboard_.convergence, ui::View::kConvergence}};
-  for (const auto& [state, view] : plots) {
-    if (!std::exchange(state->save_requested, false)) continue;
-    set_export_view(view);
-    files_.ask_export(ExportKind::kViewPng, export_suggestion(ExportKind::kViewPng, view));
+  for (const PlotPanel& plot : plot_panels()) {
+    if (!std::exchange(plot.state->save_requested, false)) continue;
+    set_export_view(plot.view);
+    files_.ask_export(ExportKind::kViewPng, export_suggestion(ExportKind::kViewPng, plot.view));
   }
 }
 

@@ -52,18 +52,26 @@ std::vector<std::string> WidgetRegistry::names(const std::string& prefix) const 
 
 namespace {
 
-const char* tab_key(Tab tab) {
-  switch (tab) {
-    case Tab::kRun:
-      return "run";
-    case Tab::kModel:
-      return "model";
-    case Tab::kControls:
-      return "controls";
-    case Tab::kHelp:
-      return "help";
+// Each tab's key in the session's ui block and its label on screen.
+struct TabNames {
+  Tab tab;
+  const char* key;
+  const char* label;
+};
+constexpr TabNames kTabNames[] = {{Tab::kRun, "run", "Run"},
+                                  {Tab::kModel, "model", "Model & problem"},
+                                  {Tab::kControls, "controls", "Controls"},
+                                  {Tab::kHelp, "help", "Help"}};
+
+const TabNames& names_of(Tab tab) {
+  for (const TabNames& names : kTabNames) {
+    if (names.tab == tab) return names;
   }
-  return "run";
+  return kTabNames[0];
+}
+
+const char* tab_key(Tab tab) {
+  return names_of(tab).key;
 }
 
 }  // namespace
@@ -90,17 +98,7 @@ std::string progress_text(const RunSnapshot& run) {
 }
 
 const char* tab_label(Tab tab) {
-  switch (tab) {
-    case Tab::kRun:
-      return "Run";
-    case Tab::kModel:
-      return "Model & problem";
-    case Tab::kControls:
-      return "Controls";
-    case Tab::kHelp:
-      return "Help";
-  }
-  return "Run";
+  return names_of(tab).label;
 }
 
 Json view_settings_to_json(const ViewSettings& s) {
@@ -203,6 +201,12 @@ const std::vector<const char*>& Workbench::run_buttons() {
       "Optimise", "Step 1", "Step 10", "Continue", "Stop", "Reset swarm", "Seed swarm from knots",
       "Restart"};
   return labels;
+}
+
+void note(const char* text) {
+  ImGui::PushTextWrapPos(0.0f);
+  ImGui::TextColored(kMuted, "%s", text);
+  ImGui::PopTextWrapPos();
 }
 
 void same_line_if_fits(float width) {

@@ -149,12 +149,7 @@ bool Workbench::set_knot(int input, int knot, double value) {
     edit_error_ = "a knot value must be a finite number";
     return false;
   }
-  stop_run_for_knot_edit();
-  Session edited = document_.session();
-  edited.controls.coefficients[static_cast<std::size_t>(input)][static_cast<std::size_t>(knot)] =
-      value;
-  edit_error_.clear();
-  commit(edited, knot_edit_label(input, knot, value));
+  commit_coefficient(input, knot, value, knot_edit_label(input, knot, value));
   return true;
 }
 
@@ -167,18 +162,22 @@ bool Workbench::set_coefficient(int input, int index, double value) {
                   std::to_string(input + 1) + ", or the value is not finite";
     return false;
   }
-  stop_run_for_knot_edit();
-  Session edited = document_.session();
-  edited.controls.coefficients[static_cast<std::size_t>(input)][static_cast<std::size_t>(index)] =
-      value;
-  edit_error_.clear();
   // Appended piece by piece: GCC 12 warns (-Wrestrict, a false positive) on "u" + std::string.
   std::string what = "u";
   what += std::to_string(input + 1);
   what += " coefficient ";
   what += std::to_string(index);
-  commit(edited, what);
+  commit_coefficient(input, index, value, std::move(what));
   return true;
+}
+
+void Workbench::commit_coefficient(int input, int index, double value, std::string what) {
+  stop_run_for_knot_edit();
+  Session edited = document_.session();
+  edited.controls.coefficients[static_cast<std::size_t>(input)][static_cast<std::size_t>(index)] =
+      value;
+  edit_error_.clear();
+  commit(edited, what);
 }
 
 void Workbench::begin_knot_drag(int input, int knot) {

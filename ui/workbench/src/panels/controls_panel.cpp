@@ -25,18 +25,14 @@ constexpr std::array<ImU32, kInputDim> kInputColours = {ui::kBendColour, ui::kFr
 }  // namespace
 
 void ControlsPanel::draw_tab(Workbench& wb, Fields& fields) {
-  ImGui::PushTextWrapPos(0.0f);
-  ImGui::TextColored(kMuted, "Control parametrisation (paper Sec. III)");
-  ImGui::PopTextWrapPos();
+  note("Control parametrisation (paper Sec. III)");
   fields.rows(wb, "controls.");
   ImGui::Separator();
   const ControlsConfig& c = wb.session().controls;
   const bool spline = c.basis == BasisKind::kSpline;
-  ImGui::PushTextWrapPos(0.0f);
-  ImGui::TextColored(kMuted, spline ? "Knot values ζ [N·m] per input; drag the rings on the torque "
-                                      "plot, or type a value (it counts when you leave the cell)."
-                                    : "Fourier coefficients [a0, a1, b1, …] per input [N·m].");
-  ImGui::PopTextWrapPos();
+  note(spline ? "Knot values ζ [N·m] per input; drag the rings on the torque "
+                "plot, or type a value (it counts when you leave the cell)."
+              : "Fourier coefficients [a0, a1, b1, …] per input [N·m].");
   const ImGuiTableFlags flags =
       ImGuiTableFlags_SizingStretchSame | ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerH;
   if (!ImGui::BeginTable("knots", 1 + kInputDim, flags)) return;

@@ -52,9 +52,7 @@ void ResultsPanel::draw_summary(Workbench& wb) {
     ImGui::TextColored(kMuted, "%s", text);
   }
   ui::draw_terminal_state(view, wb.view().angle_unit, ui::TableLayout::kColumns);
-  ImGui::PushTextWrapPos(0.0f);
-  ImGui::TextColored(kMuted, "error = x(T) − x_f per component; green < 0.05, red ≥ 0.3");
-  ImGui::PopTextWrapPos();
+  note("error = x(T) − x_f per component; green < 0.05, red ≥ 0.3");
 }
 
 float ResultsPanel::width_needed(Workbench& wb) {

@@ -135,9 +135,7 @@ void RunPanel::draw(Workbench& wb, Fields& fields) {
     ImGui::PopTextWrapPos();
   }
   ImGui::Separator();
-  ImGui::PushTextWrapPos(0.0f);
-  ImGui::TextColored(kMuted, "Optimiser settings (edits apply from the next iteration)");
-  ImGui::PopTextWrapPos();
+  note("Optimiser settings (edits apply from the next iteration)");
   fields.rows(wb, "optimizer.");
 }
 

@@ -32,14 +32,10 @@ std::string parameter_text(const Parameter& p, const ParameterValue& value) {
 }  // namespace
 
 void ModelPanel::draw(Workbench& wb, Fields& fields) {
-  ImGui::PushTextWrapPos(0.0f);
-  ImGui::TextColored(kMuted, "Model (paper Sec. V.A) and problem (eq. 9, Table I)");
-  ImGui::PopTextWrapPos();
+  note("Model (paper Sec. V.A) and problem (eq. 9, Table I)");
   fields.rows(wb, "model.");
   fields.rows(wb, "problem.", {"problem.x0.", "problem.xf."});
-  ImGui::PushTextWrapPos(0.0f);
-  ImGui::TextColored(kMuted, "Initial state x0 and target x_f (angles accept 7pi/12, -2pi …)");
-  ImGui::PopTextWrapPos();
+  note("Initial state x0 and target x_f (angles accept 7pi/12, -2pi …)");
   const ImGuiTableFlags flags = ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_RowBg;
   if (!ImGui::BeginTable("states", 3, flags)) return;
   ImGui::TableSetupColumn("state", ImGuiTableColumnFlags_WidthStretch, 0.3f);

@@ -103,6 +103,9 @@ double snap_to_step(double value, double step);
 // the region's right edge (its clip rectangle), and on the next line otherwise: rows that flow.
 void same_line_if_fits(float width);
 
+// A muted note that wraps at the panel's edge (the panels' explanations under a heading).
+void note(const char* text);
+
 // The panels' text colours, readable on the light theme.
 inline const ImVec4 kGood(0.10f, 0.52f, 0.22f, 1.0f);
 inline const ImVec4 kBad(0.80f, 0.15f, 0.15f, 1.0f);

@@ -197,6 +197,8 @@ class Workbench {
  private:
   enum class Pending { kNone, kOpen, kNew, kQuit };
   void commit(const Session& edited, const std::string& what);
+  // A checked knot or coefficient value: a run in progress ends first, then it is an edit.
+  void commit_coefficient(int input, int index, double value, std::string what);
   // The runner's run now, as a document state holds it.
   [[nodiscard]] RunRecord current_run() const;
   // Ends a run in progress and records its outcome as a state (before undo, redo, a knot edit).
@@ -214,6 +216,14 @@ class Workbench {
   void advance_playback();
   void draw_left_panel(ImVec2 size);
   void draw_right_panels(ImVec2 origin, ImVec2 size, float gap);
+  // The five plots of the right side: their state, the view a picture of one shows, and how it
+  // is drawn into an area (for maximising and for saving a plot's picture).
+  struct PlotPanel {
+    ui::PlotState* state;
+    ui::View view;
+    std::function<void(ImVec2)> draw;
+  };
+  std::vector<PlotPanel> plot_panels();
   // The maximised plot over the whole right side, when one is (false: none).
   bool draw_maximised_plot(ImVec2 origin, ImVec2 size);
   // A plot's "Save PNG…": the export box for its view.
