@@ -8,6 +8,7 @@
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
+#include "felis/session/parameters.hpp"
 
 namespace felis::app {
 

@@ -12,8 +12,9 @@
 #include <vector>
 
 #include "context.hpp"
-#include "felis/parameters.hpp"
-#include "felis/session.hpp"
+#include "felis/io/files.hpp"
+#include "felis/session/parameters.hpp"
+#include "felis/session/session.hpp"
 
 namespace felis::app {
 

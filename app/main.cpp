@@ -11,8 +11,8 @@
 
 #include "commands/commands.hpp"
 #include "context.hpp"
-#include "felis/parameters.hpp"
-#include "felis/session.hpp"
+#include "felis/session/parameters.hpp"
+#include "felis/session/session.hpp"
 
 namespace {
 

@@ -4,8 +4,8 @@
 
 #include <memory>
 
-#include "felis/gradient.hpp"
-#include "felis/method.hpp"
+#include "felis/polish/gradient.hpp"
+#include "felis/polish/method.hpp"
 
 namespace felis {
 namespace {

@@ -4,7 +4,7 @@
 
 #include <memory>
 
-#include "felis/session.hpp"
+#include "felis/session/files.hpp"
 #include "felis/ui/renderer.hpp"
 #include "felis/workbench/workbench.hpp"
 

@@ -10,6 +10,7 @@
 #include "cli_support.hpp"
 #include "commands/commands.hpp"
 #include "felis/io/png_text.hpp"
+#include "felis/session/files.hpp"
 #include "felis/ui/renderer.hpp"
 #include "felis/workbench/out_dir.hpp"
 #include "felis/workbench/script.hpp"

@@ -7,6 +7,9 @@
 #include "cli_support.hpp"
 #include "commands/commands.hpp"
 #include "commands/optimize_method.hpp"
+#include "felis/session/files.hpp"
+#include "felis/session/format.hpp"
+#include "felis/session/parameters.hpp"
 
 namespace felis::app {
 

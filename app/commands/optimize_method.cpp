@@ -5,7 +5,8 @@
 #include <chrono>
 
 #include "cli_support.hpp"
-#include "felis/polish_session.hpp"
+#include "felis/session/format.hpp"
+#include "felis/session/session.hpp"
 
 namespace felis::app {
 

@@ -7,7 +7,7 @@
 
 #include "cli_support.hpp"
 #include "context.hpp"
-#include "felis/session.hpp"
+#include "felis/session/format.hpp"
 
 namespace felis::app {
 

@@ -4,6 +4,7 @@
 
 #include "cli_support.hpp"
 #include "commands/commands.hpp"
+#include "felis/session/parameters.hpp"
 
 namespace felis::app {
 

@@ -10,7 +10,9 @@
 
 #include "cli_support.hpp"
 #include "commands/commands.hpp"
-#include "felis/polish_session.hpp"
+#include "felis/session/files.hpp"
+#include "felis/session/format.hpp"
+#include "felis/session/session.hpp"
 #include "felis/ui/dashboard.hpp"
 #include "felis/ui/renderer.hpp"
 #include "felis/ui/snapshot.hpp"
@@ -56,10 +58,11 @@ std::pair<int, int> parse_size(const std::string& text) {
 // View settings stored in the session's free-form "ui" object (the workbench writes them).
 void apply_session_ui(const Session& session, const std::string& source,
                       ui::DashboardState& state) {
-  if (!session.ui.is_object()) return;
+  const Json ui = session_ui(session);
+  if (!ui.is_object()) return;
   try {
-    if (session.ui.contains("angles")) {
-      const std::string unit = session.ui.at("angles").get<std::string>();
+    if (ui.contains("angles")) {
+      const std::string unit = ui.at("angles").get<std::string>();
       if (unit != "radians" && unit != "degrees") throw std::invalid_argument(unit);
       state.angle_unit = unit == "degrees" ? ui::AngleUnit::kDegrees : ui::AngleUnit::kRadians;
     }
@@ -67,9 +70,8 @@ void apply_session_ui(const Session& session, const std::string& source,
     throw SessionError(source, "/ui/angles", "must be \"radians\" or \"degrees\"");
   }
   try {
-    if (session.ui.contains("camera")) {
-      state.camera =
-          ui::camera_preset(ui::parse_camera_preset(session.ui.at("camera").get<std::string>()));
+    if (ui.contains("camera")) {
+      state.camera = ui::camera_preset(ui::parse_camera_preset(ui.at("camera").get<std::string>()));
     }
   } catch (const std::exception&) {
     throw SessionError(source, "/ui/camera", "must be three-quarter, side, front, top or strip");

@@ -2,6 +2,10 @@
 // optionally writes the trajectory as CSV.
 #include <memory>
 
+#include "felis/io/files.hpp"
+#include "felis/session/files.hpp"
+#include "felis/session/format.hpp"
+#include "felis/session/parameters.hpp"
 #include "felis/trajectory_csv.hpp"
 
 #include "cli_support.hpp"
@@ -44,7 +48,7 @@ void run_simulate(const SimulateOptions& options, const Context& context) {
   const Evaluation evaluation = problem.evaluate(decision);
   const Trajectory trajectory = problem.simulate(decision);
   if (!options.csv_path.empty()) {
-    write_file_atomic(options.csv_path, trajectory_csv(trajectory), inputs);
+    io::write_file(options.csv_path, trajectory_csv(trajectory), inputs);
   }
 
   const double terminal = session.problem.penalty * evaluation.terminal_error.squaredNorm();

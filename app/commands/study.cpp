@@ -23,12 +23,16 @@
 
 #include "cli_support.hpp"
 #include "commands/commands.hpp"
-#include "felis/polish_session.hpp"
+#include "felis/io/files.hpp"
+#include "felis/session/session.hpp"
 #include "felis/thread_pool.hpp"
 
 #if FELIS_WITH_UI
 #include <imgui.h>
 
+#include "felis/session/files.hpp"
+#include "felis/session/format.hpp"
+#include "felis/session/parameters.hpp"
 #include "felis/ui/plot.hpp"
 #include "felis/ui/renderer.hpp"
 #include "felis/ui/snapshot.hpp"
@@ -388,8 +392,8 @@ void emit_jobs(const std::string& jobs_file, const std::string& study, const Ses
          << shell_quote((dir / (stem + ".log")).string()) << '\n';
   }
   manifest["points"] = list;
-  write_file_atomic(dir / "study.json", manifest.dump(2) + "\n");
-  write_file_atomic(file, jobs.str());
+  io::write_file(dir / "study.json", manifest.dump(2) + "\n");
+  io::write_file(file, jobs.str());
   std::ostream& out = *context.out;
   out << format("study %s: %zu jobs, one `felis optimize` each\n", study.c_str(), points.size());
   out << "wrote " << file.string() << " and " << dir.string() << "/\n";
@@ -738,9 +742,8 @@ void run_penalty_study(const PenaltyOptions& options, Context& context) {
   session.result.reset();
   if (options.iterations_option->count() > 0) session.optimizer.iterations = options.iterations;
   const std::vector<double> taus = parse_tau_range(options.tau, options.steps);
-  MethodSettings base = method_settings(session, options.session_path);
-  base.polish.algorithm = PolishAlgorithm::kLbfgs;
-  session.optimizer.polish = polish_settings_json(base);
+  session.optimizer.polish.algorithm = PolishAlgorithm::kLbfgs;
+  const MethodSettings base = method_settings(session, options.session_path);
   std::vector<Session> sessions(taus.size(), session);
   for (std::size_t i = 0; i < taus.size(); ++i) sessions[i].problem.penalty = taus[i];
   validate_points(sessions, options.session_path);
@@ -952,9 +955,8 @@ void run_duration_study(const DurationOptions& options, Context& context) {
   if (options.iterations_option->count() > 0) session.optimizer.iterations = options.iterations;
   session.optimizer.method = "pso+polish";
   session.optimizer.warm_start = false;
-  MethodSettings base = method_settings(session, options.session_path);
-  base.polish.algorithm = PolishAlgorithm::kLbfgs;
-  session.optimizer.polish = polish_settings_json(base);
+  session.optimizer.polish.algorithm = PolishAlgorithm::kLbfgs;
+  (void)method_settings(session, options.session_path);  // invalid settings are refused here
   if (options.torque_limit) {  // the PSO searches knot values / coefficients within ±limit
     PsoSettings& pso = session.optimizer.pso;
     pso.bound_low = -*options.torque_limit;

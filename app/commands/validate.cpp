@@ -3,6 +3,7 @@
 
 #include "cli_support.hpp"
 #include "commands/commands.hpp"
+#include "felis/session/files.hpp"
 
 namespace felis::app {
 

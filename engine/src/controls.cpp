@@ -129,7 +129,7 @@ std::unique_ptr<ControlBasis> CubicSplineBasis::clone() const {
   return std::make_unique<CubicSplineBasis>(*this);
 }
 
-Eigen::VectorXd CubicSplineBasis::knot_values(const Eigen::VectorXd& free) const {
+Eigen::VectorXd CubicSplineBasis::stored_values(const Eigen::VectorXd& free) const {
   if (free.size() != coefficients_per_input()) {
     throw std::invalid_argument("expected " + std::to_string(coefficients_per_input()) +
                                 " free knot values, got " + std::to_string(free.size()));
@@ -174,6 +174,18 @@ void FourierBasis::weights(double t, double* out) const {
     out[2 * k - 1] = std::cos(angle);
     out[2 * k] = std::sin(angle);
   }
+}
+
+Eigen::VectorXd FourierBasis::free_values(const Eigen::VectorXd& stored) const {
+  if (stored.size() != coefficients_per_input()) {
+    throw std::invalid_argument("expected " + std::to_string(coefficients_per_input()) +
+                                " Fourier coefficients, got " + std::to_string(stored.size()));
+  }
+  return stored;
+}
+
+Eigen::VectorXd FourierBasis::stored_values(const Eigen::VectorXd& free) const {
+  return free_values(free);  // the same values, checked the same way
 }
 
 std::unique_ptr<ControlBasis> FourierBasis::clone() const {

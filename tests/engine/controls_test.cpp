@@ -34,7 +34,7 @@ TEST_P(SplineTest, InterpolatesKnotsAndIsNaturalAndC2) {
   std::uniform_real_distribution<double> value(-5, 5);
   Eigen::VectorXd free(basis.coefficients_per_input());
   for (auto& v : free) v = value(rng);
-  const Eigen::VectorXd knots = basis.knot_values(free);
+  const Eigen::VectorXd knots = basis.stored_values(free);
   ASSERT_EQ(knots.size(), intervals + 1);
   if (zero_ends) {
     EXPECT_EQ(knots[0], 0.0);

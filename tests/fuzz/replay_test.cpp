@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "felis/session.hpp"
+#include "felis/session/format.hpp"
 #include "script_input_check.hpp"
 #include "session_input_check.hpp"
 

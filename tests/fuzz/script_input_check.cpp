@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <typeinfo>
 
-#include "felis/session.hpp"
+#include "felis/session/parameters.hpp"
 #include "felis/workbench/script_format.hpp"
 
 namespace felis::fuzz {

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "felis/session/format.hpp"
 #include "session_input_check.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -4,8 +4,9 @@
 #include <exception>
 #include <typeinfo>
 
-#include "felis/polish_session.hpp"
-#include "felis/session.hpp"
+#include "felis/session/format.hpp"
+#include "felis/session/parameters.hpp"
+#include "felis/session/session.hpp"
 
 namespace felis::fuzz {
 

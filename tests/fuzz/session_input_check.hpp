@@ -5,6 +5,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include "felis/session/format.hpp"
 
 namespace felis::fuzz {
 

@@ -6,7 +6,7 @@
 #include <memory>
 #include <unsupported/Eigen/AutoDiff>
 
-#include "felis/gradient.hpp"
+#include "felis/polish/gradient.hpp"
 #include "felis/pso.hpp"
 
 namespace felis {

@@ -6,8 +6,8 @@
 #include <atomic>
 #include <memory>
 
-#include "felis/gradient.hpp"
-#include "felis/method.hpp"
+#include "felis/polish/gradient.hpp"
+#include "felis/polish/method.hpp"
 
 namespace felis {
 namespace {

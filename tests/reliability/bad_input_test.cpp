@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "felis/session.hpp"
+#include "felis/session/format.hpp"
 #include "felis_process.hpp"
 #include "png_files.hpp"
 

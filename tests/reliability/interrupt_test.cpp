@@ -15,9 +15,10 @@
 #include <thread>
 #include <vector>
 
-#include "felis/parameters.hpp"
 #include "felis/pso.hpp"
-#include "felis/session.hpp"
+#include "felis/session/files.hpp"
+#include "felis/session/format.hpp"
+#include "felis/session/parameters.hpp"
 #include "felis_process.hpp"
 #include "slow_problem.hpp"
 

@@ -16,6 +16,8 @@
 #include <string>
 #include <thread>
 
+#include "felis/session/files.hpp"
+#include "felis/session/format.hpp"
 #include "trial_sessions.hpp"
 
 namespace {

@@ -17,7 +17,7 @@
 #include <thread>
 #include <vector>
 
-#include "felis/session.hpp"
+#include "felis/session/files.hpp"
 #include "felis_process.hpp"
 
 namespace {

@@ -9,7 +9,7 @@
 #include <string>
 #include <thread>
 
-#include "felis/parameters.hpp"
+#include "felis/session/parameters.hpp"
 #include "felis/workbench/runner.hpp"
 
 namespace felis::workbench {

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "felis/session/files.hpp"
 #include "trial_sessions.hpp"
 
 int main(int argc, char** argv) {

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "felis/session.hpp"
+#include "felis/session/session.hpp"
 
 namespace felis::reliability {
 

@@ -9,7 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "felis/session.hpp"
+#include "felis/session/files.hpp"
+#include "felis/session/format.hpp"
 
 namespace {
 

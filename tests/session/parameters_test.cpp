@@ -7,7 +7,8 @@
 #include <random>
 #include <set>
 
-#include "felis/parameters.hpp"
+#include "felis/session/format.hpp"
+#include "felis/session/parameters.hpp"
 
 namespace felis {
 namespace {

@@ -4,7 +4,9 @@
 
 #include <filesystem>
 
-#include "felis/polish_session.hpp"
+#include "felis/session/files.hpp"
+#include "felis/session/format.hpp"
+#include "felis/session/session.hpp"
 
 namespace felis {
 namespace {
@@ -32,16 +34,21 @@ TEST(PolishSession, SettingsDefaultAndRead) {
   EXPECT_EQ(s.method, Method::kPsoPolish);
   EXPECT_EQ(s.polish, PolishSettings{});
   EXPECT_EQ(s.pso, session.optimizer.pso);
-  session.optimizer.polish = Json::parse(
+  // A partial "optimizer.polish" object: the keys given, the rest their defaults.
+  Json doc = session_to_json(session);
+  doc["optimizer"]["polish"] = Json::parse(
       R"({"algorithm": "slsqp", "max_rounds": 3, "candidates": 4, "constraint_tol": 1e-9})");
+  session = parse_session(doc.dump(), "test");
   s = method_settings(session);
   EXPECT_EQ(s.polish.algorithm, PolishAlgorithm::kConstrained);
   EXPECT_EQ(s.polish.max_rounds, 3);
+  EXPECT_EQ(s.polish.memory, PolishSettings{}.memory);
   EXPECT_EQ(s.candidates, 4);
   EXPECT_EQ(s.polish.constraint_tol, 1e-9);
   // Written in full, read back the same.
-  session.optimizer.polish = polish_settings_json(s);
-  EXPECT_EQ(method_settings(session), s);
+  const Json written = session_to_json(session);
+  EXPECT_EQ(written["optimizer"]["polish"].size(), 10U);
+  EXPECT_EQ(method_settings(parse_session(written.dump(), "round trip")), s);
 }
 
 TEST(PolishSession, BadSettingsNameTheirPath) {

@@ -8,9 +8,10 @@
 #include <random>
 #include <sstream>
 
-#include "felis/parameters.hpp"
 #include "felis/pso.hpp"
-#include "felis/session.hpp"
+#include "felis/session/files.hpp"
+#include "felis/session/format.hpp"
+#include "felis/session/parameters.hpp"
 #include "png_files.hpp"
 
 namespace felis {
@@ -149,15 +150,20 @@ TEST(SessionRoundTrip, SwarmIsPreservedAndContinuesExactly) {
   EXPECT_TRUE(original == restored);
 }
 
-TEST(SessionRoundTrip, FreeFormObjectsAreKeptVerbatim) {
+// The "ui" object is the viewers' own: kept verbatim, key order too. The polish settings are
+// parameters: the keys given are kept, the others written with their defaults.
+TEST(SessionRoundTrip, TheUiObjectIsKeptVerbatimAndPolishSettingsInFull) {
   Json doc = preset_json("paper.json");
   doc["ui"] = Json::parse(R"({"camera": {"yaw": 0.25, "zoom": 3}, "panels": ["plots", "swarm"]})");
   doc["optimizer"]["polish"] = Json::parse(R"({"algorithm": "slsqp", "max_evaluations": 200})");
   const Session session = parse_session(doc.dump(), "free");
   const Json back = Json::parse(dump_session(session));
   EXPECT_EQ(back["ui"], doc["ui"]);
-  EXPECT_EQ(back["optimizer"]["polish"], doc["optimizer"]["polish"]);
   EXPECT_EQ(back["ui"].dump(), doc["ui"].dump());  // key order too
+  EXPECT_EQ(back["optimizer"]["polish"]["algorithm"], "slsqp");
+  EXPECT_EQ(back["optimizer"]["polish"]["max_evaluations"], 200);
+  EXPECT_EQ(back["optimizer"]["polish"]["max_rounds"], PolishSettings{}.max_rounds);
+  EXPECT_EQ(parse_session(back.dump(), "again").optimizer.polish, session.optimizer.polish);
 }
 
 TEST(SessionRoundTrip, AngleStringsReadAsNumbersAndAreWrittenAsNumbers) {

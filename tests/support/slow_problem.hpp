@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "felis/pso.hpp"
-#include "felis/session.hpp"
+#include "felis/session/session.hpp"
 
 namespace felis::test {
 

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <string>
 
+#include "felis/session/files.hpp"
 #include "felis/ui/renderer.hpp"
 #include "felis/ui/text_fit.hpp"
 #include "felis/workbench/script_format.hpp"

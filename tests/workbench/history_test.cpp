@@ -11,7 +11,9 @@
 #include <fstream>
 #include <thread>
 
-#include "felis/parameters.hpp"
+#include "felis/session/files.hpp"
+#include "felis/session/format.hpp"
+#include "felis/session/parameters.hpp"
 #include "felis/ui/renderer.hpp"
 #include "felis/ui/snapshot.hpp"
 #include "felis/workbench/document.hpp"

@@ -5,8 +5,9 @@
 #include <chrono>
 #include <thread>
 
-#include "felis/parameters.hpp"
-#include "felis/polish_session.hpp"
+#include "felis/session/format.hpp"
+#include "felis/session/parameters.hpp"
+#include "felis/session/session.hpp"
 #include "felis/workbench/runner.hpp"
 #include "felis/workbench/workbench.hpp"
 #include "slow_problem.hpp"
@@ -253,9 +254,8 @@ TEST(Runner, BadSettingsAreReportedNotThrown) {
 TEST(Runner, PsoPlusPolishAndPolishEqualTheMethodDriver) {
   Session session = small_session();
   session.optimizer.method = "pso+polish";
-  session.optimizer.polish = Json::object();
-  session.optimizer.polish["max_rounds"] = 2;
-  session.optimizer.polish["max_evaluations"] = 40;
+  session.optimizer.polish.max_rounds = 2;
+  session.optimizer.polish.max_evaluations = 40;
   OptimiserRunner runner(session);
   runner.send(command(RunCommandKind::kOptimise, 6));
   ASSERT_TRUE(runner.wait_idle(120.0));

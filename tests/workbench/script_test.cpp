@@ -8,7 +8,9 @@
 #include <cstdlib>
 #include <fstream>
 
-#include "felis/parameters.hpp"
+#include "felis/session/files.hpp"
+#include "felis/session/format.hpp"
+#include "felis/session/parameters.hpp"
 #include "felis/ui/snapshot.hpp"
 #include "felis/workbench/script.hpp"
 #include "fixture.hpp"
@@ -143,8 +145,8 @@ TEST_F(WorkbenchFixture, SaveNeverWritesOverAPngOpenedAsASession) {
   // The same session, with the workbench's view settings added to its "ui" object.
   Session saved = load_session(out / "picture.json");
   Session opened = load_session(png);
-  saved.ui = Json();
-  opened.ui = Json();
+  saved.ui.clear();
+  opened.ui.clear();
   EXPECT_EQ(dump_session(saved), dump_session(opened));
   std::filesystem::remove_all(out);
 }

@@ -6,6 +6,9 @@
 #include <cstdlib>
 #include <fstream>
 
+#include "felis/session/files.hpp"
+#include "felis/session/format.hpp"
+#include "felis/session/parameters.hpp"
 #include "fixture.hpp"
 
 namespace felis::workbench {
@@ -69,7 +72,7 @@ TEST_F(WorkbenchFixture, CtrlPlusAndMinusScaleTheFontsAndTheSessionKeepsIt) {
   EXPECT_EQ(bench->view_settings().scale, 1.1);
   // Saved and opened again, the session brings its scale.
   const Session saved = bench->session_with_run();
-  EXPECT_EQ(saved.ui["workbench"]["scale"], 1.1);
+  EXPECT_EQ(session_ui(saved)["workbench"]["scale"], 1.1);
   testing::press(*bench, '0', true);
   EXPECT_EQ(bench->view_settings().scale, 1.0);
   bench->open(saved, {});
@@ -117,7 +120,7 @@ TEST_F(WorkbenchFixture, DraggingASplitterResizesThePanelsAndTheSessionKeepsIt) 
   EXPECT_GT(bench->view_settings().layout.row_a, row_a);
   // Kept by the session; a double click puts the left splitter back.
   const Session saved = bench->session_with_run();
-  EXPECT_EQ(view_settings_from_json(saved.ui).layout, bench->view_settings().layout);
+  EXPECT_EQ(view_settings_from_json(session_ui(saved)).layout, bench->view_settings().layout);
   const ImVec2 at = bench->widgets().find("splitter:left")->centre();
   for (int k = 0; k < 2; ++k) testing::click_at(*bench, at);
   EXPECT_EQ(bench->view_settings().layout.left_width, 0.0);

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "felis/session/files.hpp"
 #include "fixture.hpp"
 
 namespace felis::workbench {

@@ -43,7 +43,7 @@ ViewModel make_view_model(const FlipProblem& problem, const Eigen::VectorXd& dec
     const int n = spline->coefficients_per_input();
     for (int k = 0; k <= spline->intervals(); ++k) view.knot_times.push_back(spline->knot_time(k));
     for (int j = 0; j < kInputDim; ++j) {
-      const Eigen::VectorXd knots = spline->knot_values(decision.segment(j * n, n));
+      const Eigen::VectorXd knots = spline->stored_values(decision.segment(j * n, n));
       view.knot_values[static_cast<std::size_t>(j)].assign(knots.data(),
                                                            knots.data() + knots.size());
     }

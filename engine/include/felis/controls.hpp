@@ -30,6 +30,12 @@ class ControlBasis {
   [[nodiscard]] virtual int coefficients_per_input() const = 0;
   [[nodiscard]] int dimension() const { return kInputDim * coefficients_per_input(); }
 
+  // The values a session stores per input (a spline's N+1 knot values, fixed ends included) and
+  // the map between them and one input's free coefficients. Throw on a wrong size.
+  [[nodiscard]] virtual int values_per_input() const = 0;
+  [[nodiscard]] virtual Eigen::VectorXd free_values(const Eigen::VectorXd& stored) const = 0;
+  [[nodiscard]] virtual Eigen::VectorXd stored_values(const Eigen::VectorXd& free) const = 0;
+
   // The n weights at time t ∈ [0, T] (t is clamped to [0, T]).
   virtual void weights(double t, double* out) const = 0;
   [[nodiscard]] Eigen::VectorXd weights(double t) const;
@@ -64,10 +70,12 @@ class CubicSplineBasis final : public ControlBasis {
   [[nodiscard]] int intervals() const { return intervals_; }
   [[nodiscard]] bool zero_ends() const { return zero_ends_; }
   [[nodiscard]] double knot_time(int k) const { return duration_ * k / intervals_; }
-  // Maps the free coefficients of one input to all N+1 knot values (zeros at the ends if fixed).
-  [[nodiscard]] Eigen::VectorXd knot_values(const Eigen::VectorXd& free_values) const;
-  // Inverse of knot_values: the free coefficients from N+1 knot values (ends dropped if fixed).
-  [[nodiscard]] Eigen::VectorXd free_values(const Eigen::VectorXd& knot_values) const;
+  // N + 1: all knot values, fixed ends included.
+  [[nodiscard]] int values_per_input() const override { return intervals_ + 1; }
+  // The free coefficients from N+1 knot values (ends dropped if fixed).
+  [[nodiscard]] Eigen::VectorXd free_values(const Eigen::VectorXd& knot_values) const override;
+  // The inverse: all N+1 knot values from the free ones (zeros at the ends if fixed).
+  [[nodiscard]] Eigen::VectorXd stored_values(const Eigen::VectorXd& free_values) const override;
 
  private:
   double duration_;
@@ -88,6 +96,10 @@ class FourierBasis final : public ControlBasis {
   [[nodiscard]] BasisKind kind() const override { return BasisKind::kFourier; }
   [[nodiscard]] double duration() const override { return duration_; }
   [[nodiscard]] int coefficients_per_input() const override { return 2 * harmonics_ + 1; }
+  // Every coefficient is free: the stored values are the free ones.
+  [[nodiscard]] int values_per_input() const override { return coefficients_per_input(); }
+  [[nodiscard]] Eigen::VectorXd free_values(const Eigen::VectorXd& stored) const override;
+  [[nodiscard]] Eigen::VectorXd stored_values(const Eigen::VectorXd& free) const override;
   using ControlBasis::weights;
   void weights(double t, double* out) const override;
   [[nodiscard]] const Eigen::MatrixXd& gram() const override { return gram_; }

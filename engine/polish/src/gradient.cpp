@@ -1,7 +1,7 @@
 // Forward sensitivities of the RK4 discretisation: each stage's slope k_i = f(x_i, u_i) is
 // differentiated (hand-written Jacobians of f, checked against AD in the tests), and ∂x/∂c is
 // carried through the same RK4 combination as the state itself.
-#include "felis/gradient.hpp"
+#include "felis/polish/gradient.hpp"
 
 #include <Eigen/Core>
 #include <array>

@@ -1,7 +1,7 @@
 // The method driver: PSO, polish and pso+polish as one plan-then-advance loop over plain data.
-#include "felis/method.hpp"
+#include "felis/polish/method.hpp"
 #include "felis/checks.hpp"
-#include "felis/gradient.hpp"
+#include "felis/polish/gradient.hpp"
 #include "felis/thread_pool.hpp"
 
 #include <algorithm>

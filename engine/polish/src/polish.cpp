@@ -2,7 +2,7 @@
 // [SECTION] settings and names
 // [SECTION] NLopt callbacks
 // [SECTION] Polish
-#include "felis/polish.hpp"
+#include "felis/polish/polish.hpp"
 #include "felis/checks.hpp"
 
 #include <nlopt.h>
@@ -13,7 +13,7 @@
 #include <memory>
 #include <stdexcept>
 
-#include "felis/gradient.hpp"
+#include "felis/polish/gradient.hpp"
 
 namespace felis {
 

@@ -7,7 +7,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "felis/session.hpp"
+#include "felis/io/files.hpp"
+#include "felis/session/format.hpp"
+#include "felis/session/parameters.hpp"
 
 namespace felis::workbench {
 

@@ -1,5 +1,6 @@
 // The recent-files list.
 #include "felis/workbench/history.hpp"
+#include "felis/io/files.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -90,7 +91,7 @@ std::string RecentFiles::add(const std::filesystem::path& path) {
   for (const std::string& p : paths_) content += p + "\n";
   try {
     if (storage_.has_parent_path()) std::filesystem::create_directories(storage_.parent_path(), ec);
-    write_file_atomic(storage_, content);
+    io::write_file(storage_, content);
   } catch (const std::exception& e) {
     return std::string("could not remember recent files: ") + e.what();
   }

@@ -6,7 +6,7 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
-#include "felis/polish_session.hpp"
+#include "felis/session/session.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <map>
 
+#include "felis/session/format.hpp"
+#include "felis/session/parameters.hpp"
 #include "felis/ui/renderer.hpp"
 #include "felis/ui/snapshot.hpp"
 

@@ -8,6 +8,7 @@
 #include <iterator>
 #include <utility>
 
+#include "felis/session/format.hpp"
 #include "felis/workbench/workbench.hpp"
 
 namespace felis::workbench {

@@ -8,7 +8,9 @@
 #include <cstdio>
 #include <utility>
 
-#include "felis/polish_session.hpp"
+#include "felis/session/format.hpp"
+#include "felis/session/parameters.hpp"
+#include "felis/session/session.hpp"
 #include "felis/ui/renderer.hpp"
 
 namespace felis::workbench {
@@ -37,7 +39,7 @@ void Workbench::open(Session session, std::filesystem::path path) {
   }
   std::optional<RunResult> result = std::move(session.result);
   session.result.reset();
-  view_settings_ = view_settings_from_json(session.ui);
+  view_settings_ = view_settings_from_json(session_ui(session));
   select_tab_ = true;
   loaded_history_ = result ? result->history : std::vector<double>{};
   runner_->update_session(session);
@@ -68,8 +70,10 @@ Session Workbench::session_with_run() const {
       out.controls = document_.session().controls;
     }
   }
-  if (!out.ui.is_object()) out.ui = Json::object();
-  out.ui["workbench"] = view_settings_to_json(view_settings_);
+  Json ui = session_ui(out);
+  if (!ui.is_object()) ui = Json::object();
+  ui["workbench"] = view_settings_to_json(view_settings_);
+  set_session_ui(out, ui);
   return out;
 }
 

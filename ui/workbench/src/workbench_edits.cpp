@@ -6,7 +6,8 @@
 #include <cstdio>
 #include <utility>
 
-#include "felis/polish_session.hpp"
+#include "felis/session/parameters.hpp"
+#include "felis/session/session.hpp"
 #include "felis/workbench/workbench.hpp"
 
 namespace felis::workbench {

@@ -9,6 +9,8 @@
 
 #include "felis/io/files.hpp"
 #include "felis/problem.hpp"
+#include "felis/session/files.hpp"
+#include "felis/session/format.hpp"
 #include "felis/trajectory_csv.hpp"
 #include "felis/ui/renderer.hpp"
 #include "felis/ui/snapshot.hpp"
@@ -49,7 +51,7 @@ void Workbench::export_to(ExportKind kind, const std::filesystem::path& path, ui
   switch (kind) {
     case ExportKind::kTrajectoryCsv: {
       const FlipProblem problem = make_problem(session);
-      write_file_atomic(path, trajectory_csv(problem.simulate(decision_vector(session))), inputs);
+      io::write_file(path, trajectory_csv(problem.simulate(decision_vector(session))), inputs);
       break;
     }
     case ExportKind::kDashboardPng:

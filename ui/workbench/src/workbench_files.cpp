@@ -3,6 +3,7 @@
 #include <system_error>
 #include <utility>
 
+#include "felis/session/files.hpp"
 #include "felis/workbench/workbench.hpp"
 
 namespace felis::workbench {

@@ -9,6 +9,7 @@
 #include <string>
 #include <utility>
 
+#include "felis/session/parameters.hpp"
 #include "felis/ui/dashboard.hpp"
 #include "felis/ui/plot.hpp"
 #include "felis/ui/renderer.hpp"

@@ -5,7 +5,7 @@
 #include <cstddef>
 #include <cstdio>
 
-#include "felis/polish_session.hpp"
+#include "felis/session/session.hpp"
 #include "felis/ui/renderer.hpp"
 #include "felis/workbench/panels.hpp"
 #include "felis/workbench/workbench.hpp"

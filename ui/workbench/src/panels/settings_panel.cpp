@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "felis/pi_fraction.hpp"
+#include "felis/session/parameters.hpp"
 #include "felis/ui/dashboard.hpp"
 #include "felis/ui/renderer.hpp"
 #include "felis/workbench/panels.hpp"
@@ -162,6 +163,22 @@ void Fields::draw_error(Workbench& wb, ImVec2 field_max) {
   wb.name_rect("field-error", min, max);
 }
 
+namespace {
+
+bool polish_setting_applies(const Session& session, const std::string& key) {
+  const std::string& method = session.optimizer.method;
+  if (method == "pso") return false;
+  const PolishAlgorithm algorithm = session.optimizer.polish.algorithm;
+  if (key == "optimizer.polish.memory") return algorithm == PolishAlgorithm::kLbfgs;
+  if (key == "optimizer.polish.constraint_tol") return algorithm == PolishAlgorithm::kConstrained;
+  if (key == "optimizer.polish.candidates" || key == "optimizer.polish.distinct_distance") {
+    return method == "pso+polish";
+  }
+  return true;
+}
+
+}  // namespace
+
 void Fields::rows(Workbench& wb, const std::string& prefix, const std::vector<std::string>& skip) {
   // The settings shown, with their row labels ("inertia", "init_low [N·m]").
   std::vector<std::pair<const Parameter*, std::string>> shown;
@@ -179,6 +196,10 @@ void Fields::rows(Workbench& wb, const std::string& prefix, const std::vector<st
     }
     if (p.key == "controls.harmonics" && wb.session().controls.basis != BasisKind::kFourier)
       continue;
+    // The polish's settings only with a method that polishes, each algorithm's own only with it.
+    if (p.key.starts_with("optimizer.polish.") && !polish_setting_applies(wb.session(), p.key)) {
+      continue;
+    }
     if ((p.key == "controls.intervals" || p.key == "controls.zero_ends") &&
         wb.session().controls.basis != BasisKind::kSpline) {
       continue;

@@ -14,7 +14,7 @@
 #include <string_view>
 #include <vector>
 
-#include "felis/parameters.hpp"
+#include "felis/session/parameters.hpp"
 #include "felis/ui/keys.hpp"
 
 namespace felis::workbench {

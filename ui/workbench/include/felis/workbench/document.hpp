@@ -25,8 +25,8 @@
 #include <string>
 #include <vector>
 
-#include "felis/method.hpp"
-#include "felis/session.hpp"
+#include "felis/polish/method.hpp"
+#include "felis/session/session.hpp"
 
 namespace felis::workbench {
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "felis/session.hpp"
+#include "felis/session/session.hpp"
 
 namespace felis::workbench {
 

@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-#include "felis/parameters.hpp"
+#include "felis/session/parameters.hpp"
 #include "felis/workbench/view_settings.hpp"
 
 namespace felis::workbench {

@@ -15,10 +15,10 @@
 #include <string>
 #include <thread>
 
-#include "felis/method.hpp"
+#include "felis/polish/method.hpp"
 #include "felis/problem.hpp"
 #include "felis/pso.hpp"
-#include "felis/session.hpp"
+#include "felis/session/session.hpp"
 
 namespace felis::workbench {
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "felis/session.hpp"
+#include "felis/session/format.hpp"
 #include "felis/ui/dashboard.hpp"
 #include "felis/workbench/runner.hpp"
 

@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "felis/parameters.hpp"
-#include "felis/session.hpp"
+#include "felis/session/parameters.hpp"
+#include "felis/session/session.hpp"
 #include "felis/ui/dashboard.hpp"
 #include "felis/ui/view_model.hpp"
 #include "felis/workbench/document.hpp"

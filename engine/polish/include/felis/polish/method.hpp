@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "felis/polish.hpp"
+#include "felis/polish/polish.hpp"
 #include "felis/problem.hpp"
 #include "felis/pso.hpp"
 

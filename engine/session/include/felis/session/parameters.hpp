@@ -11,7 +11,7 @@
 #include <variant>
 #include <vector>
 
-#include "felis/session.hpp"
+#include "felis/session/session.hpp"
 
 namespace felis {
 
@@ -75,5 +75,14 @@ const Parameter& apply_setting(Session& session, std::string_view assignment);
 
 // Human text for a value: "0.729", "true", "spline", "off".
 std::string format_value(const ParameterValue& value);
+
+// Parses an angle: a JSON-style number or an expression "7pi/12", "-2pi", "pi", "5*pi/6",
+// "0.5π". Returns nullopt when the text is not one of these.
+std::optional<double> parse_angle(std::string_view text);
+
+// The cross-field checks of a session over the table's ranges (T/dt an integer, coefficient
+// counts, initial box, swarm fit, polish fit, …), each failure a SessionError at its JSON path.
+// parse_session runs them; call again after editing a session in code.
+void validate_session(const Session& session, const std::string& source_name = {});
 
 }  // namespace felis

@@ -1,0 +1,73 @@
+// The "felis-session" JSON format: validated reading, stable writing, migrations, and the one
+// JSON parser every Felis file is read with.
+//
+// The format, version 1 (`felis parameters` lists every scalar key with its range and unit):
+//   {"format": "felis-session", "version": 1, "description": "...",
+//    "model":     {"I1", "nu", "lambda"},
+//    "problem":   {"T", "dt", "x0": [9], "xf": [9], "penalty", "integrator": "rk4" | "dopri5",
+//                  "dopri5": {"rtol", "atol", "max_steps"}},
+//    "controls":  {"basis": "spline" | "fourier", "intervals", "zero_ends", "harmonics",
+//                  "knots": [[N+1] × 3] (spline, fixed zero ends included)
+//                  | "coefficients": [[a0, a1, b1, …, aK, bK] × 3] (fourier)},
+//    "optimizer": {"method", "iterations", "warm_start",
+//                  "pso": {"particles", "inertia", "cognitive", "social", "init_low",
+//                          "init_high", "initial_velocity", "bound_low", "bound_high",
+//                          "max_velocity", "seed", "threads"},
+//                  "polish": {"algorithm", "max_evaluations", "max_rounds", "ftol_rel",
+//                             "xtol_rel", "converged_rel", "memory", "constraint_tol",
+//                             "candidates", "distinct_distance"}},
+//    "result":    {"J", "energy", "terminal_error": [9], "xT": [9], "feasible", "iterations",
+//                  "evaluations", "seconds", "history": [...], "swarm": {...},
+//                  "polish": {"method", "pso_target", "round_target", "polished_at",
+//                             "runs": [{...}]}},
+//    "ui":        {...}}
+// Missing keys take their defaults (Table I); unknown keys, wrong types or lengths, non-finite
+// numbers, out-of-range values and repeated keys are errors naming their JSON path. Angles of x0
+// and xf may be written "7pi/12", "-2pi", "5*pi/6"; they are written back as numbers. Doubles are
+// written in their shortest form that reads back bit for bit; the seed is a 64-bit integer.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+
+#include "felis/session/session.hpp"
+
+namespace felis {
+
+// Insertion-ordered JSON, so a written session reads in a stable, human order.
+using Json = nlohmann::ordered_json;
+
+// The version this build writes; older versions are migrated on load, newer ones are rejected.
+inline constexpr int kSessionFormatVersion = 1;
+inline constexpr const char* kSessionFormatName = "felis-session";
+
+// Deepest nesting of arrays and objects in any JSON Felis reads. A session nests 5 deep
+// (/result/swarm/positions/i/k) and the workbench's "ui" object a few levels; 64 leaves room
+// while every recursive walk of a document (dump, copy, compare, search) stays far from the end of
+// the stack, where 100000 levels crashed.
+inline constexpr int kMaxJsonDepth = 64;
+
+// A key as one token of a JSON pointer (RFC 6901): '~' becomes "~0" and '/' becomes "~1".
+std::string json_pointer_token(std::string_view key);
+
+// Parses JSON text as every Felis file is read. Throws SessionError(source_name, path, message):
+// invalid JSON with its line and column, nesting deeper than kMaxJsonDepth with the line and
+// column where it goes deeper, a number beyond a double's range with its JSON path when the rest
+// parses, a key repeated in an object with its path.
+Json parse_json(std::string_view text, const std::string& source_name);
+
+// Reads and validates a session. Every error is a SessionError with the JSON path; invalid JSON
+// reports line and column. source_name names the text in messages (usually the file name).
+Session parse_session(std::string_view text, std::string source_name);
+
+// Pretty JSON (2-space indent, newline at the end). Doubles are written in their shortest
+// representation that reads back bit for bit.
+std::string dump_session(const Session& session);
+Json session_to_json(const Session& session);
+
+// The session's "ui" object (an empty object when it has none), and back: the viewers' settings.
+Json session_ui(const Session& session);
+void set_session_ui(Session& session, const Json& ui);
+
+}  // namespace felis

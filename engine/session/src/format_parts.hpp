@@ -1,0 +1,14 @@
+// The stored run's polish part in the session format ("result.polish"), read by format_read.cpp
+// and written by format_write.cpp. Private to the library.
+#pragma once
+
+#include <string>
+
+#include "json_reader.hpp"
+
+namespace felis::detail {
+
+Json polish_record_json(const PolishRecord& record);
+PolishRecord read_polish_record(const Json& node, const std::string& path, const Reader& reader);
+
+}  // namespace felis::detail
