@@ -210,6 +210,49 @@ TEST_F(Cli, BadSettingsExitTwoAndWriteNothing) {
   EXPECT_NE(run.err.find("did you mean \"problem.penalty\""), std::string::npos) << run.err;
 }
 
+// The polish's settings are rows of the parameter table: listed by `felis parameters`, set by
+// --set (a run then uses them), and refused with the usual exit-2 message when out of range.
+TEST_F(Cli, PolishSettingsAreParameters) {
+  const Outcome listed = felis("parameters");
+  ASSERT_EQ(listed.exit_code, 0);
+  for (const char* key :
+       {"algorithm", "max_evaluations", "max_rounds", "ftol_rel", "xtol_rel", "converged_rel",
+        "memory", "constraint_tol", "candidates", "distinct_distance"}) {
+    EXPECT_NE(listed.out.find(std::string("optimizer.polish.") + key + " = "), std::string::npos)
+        << key;
+  }
+  const std::string output = path("polished.json");
+  const Outcome run = felis("optimize '" + preset("paper.json") + "' -o '" + output +
+                            "' --method pso+polish --iterations 20 --set "
+                            "optimizer.polish.max_rounds=1 --set optimizer.polish.candidates=1");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json saved = nlohmann::json::parse(read_text(output));
+  EXPECT_EQ(saved["optimizer"]["polish"]["max_rounds"], 1);
+  const nlohmann::json& runs = saved["result"]["polish"]["runs"];
+  ASSERT_EQ(runs.size(), 1u);  // one candidate
+  EXPECT_EQ(runs[0]["rounds"], 1);
+  for (const std::string& setting : {std::string("optimizer.polish.max_rounds=0"),
+                                     std::string("optimizer.polish.algorithm=newton"),
+                                     std::string("optimizer.polish.constraint_tol=0"),
+                                     std::string("optimizer.polish.max_round=3")}) {
+    const std::string refused = path("refused.json");
+    const Outcome bad =
+        felis("optimize '" + preset("paper.json") + "' -o '" + refused + "' --set " + setting);
+    EXPECT_EQ(bad.exit_code, 2) << setting;
+    EXPECT_NE(bad.err.find("--set optimizer.polish."), std::string::npos) << bad.err;
+    EXPECT_FALSE(fs::exists(refused));
+  }
+  const Outcome range = felis("optimize '" + preset("paper.json") + "' -o '" + path("r.json") +
+                              "' --set optimizer.polish.max_rounds=0");
+  EXPECT_NE(range.err.find("--set optimizer.polish.max_rounds: expected an integer in [1, 100000]"),
+            std::string::npos)
+      << range.err;
+  const Outcome typo = felis("optimize '" + preset("paper.json") + "' -o '" + path("t.json") +
+                             "' --set optimizer.polish.max_round=3");
+  EXPECT_NE(typo.err.find("did you mean \"optimizer.polish.max_rounds\""), std::string::npos)
+      << typo.err;
+}
+
 TEST_F(Cli, ResumingEqualsAnUninterruptedRun) {
   const std::string whole = path("whole.json");
   const std::string halves = path("halves.json");

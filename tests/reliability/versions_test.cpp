@@ -5,9 +5,12 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "felis/session/files.hpp"
 #include "felis/session/format.hpp"
@@ -91,6 +94,45 @@ TEST(SessionVersions, Version1SwarmContinues) {
   // The stored best is the evaluation of the stored controls.
   const felis::Evaluation best = problem.evaluate(felis::decision_vector(s));
   EXPECT_EQ(best.cost, s.result->cost);
+}
+
+// A version-1 file saved before the polish settings joined the parameter table (felis 56b6ae2:
+// "optimizer.polish" a partial object, "result.polish" three lbfgs runs): it loads with exactly
+// those settings and that run, and the run is complete as it was saved.
+TEST(SessionVersions, Version1PolishSettingsAndRunKeepTheirValues) {
+  const fs::path path = kVersionsDir / "v1-polish.json";
+  const felis::Session s = felis::load_session(path);
+  EXPECT_EQ(s.optimizer.method, "pso+polish");
+  EXPECT_EQ(s.optimizer.polish.algorithm, felis::PolishAlgorithm::kLbfgs);
+  EXPECT_EQ(s.optimizer.polish.max_rounds, 2);
+  EXPECT_EQ(s.optimizer.polish.max_evaluations, 150);
+  EXPECT_EQ(s.optimizer.polish.memory, felis::PolishSettings{}.memory);  // not in the file
+  EXPECT_EQ(s.optimizer.candidates, 3);
+  EXPECT_EQ(s.optimizer.distinct_distance, 0.25);
+
+  // The stored run, compared with the file's own numbers.
+  std::ifstream in(path);
+  const nlohmann::json doc = nlohmann::json::parse(in);
+  const nlohmann::json& stored = doc["result"]["polish"];
+  const felis::MethodState state = felis::method_state(s);
+  EXPECT_EQ(state.method, felis::Method::kPsoPolish);
+  EXPECT_EQ(state.pso_target, stored["pso_target"].get<int>());
+  EXPECT_EQ(state.polish_round_target, stored["round_target"].get<int>());
+  EXPECT_EQ(state.polished_at, stored["polished_at"].get<int>());
+  ASSERT_EQ(state.polishes.size(), stored["runs"].size());
+  for (std::size_t k = 0; k < state.polishes.size(); ++k) {
+    const felis::PolishState& p = state.polishes[k];
+    const nlohmann::json& run = stored["runs"][k];
+    EXPECT_EQ(p.cost, run["J"].get<double>());
+    EXPECT_EQ(p.rounds, run["rounds"].get<int>());
+    EXPECT_EQ(p.history, run["history"].get<std::vector<double>>());
+    EXPECT_EQ(std::vector<double>(p.point.begin(), p.point.end()),
+              run["point"].get<std::vector<double>>());
+  }
+  EXPECT_FALSE(felis::has_work_left(state));
+  // Written again, the run is the same run.
+  const felis::Session again = felis::parse_session(felis::dump_session(s), "again");
+  EXPECT_TRUE(felis::method_state(again) == state);
 }
 
 }  // namespace
