@@ -31,86 +31,9 @@ struct OptimizeOptions {
   CLI::Option* threads_option = nullptr;
 };
 
-// The PSO of paper Sec. IV, continued from the stored swarm when there is one.
-// Returns the iterations done: fewer than asked when Ctrl-C stopped the run (the session then holds
-// the swarm as it was after the last whole iteration, and context.exit_code says so); nothing
-// when the signal came before a new swarm was initialised (there is nothing to save).
-std::optional<int> run_pso(Session& session, const OptimizeOptions& options, int iterations,
-                           const InterruptGuard& interrupt, Context& context) {
-  const FlipProblem problem = make_problem(session);
-  PsoSettings settings = session.optimizer.pso;
-  if (options.threads_option->count() > 0) settings.threads = options.threads;
-  std::optional<Pso> pso;
-  try {
-    pso.emplace(settings);
-  } catch (const std::invalid_argument& e) {
-    throw SessionError("", "--threads", e.what());
-  }
-  const bool resume = session.result && session.result->swarm;
-  const double previous_seconds = resume ? session.result->seconds : 0.0;
-  const auto start = std::chrono::steady_clock::now();
-  try {
-    // Checked before anything is printed, so that the error stays the only line.
-    if (resume) {
-      pso->check_compatible(problem, *session.result->swarm);
-    } else {
-      pso->check_size(problem);
-    }
-  } catch (const std::invalid_argument& e) {
-    // The settings do not fit the problem or the stored swarm (e.g. a swarm too large): bad input.
-    throw SessionError(options.session_path, resume ? "/result/swarm" : "/optimizer/pso", e.what());
-  }
-  *context.err << pso_stability_warning(settings);
-  if (iterations > 0 || !resume) {
-    const std::string plan = resume ? format("from iteration %d", session.result->swarm->iteration)
-                                    : format("after initialising %d particles", settings.particles);
-    *context.err << format(
-                        "optimize: %d iteration%s %s (Ctrl-C stops and saves the last whole "
-                        "iteration)\n",
-                        iterations, iterations == 1 ? "" : "s", plan.c_str())
-                 << std::flush;
-  }
-  Swarm swarm;
-  if (resume) {
-    swarm = *session.result->swarm;
-  } else {
-    std::optional<Eigen::VectorXd> warm_start;
-    if (session.optimizer.warm_start) warm_start = decision_vector(session);
-    swarm = pso->initialize(problem, warm_start, interrupt.stop_flag());
-    if (swarm.empty()) return std::nullopt;
-  }
-  const std::int64_t evaluations_before = swarm.evaluations;
-  Progress progress(context, iterations);
-  int done = 0;
-  while (done < iterations && pso->step(problem, swarm, interrupt.stop_flag())) {
-    ++done;
-    progress.update(done, swarm.global_best_cost, swarm.evaluations - evaluations_before);
-  }
-  progress.finish();
-  if (done < iterations) {
-    *context.err << format(
-        "optimize: interrupted after %d of %d iterations; the session is saved "
-        "and optimize continues it exactly\n",
-        done, iterations);
-    context.exit_code = interrupt.exit_code();
-  }
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-
-  const Evaluation best = problem.evaluate(swarm.global_best);
-  set_decision_vector(session, swarm.global_best);
-  RunResult result = RunResult::from_evaluation(best);
-  result.history = swarm.history;
-  result.iterations = swarm.iteration;
-  result.evaluations = swarm.evaluations;
-  result.seconds = previous_seconds + seconds;
-  result.swarm = std::move(swarm);
-  session.result = std::move(result);
-  return done;
-}
-
-void print_summary(const Session& session, const OptimizeOptions& options, int iterations,
+void print_summary(const Session& session, const OptimizeOptions& options, const OptimizeRun& run,
                    const std::string& output, const Context& context) {
+  const int iterations = run.iterations;
   const RunResult& r = *session.result;
   std::ostream& out = *context.out;
   if (options.json) {
@@ -126,7 +49,7 @@ void print_summary(const Session& session, const OptimizeOptions& options, int i
     summary["feasible"] = r.feasible;
     summary["seed"] = session.optimizer.pso.seed;
     summary["output"] = output;
-    if (session.optimizer.method != "pso") summary["method"] = method_summary_json(session);
+    if (run.report.method != Method::kPso) summary["method"] = report_json(run.report);
     out << summary.dump(2) << '\n';
     return;
   }
@@ -144,6 +67,7 @@ void print_summary(const Session& session, const OptimizeOptions& options, int i
   out << "  x(T)           = " << vector_text(r.final_state, 4) << '\n';
   out << "  x(T) − x_f     = " << vector_text(r.terminal_error, 4) << '\n';
   out << "wrote " << output << '\n';
+  out << report_text(run.report);
 }
 
 // A closed pipe on stdout or stderr (e.g. `felis optimize s.json | head -c1`) made some writes fail
@@ -232,25 +156,11 @@ void run_optimize(const OptimizeOptions& options, Context& context) {
   // From here until the summary is written, signals ask the run to stop and save, and a closed
   // stdout or stderr cannot end felis before the save (see InterruptGuard).
   const InterruptGuard interrupt;
-  // Each method of optimizer_methods() has its branch here.
-  std::optional<std::string> details;
-  int iterations_done = iterations;
-  if (session.optimizer.method == "pso") {
-    const std::optional<int> done = run_pso(session, options, iterations, interrupt, context);
-    if (done) {
-      iterations_done = *done;
-      details.emplace();
-    }
-  } else if (session.optimizer.method == "polish" || session.optimizer.method == "pso+polish") {
-    const std::optional<int> threads =
-        options.threads_option->count() > 0 ? std::optional<int>(options.threads) : std::nullopt;
-    details =
-        run_method_optimize(session, options.session_path, iterations, threads, interrupt, context);
-  } else {
-    throw SessionError(options.session_path, "/optimizer/method",
-                       "\"" + session.optimizer.method + "\" is not supported by optimize");
-  }
-  if (!details) {
+  const std::optional<int> threads =
+      options.threads_option->count() > 0 ? std::optional<int>(options.threads) : std::nullopt;
+  const std::optional<OptimizeRun> run =
+      run_method_optimize(session, options.session_path, iterations, threads, interrupt, context);
+  if (!run) {
     *context.err << "optimize: interrupted while initialising the swarm; nothing written ("
                  << options.session_path << " is unchanged)\n"
                  << std::flush;
@@ -258,10 +168,7 @@ void run_optimize(const OptimizeOptions& options, Context& context) {
     return;
   }
   save_session_atomic(session, output);
-  // A polish runs rounds, not PSO iterations.
-  print_summary(session, options, session.optimizer.method == "polish" ? 0 : iterations_done,
-                output, context);
-  if (!options.json) *context.out << *details;
+  print_summary(session, options, *run, output, context);
   report_closed_output(output, context);
 }
 

@@ -1,12 +1,11 @@
-// `felis optimize --method polish | pso+polish`: the method driver of felis_polish on a session.
+// `felis optimize`'s run: the method driver of felis_polish on a session, for every method.
 #include "commands/optimize_method.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 
 #include "cli_support.hpp"
-#include "felis/session/format.hpp"
-#include "felis/session/session.hpp"
 
 namespace felis::app {
 
@@ -19,7 +18,7 @@ std::string pso_stability_warning(const PsoSettings& settings) {
       settings.inertia, settings.cognitive, settings.social, kCoefficientLimit);
 }
 
-std::optional<std::string> run_method_optimize(Session& session, const std::string& session_path,
+std::optional<OptimizeRun> run_method_optimize(Session& session, const std::string& session_path,
                                                int iterations, std::optional<int> threads,
                                                const InterruptGuard& interrupt, Context& context) {
   MethodSettings settings = method_settings(session, session_path);
@@ -35,85 +34,117 @@ std::optional<std::string> run_method_optimize(Session& session, const std::stri
     start = decision_vector(session);
   }
   const int pso_iterations = uses_pso(settings.method) ? iterations : 0;
+  const bool resume = !state.swarm.empty();
+  const int first_iteration = state.swarm.iteration;
+  // The plan is checked before anything is printed, so that a refusal stays the only line: a
+  // probe of begin_run with the stop already raised checks it and does no work.
+  const auto refuse = [&](const std::invalid_argument& e) {
+    // The settings do not fit the problem or the stored run (e.g. a swarm too large): bad input.
+    const bool pso = settings.method == Method::kPso;
+    return SessionError(session_path,
+                        state.empty() ? (pso ? "/optimizer/pso" : "/optimizer")
+                                      : (pso ? "/result/swarm" : "/result"),
+                        e.what());
+  };
+  try {
+    const std::atomic<bool> stopped{true};
+    MethodState probe = state;
+    (void)begin_run(problem, settings, probe, pso_iterations, start, &stopped);
+  } catch (const std::invalid_argument& e) {
+    throw refuse(e);
+  }
+  if (uses_pso(settings.method)) *context.err << pso_stability_warning(settings.pso);
+  const std::string plan = !uses_pso(settings.method) || pso_iterations == 0 ? std::string()
+                           : resume
+                               ? format(" from iteration %d", first_iteration)
+                               : format(" after initialising %d particles", settings.pso.particles);
+  *context.err << "optimize: " << to_string(settings.method)
+               << (uses_pso(settings.method) ? format(", %d iteration%s%s", pso_iterations,
+                                                      pso_iterations == 1 ? "" : "s", plan.c_str())
+                                             : std::string())
+               << " (Ctrl-C stops and saves the last whole iteration"
+               << (uses_polish(settings.method) ? " or polish round" : "") << ")\n"
+               << std::flush;
   const auto begin = std::chrono::steady_clock::now();
   try {
     if (!begin_run(problem, settings, state, pso_iterations, start, interrupt.stop_flag())) {
       return std::nullopt;
     }
   } catch (const std::invalid_argument& e) {
-    throw SessionError(session_path, state.empty() ? "/optimizer" : "/result", e.what());
+    throw refuse(e);
   }
-  // After begin_run, so that a refusal stays the only line (a Ctrl-C during it is honoured too).
-  if (uses_pso(settings.method)) *context.err << pso_stability_warning(settings.pso);
-  *context.err << "optimize: " << to_string(settings.method)
-               << " (Ctrl-C stops and saves the last whole iteration or polish round)\n"
-               << std::flush;
-  const int first_iteration = state.swarm.iteration;
-  const std::int64_t first_evaluations = state.swarm.evaluations;
-  Progress progress(context, std::max(0, state.pso_target - first_iteration));
+  // The progress line counts from the swarm's first iteration of this run (a new swarm's
+  // initialisation is iteration 0).
+  const int progress_from = resume ? first_iteration : 0;
+  const std::int64_t first_evaluations = resume ? state.swarm.evaluations : 0;
+  Progress progress(context, std::max(0, state.pso_target - progress_from));
   const MethodDriver driver(settings);
   while (driver.advance(problem, state, interrupt.stop_flag())) {
     if (uses_pso(settings.method) && state.polished_at < 0) {
-      progress.update(state.swarm.iteration - first_iteration, state.swarm.global_best_cost,
+      progress.update(state.swarm.iteration - progress_from, state.swarm.global_best_cost,
                       state.swarm.evaluations - first_evaluations);
     }
   }
   progress.finish();
-  const bool interrupted = interrupt.requested() && has_work_left(state);
-  if (interrupted) {
-    *context.err << "optimize: interrupted; the session is saved and `felis optimize SESSION "
-                    "--iterations 0` finishes this run exactly\n"
-                 << std::flush;
+  OptimizeRun run;
+  run.iterations = state.swarm.iteration - progress_from;
+  if (interrupt.requested() && has_work_left(state)) {
+    if (settings.method == Method::kPso) {
+      *context.err << format(
+          "optimize: interrupted after %d of %d iterations; the session is saved and optimize "
+          "continues it exactly\n",
+          run.iterations, pso_iterations);
+    } else {
+      *context.err << "optimize: interrupted; the session is saved and `felis optimize SESSION "
+                      "--iterations 0` finishes this run exactly\n";
+    }
+    *context.err << std::flush;
     context.exit_code = interrupt.exit_code();
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   store_method_state(session, problem, state, seconds);
+  run.report = method_report(state, settings);
+  return run;
+}
 
+std::string report_text(const MethodReport& report) {
   std::string text;
-  const char* algorithm = to_string(settings.polish.algorithm);
-  if (uses_pso(settings.method)) {
-    text += format("  PSO alone   J = %.4f after %d iterations\n", state.swarm.global_best_cost,
-                   state.swarm.iteration);
+  if (report.method == Method::kPso) return text;  // the summary's J is the swarm's
+  if (report.pso_cost) {
+    text += format("  PSO alone   J = %.4f after %d iterations\n", *report.pso_cost,
+                   report.pso_iterations);
   }
-  const MethodBest best = best_of(state);
-  for (std::size_t k = 0; k < state.polishes.size(); ++k) {
-    const PolishState& p = state.polishes[k];
-    std::string from = settings.method == Method::kPolish ? "the controls"
-                       : k == 0                           ? "the global best"
-                                                          : "a personal best";
-    // The objective is J for lbfgs and the energy for slsqp (x(T) = x_f as a constraint).
-    const char* objective = settings.polish.algorithm == PolishAlgorithm::kLbfgs ? "J" : "energy";
+  for (std::size_t k = 0; k < report.starts.size(); ++k) {
+    const MethodReport::Start& s = report.starts[k];
     text += format(
         "  polish %zu (%s, from %s): %s %.4f -> %.4f, J %.4f, energy %.4f,"
         " max|x(T) - x_f| %.3g, %d rounds, %lld evaluations, %s%s\n",
-        k, algorithm, from.c_str(), objective, p.history.front(), p.objective, p.cost, p.energy,
-        p.constraint_violation, p.rounds, static_cast<long long>(p.evaluations), p.status.c_str(),
-        static_cast<int>(k) == best.source ? "  <- best" : "");
+        k, to_string(report.algorithm), s.from.c_str(), s.objective.c_str(), s.start_objective,
+        s.final_objective, s.cost, s.energy, s.constraint_violation, s.rounds,
+        static_cast<long long>(s.evaluations), s.status.c_str(), s.best ? "  <- best" : "");
   }
   return text;
 }
 
-Json method_summary_json(const Session& session) {
+Json report_json(const MethodReport& report) {
   Json out = Json::object();
-  out["method"] = session.optimizer.method;
-  if (!session.result) return out;
-  const MethodState state = method_state(session);
-  if (!state.swarm.empty()) {
-    out["pso_J"] = state.swarm.global_best_cost;
-    out["pso_iterations"] = state.swarm.iteration;
+  out["method"] = to_string(report.method);
+  if (report.pso_cost) {
+    out["pso_J"] = *report.pso_cost;
+    out["pso_iterations"] = report.pso_iterations;
   }
   Json runs = Json::array();
-  for (const PolishState& p : state.polishes) {
+  for (const MethodReport::Start& s : report.starts) {
     Json run = Json::object();
-    run["start_objective"] = p.history.front();  // J (lbfgs) or the energy (slsqp)
-    run["objective"] = p.objective;
-    run["J"] = p.cost;
-    run["energy"] = p.energy;
-    run["constraint_violation"] = p.constraint_violation;
-    run["rounds"] = p.rounds;
-    run["evaluations"] = p.evaluations;
-    run["status"] = p.status;
+    run["start_objective"] = s.start_objective;  // J (lbfgs) or the energy (slsqp)
+    run["objective"] = s.final_objective;
+    run["J"] = s.cost;
+    run["energy"] = s.energy;
+    run["constraint_violation"] = s.constraint_violation;
+    run["rounds"] = s.rounds;
+    run["evaluations"] = s.evaluations;
+    run["status"] = s.status;
     runs.push_back(run);
   }
   out["polish"] = runs;

@@ -165,7 +165,7 @@ void run_render(const RenderOptions& options, Context& context) {
   if (is_table_one(session)) view.reference_cost = kPaperCost;
   if (session.result) {
     view.polish_history = polish_cost_history(method_state(session, options.session_path),
-                                              method_settings(session).polish.algorithm);
+                                              session.optimizer.polish.algorithm);
     // Drawn as its own phase: the PSO's curve is the swarm's (result.history ends with the
     // polished J).
     if (!view.polish_history.empty() && session.result->swarm) {

@@ -670,7 +670,7 @@ void report_penalty(const std::vector<PenaltyPoint>& points, const Session& sess
                     const std::string& headline, const std::filesystem::path& dir,
                     Context& context) {
   const FlipProblem problem = make_problem(session);
-  PolishSettings hard_settings = method_settings(session).polish;
+  PolishSettings hard_settings = session.optimizer.polish;
   hard_settings.algorithm = PolishAlgorithm::kConstrained;
   const Polish hard(hard_settings);
   PolishState constrained = hard.initialize(problem, points.back().decision);

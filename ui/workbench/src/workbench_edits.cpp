@@ -284,12 +284,8 @@ void Workbench::rebuild_view() {
                           std::move(title), document_.session().description));
   view_->reference_cost = is_table_one(document_.session()) ? kPaperCost : 0.0;
   if (snapshot_ && snapshot_->state) {
-    try {
-      view_->polish_history = polish_cost_history(
-          *snapshot_->state, method_settings(document_.session()).polish.algorithm);
-    } catch (const SessionError&) {
-      // settings the runner refuses too (it says why): no polish curve
-    }
+    view_->polish_history =
+        polish_cost_history(*snapshot_->state, document_.session().optimizer.polish.algorithm);
   }
   if (!dragging_knot_) {
     // New data refits each plot, except one whose range the user chose (zoomed, panned, typed).

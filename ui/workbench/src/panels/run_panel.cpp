@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdio>
 
+#include "felis/polish/report.hpp"
 #include "felis/session/session.hpp"
 #include "felis/ui/renderer.hpp"
 #include "felis/workbench/panels.hpp"
@@ -104,10 +105,16 @@ void RunPanel::draw(Workbench& wb, Fields& fields) {
                        run.evaluations_per_second);
     ImGui::TextColored(kMuted, "in all: %lld evaluations, %.3g s",
                        static_cast<long long>(evaluations), run.seconds);
-    for (std::size_t k = 0; k < run.state->polishes.size(); ++k) {
-      const PolishState& p = run.state->polishes[k];
-      ImGui::TextColored(kMuted, "polish %zu: J = %.5g after %d rounds%s%s", k + 1, p.cost,
-                         p.rounds, p.status.empty() ? "" : ", ", p.status.c_str());
+    // The polish starts as `felis optimize` reports them (felis/polish/report.hpp).
+    MethodSettings settings;
+    settings.method = run.state->method;
+    settings.polish.algorithm = wb.session().optimizer.polish.algorithm;
+    const MethodReport report = method_report(*run.state, settings);
+    for (std::size_t k = 0; k < report.starts.size(); ++k) {
+      const MethodReport::Start& p = report.starts[k];
+      ImGui::TextColored(kMuted, "polish %zu from %s: J = %.5g after %d rounds%s%s%s", k + 1,
+                         p.from.c_str(), p.cost, p.rounds, p.status.empty() ? "" : ", ",
+                         p.status.c_str(), p.best ? "  <- best" : "");
     }
   } else {
     ImGui::TextColored(kMuted,
