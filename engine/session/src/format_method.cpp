@@ -8,10 +8,6 @@ namespace felis::detail {
 
 namespace {
 
-Json vector_json(const Eigen::VectorXd& v) {
-  return std::vector<double>(v.begin(), v.end());
-}
-
 Json polish_state_json(const PolishState& p) {
   Json out = Json::object();
   out["point"] = vector_json(p.point);

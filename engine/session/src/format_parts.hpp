@@ -8,6 +8,11 @@
 
 namespace felis::detail {
 
+// A vector as a JSON array of numbers.
+inline Json vector_json(const Eigen::VectorXd& v) {
+  return std::vector<double>(v.begin(), v.end());
+}
+
 Json polish_record_json(const PolishRecord& record);
 PolishRecord read_polish_record(const Json& node, const std::string& path, const Reader& reader);
 

@@ -22,11 +22,7 @@ Json value_json(const ParameterValue& value) {
   return std::visit(Visitor{}, value);
 }
 
-Json vector_json(const Eigen::VectorXd& v) {
-  Json out = Json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) out.push_back(v[i]);
-  return out;
-}
+using detail::vector_json;
 
 Json matrix_json(const Eigen::MatrixXd& m) {
   Json out = Json::array();
