@@ -91,6 +91,56 @@ TEST_P(LayoutTest, TheFirstRunMovesNoRowOfTheRunTab) {
   EXPECT_EQ(bench->widgets().find("Stop")->min.y, stop_before.min.y);
 }
 
+// The polish's settings are rows of the Run tab for a method that polishes, each algorithm's own
+// only with it, and they fit like every other row (scrolled down to them).
+TEST_P(LayoutTest, ThePolishSettingsShowForAMethodThatPolishes) {
+  testing::input(*bench, {});
+  testing::input(*bench, {});
+  testing::click(*bench, "tab:Run");
+  testing::input(*bench, {});
+  const ImVec2 over = testing::centre_of(*bench, "tab:Run");
+  // Whether the row shows anywhere from the top of the tab to its bottom.
+  const auto shown = [&](const char* key) {
+    const std::string name = std::string("param:optimizer.polish.") + key;
+    bool seen = false;
+    for (int k = 0; k < 12 && !seen; ++k) {
+      testing::input(*bench, [&](ImGuiIO& io) {
+        io.MousePos = ImVec2(over.x, over.y + 120.0f);
+        io.MouseWheel = -3.0f;
+      });
+      seen = bench->widgets().find(name) != nullptr;
+    }
+    for (int k = 0; k < 12; ++k) {  // back to the top
+      testing::input(*bench, [&](ImGuiIO& io) {
+        io.MousePos = ImVec2(over.x, over.y + 120.0f);
+        io.MouseWheel = 3.0f;
+      });
+    }
+    return seen;
+  };
+  EXPECT_FALSE(shown("max_rounds"));  // pso: no polish
+  ASSERT_TRUE(bench->set_parameter(*find_parameter("optimizer.method"), std::string("pso+polish")));
+  EXPECT_TRUE(shown("max_rounds"));
+  EXPECT_TRUE(shown("memory"));
+  EXPECT_TRUE(shown("candidates"));
+  EXPECT_FALSE(shown("constraint_tol"));
+  ASSERT_TRUE(
+      bench->set_parameter(*find_parameter("optimizer.polish.algorithm"), std::string("slsqp")));
+  EXPECT_TRUE(shown("constraint_tol"));
+  EXPECT_FALSE(shown("memory"));
+  ASSERT_TRUE(bench->set_parameter(*find_parameter("optimizer.method"), std::string("polish")));
+  EXPECT_FALSE(shown("candidates"));  // one start: the controls
+  EXPECT_TRUE(shown("max_evaluations"));
+  for (int k = 0; k < 12; ++k) {
+    expect_frame_fits(
+        "the Run tab with the polish rows, scrolled " + std::to_string(k + 1) + " times",
+        [&](ImGuiIO& io) {
+          io.MousePos = ImVec2(over.x, over.y + 120.0f);
+          io.MouseWheel = -3.0f;
+        });
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Sizes, LayoutTest,
                          ::testing::Values(LayoutCase{800, 600, 1.0}, LayoutCase{1280, 800, 1.0},
                                            LayoutCase{1920, 1080, 1.5}),
