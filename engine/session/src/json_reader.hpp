@@ -18,8 +18,6 @@ namespace felis::detail {
 
 // A JSON value as a short quote for an error message.
 std::string quote(const Json& value);
-// "%g" of a number, for messages.
-std::string number_text(double value);
 // nlohmann reads "-0" as a signed integer 0: it is the seed 0 like "0", not a negative number.
 bool is_non_negative_integer(const Json& value);
 // 1-based line and column of a byte offset.

@@ -19,12 +19,6 @@ std::string quote(const Json& value) {
   return text;
 }
 
-std::string number_text(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%g", value);
-  return buffer;
-}
-
 // nlohmann reads "-0" as a signed integer 0: it is the seed 0 like "0", not a negative number.
 bool is_non_negative_integer(const Json& value) {
   return value.is_number_unsigned() ||
