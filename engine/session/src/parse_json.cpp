@@ -141,11 +141,14 @@ struct DuplicateKeyFinder {
         if (!frame.keys.insert(name).second && !found) {
           found = true;
           key = name;
+          // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) of "/" + a string here.
           for (std::size_t i = 0; i + 1 < stack.size(); ++i) {
-            path += "/" + (stack[i].object ? json_pointer_token(stack[i].key)
-                                           : std::to_string(stack[i].index));
+            path += '/';
+            path += stack[i].object ? json_pointer_token(stack[i].key)
+                                    : std::to_string(stack[i].index);
           }
-          path += "/" + json_pointer_token(name);
+          path += '/';
+          path += json_pointer_token(name);
         }
         frame.key = name;
         break;
