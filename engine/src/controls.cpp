@@ -46,11 +46,19 @@ void check_duration(double duration) {
   }
 }
 
-// 4-point Gauss–Legendre on [0, 1]: exact for polynomials of degree ≤ 7, so for products of cubics.
-constexpr double kGaussNodes[4] = {0.0694318442029737, 0.3300094782075719, 0.6699905217924281,
-                                   0.9305681557970263};
-constexpr double kGaussWeights[4] = {0.1739274225337269, 0.3260725774662731, 0.3260725774662731,
-                                     0.1739274225337269};
+// T·x for the tridiagonal (N+1)×(N+1) matrix T that sums, over the intervals, the 2×2 block
+// [diagonal, off_diagonal; off_diagonal, diagonal] placed at the interval's two knots. O(N·cols).
+Eigen::MatrixXd tridiagonal_times(int intervals, double diagonal, double off_diagonal,
+                                  const Eigen::MatrixXd& x) {
+  Eigen::MatrixXd out(x.rows(), x.cols());
+  for (int r = 0; r <= intervals; ++r) {
+    const double own = (r == 0 || r == intervals) ? diagonal : 2.0 * diagonal;
+    out.row(r) = own * x.row(r);
+    if (r > 0) out.row(r) += off_diagonal * x.row(r - 1);
+    if (r < intervals) out.row(r) += off_diagonal * x.row(r + 1);
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -86,20 +94,28 @@ CubicSplineBasis::CubicSplineBasis(double duration, int intervals, bool zero_end
       second_derivatives_(k, i + 1) = d_prime[i] - c_prime[i] * next;
     }
   }
-  // Exact Gram matrix by Gauss–Legendre on every interval: G = Qᵀ Q with Q's rows the weights at
-  // the quadrature nodes, scaled by the square roots of the quadrature weights.
+  // Exact Gram matrix. On interval i, with b = (t − t_i)/h and a = 1 − b, the weight of knot k is
+  //   w_k = δ_ki a + δ_k,i+1 b + M_ki h²/6 (a³ − a) + M_k,i+1 h²/6 (b³ − b),
+  // so ∫ w_k w_l over the interval is h times a bilinear form in these four local coefficients
+  // whose entries are rational: ∫a² = 1/3, ∫ab = 1/6, ∫a(a³−a) = −2/15, ∫a(b³−b) = −7/60,
+  // ∫(a³−a)² = 8/105, ∫(a³−a)(b³−b) = 31/420 (Beta integrals over [0, 1]). Summed over the
+  // intervals: G = h (H₀ + H₁ Sᵀ + S H₁ + S H₂ Sᵀ), S = second_derivatives_, H₀, H₁, H₂ the
+  // tridiagonal sums of these 2×2 blocks (symmetric, so S H₁ = (H₁ Sᵀ)ᵀ).
+  const double h2 = h * h;
+  const Eigen::MatrixXd& s = second_derivatives_;
+  const Eigen::MatrixXd st = s.transpose();
+  const Eigen::MatrixXd cross = tridiagonal_times(intervals, -h2 / 45.0, -7.0 * h2 / 360.0, st);
+  Eigen::MatrixXd full =
+      tridiagonal_times(intervals, 1.0 / 3.0, 1.0 / 6.0, Eigen::MatrixXd::Identity(knots, knots));
+  full += cross + cross.transpose();
+  full.noalias() +=
+      s * tridiagonal_times(intervals, 2.0 * h2 * h2 / 945.0, 31.0 * h2 * h2 / 15120.0, st);
+  full *= h;
+  const int first = zero_ends ? 1 : 0;
   const int n = coefficients_per_input();
-  Eigen::MatrixXd q(4 * intervals, n);
-  Eigen::VectorXd w(n);
-  for (int i = 0; i < intervals; ++i) {
-    for (int k = 0; k < 4; ++k) {
-      weights((i + kGaussNodes[k]) * h, w.data());
-      q.row(4 * i + k) = std::sqrt(kGaussWeights[k] * h) * w.transpose();
-    }
-  }
-  gram_ = Eigen::MatrixXd::Zero(n, n);
-  gram_.selfadjointView<Eigen::Lower>().rankUpdate(q.transpose());
-  gram_.triangularView<Eigen::StrictlyUpper>() = gram_.transpose();
+  gram_ = full.block(first, first, n, n);
+  // Symmetric in exact arithmetic; make it so in floating point too.
+  gram_ = 0.5 * (gram_ + gram_.transpose()).eval();
 }
 
 int CubicSplineBasis::coefficients_per_input() const {

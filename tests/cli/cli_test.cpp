@@ -393,7 +393,10 @@ TEST_F(Cli, SimulateReplaysThePaper) {
   Outcome run = felis("simulate '" + preset("paper-replay.json") + "' --json --csv '" + csv + "'");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const json summary = json::parse(run.out);
-  EXPECT_NEAR(summary["energy"].get<double>(), 34.672, 5e-4);
+  // ∫u·u dt exactly (tests/engine/controls_test.cpp derives it:
+  // PaperReplayEnergyIsTheExactIntegral).
+  constexpr double kExactReplayEnergy = 34.671845939265836;
+  EXPECT_NEAR(summary["energy"].get<double>(), kExactReplayEnergy, 1e-13 * kExactReplayEnergy);
   EXPECT_NEAR(summary["J"].get<double>(), 1847.30, 5e-3);
   EXPECT_NEAR(summary["xT"][4].get<double>(), 3.038, 1e-3);
   EXPECT_TRUE(summary["violation"].is_null());

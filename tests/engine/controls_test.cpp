@@ -1,9 +1,15 @@
-// Spline and Fourier bases: interpolation, natural end conditions, C² continuity, exact energy.
+// Spline and Fourier bases: interpolation, natural end conditions, C² continuity, exact energy
+// (Gram matrices against integrals computed here independently, in long double).
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
+#include <array>
+#include <cmath>
 #include <random>
+#include <vector>
 
 #include "felis/controls.hpp"
+#include "felis/problem.hpp"
 
 namespace felis {
 namespace {
@@ -23,6 +29,96 @@ double quadrature_energy(const ControlBasis& basis, const Eigen::VectorXd& decis
   }
   return sum * h / 3.0;
 }
+
+// [SECTION] Exact references, independent of the code under test
+
+// One cubic piece c0 + c1 s + c2 s² + c3 s³ in the local time s = t − t_i ∈ [0, h].
+using Piece = std::array<long double, 4>;
+using MatrixL = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+using VectorL = Eigen::Matrix<long double, Eigen::Dynamic, 1>;
+
+// The natural cubic splines through the values in each column of y (N + 1 knots h apart), each as
+// its N pieces: the 4N monomial coefficients solved from interpolation at both ends of every piece,
+// C¹ and C² at the interior knots and S'' = 0 at both ends (no second-derivative recurrence,
+// unlike the basis).
+std::vector<std::vector<Piece>> natural_spline_pieces(const MatrixL& y, long double h) {
+  const int n = static_cast<int>(y.rows()) - 1;
+  MatrixL a = MatrixL::Zero(4 * n, 4 * n);
+  MatrixL rhs = MatrixL::Zero(4 * n, y.cols());
+  int row = 0;
+  for (int i = 0; i < n; ++i) {
+    const int c = 4 * i;
+    a(row, c) = 1;  // p_i(0) = y_i
+    rhs.row(row++) = y.row(i);
+    for (int m = 0; m < 4; ++m) a(row, c + m) = std::pow(h, static_cast<long double>(m));
+    rhs.row(row++) = y.row(i + 1);  // p_i(h) = y_{i+1}
+    if (i + 1 < n) {                // p_i'(h) = p_{i+1}'(0), p_i''(h) = p_{i+1}''(0)
+      a(row, c + 1) = 1;
+      a(row, c + 2) = 2 * h;
+      a(row, c + 3) = 3 * h * h;
+      a(row++, c + 5) = -1;
+      a(row, c + 2) = 2;
+      a(row, c + 3) = 6 * h;
+      a(row++, c + 6) = -2;
+    }
+  }
+  a(row++, 2) = 2;              // p_0''(0) = 0
+  a(row, 4 * (n - 1) + 2) = 2;  // p_{N−1}''(h) = 0
+  a(row++, 4 * (n - 1) + 3) = 6 * h;
+  const MatrixL c = a.partialPivLu().solve(rhs);
+  std::vector<std::vector<Piece>> splines(y.cols(), std::vector<Piece>(n));
+  for (int j = 0; j < y.cols(); ++j) {
+    for (int i = 0; i < n; ++i) {
+      for (int m = 0; m < 4; ++m) splines[j][i][m] = c(4 * i + m, j);
+    }
+  }
+  return splines;
+}
+
+// ∫_0^h p q ds, term by term.
+long double integral_of_product(const Piece& p, const Piece& q, long double h) {
+  std::array<long double, 8> power{};  // h^(j+1)
+  power[0] = h;
+  for (int j = 1; j < 8; ++j) power[j] = power[j - 1] * h;
+  long double sum = 0;
+  for (int m = 0; m < 4; ++m) {
+    for (int k = 0; k < 4; ++k) {
+      sum += p[m] * q[k] * power[m + k] / (m + k + 1);
+    }
+  }
+  return sum;
+}
+
+long double piece_value(const Piece& p, long double s) {
+  return ((p[3] * s + p[2]) * s + p[1]) * s + p[0];
+}
+
+// ∫_0^T S² dt of the natural spline through these knot values.
+long double exact_spline_energy(const std::vector<long double>& knots, long double duration) {
+  const long double h = duration / (static_cast<long double>(knots.size()) - 1);
+  long double sum = 0;
+  const MatrixL y = Eigen::Map<const VectorL>(knots.data(), static_cast<long>(knots.size()));
+  const std::vector<std::vector<Piece>> spline = natural_spline_pieces(y, h);
+  for (const Piece& p : spline[0]) sum += integral_of_product(p, p, h);
+  return sum;
+}
+
+// Every entry of `gram` against the reference, relative to its Cauchy–Schwarz scale
+// sqrt(G_kk G_ll), the size an entry of a Gram matrix is measured against.
+void expect_gram_near(const Eigen::MatrixXd& gram, const MatrixL& reference, double tolerance) {
+  ASSERT_EQ(gram.rows(), reference.rows());
+  ASSERT_EQ(gram.cols(), reference.cols());
+  for (int k = 0; k < gram.rows(); ++k) {
+    for (int l = 0; l < gram.cols(); ++l) {
+      const long double scale = std::sqrt(reference(k, k) * reference(l, l));
+      EXPECT_LE(std::abs(gram(k, l) - reference(k, l)), tolerance * scale)
+          << "G(" << k << ", " << l << ") = " << gram(k, l) << ", exact "
+          << static_cast<double>(reference(k, l));
+    }
+  }
+}
+
+// [SECTION] Natural cubic spline
 
 class SplineTest : public ::testing::TestWithParam<std::tuple<int, bool>> {};
 
@@ -89,6 +185,63 @@ TEST_P(SplineTest, ClosedFormEnergyEqualsFineQuadrature) {
 INSTANTIATE_TEST_SUITE_P(Intervals, SplineTest,
                          ::testing::Combine(::testing::Values(2, 3, 5, 12), ::testing::Bool()));
 
+class SplineGramTest : public ::testing::TestWithParam<std::tuple<int, bool, double>> {};
+
+TEST_P(SplineGramTest, EqualsTheExactIntegralOfTheCardinalSplines) {
+  const auto [intervals, zero_ends, duration] = GetParam();
+  const CubicSplineBasis basis(duration, intervals, zero_ends);
+  const long double h = static_cast<long double>(duration) / intervals;
+  // The cardinal spline of each knot (1 there, 0 at the others), the basis functions of all N + 1
+  // knot values; with zero ends the free ones are the interior knots.
+  const std::vector<std::vector<Piece>> cardinal =
+      natural_spline_pieces(MatrixL::Identity(intervals + 1, intervals + 1), h);
+  const int first = zero_ends ? 1 : 0;
+  const int n = basis.coefficients_per_input();
+  MatrixL reference = MatrixL::Zero(n, n);
+  for (int k = 0; k < n; ++k) {
+    for (int l = 0; l < n; ++l) {
+      for (int i = 0; i < intervals; ++i) {
+        reference(k, l) += integral_of_product(cardinal[first + k][i], cardinal[first + l][i], h);
+      }
+    }
+  }
+  expect_gram_near(basis.gram(), reference, 1e-13);
+  // The weights the integrator uses are these same functions, so the Gram matrix is theirs.
+  for (int sample = 0; sample <= 7 * intervals; ++sample) {
+    const double t = duration * sample / (7.0 * intervals);
+    const int i = std::min(static_cast<int>(sample / 7), intervals - 1);
+    const Eigen::VectorXd w = basis.weights(t);
+    for (int k = 0; k < n; ++k) {
+      const long double s = static_cast<long double>(t) - i * h;
+      EXPECT_NEAR(w[k], static_cast<double>(piece_value(cardinal[first + k][i], s)), 1e-13)
+          << "knot " << first + k << " at t = " << t;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(IntervalsEndsDurations, SplineGramTest,
+                         ::testing::Combine(::testing::Values(2, 3, 5, 12, 40), ::testing::Bool(),
+                                            ::testing::Values(2.5, 0.3, 9.0)));
+
+// The figure: ∫u·u dt of the paper's printed ζ (MODEL.md, inconsistency 2), exactly.
+TEST(Spline, PaperReplayEnergyIsTheExactIntegral) {
+  const std::vector<std::vector<long double>> zeta = {{0, 1.8478L, 2.0056L, 6.3784L, 2.2741L, 0},
+                                                      {0, -2.0944L, 0.2825L, -1.0456L, 1.1589L, 0},
+                                                      {0, -2.3531L, -0.4120L, 2.3566L, 1.1113L, 0}};
+  long double exact = 0;
+  for (const auto& knots : zeta) exact += exact_spline_energy(knots, 2.5L);
+  // The same integral in rational arithmetic (the knots as exact decimals), rounded to a double.
+  constexpr double kExactReplayEnergy = 34.671845939265836;
+  EXPECT_NEAR(static_cast<double>(exact), kExactReplayEnergy, 1e-15 * kExactReplayEnergy);
+
+  const auto basis = std::make_shared<CubicSplineBasis>(2.5, 5, true);
+  const double tolerance = 1e-13 * static_cast<double>(exact);
+  EXPECT_NEAR(basis->energy(paper_printed_optimum()), static_cast<double>(exact), tolerance);
+  const FlipProblem problem(ModelParams{}, ProblemSettings{}, basis);
+  EXPECT_NEAR(problem.evaluate(paper_printed_optimum()).energy, static_cast<double>(exact),
+              tolerance);
+}
+
 TEST(Spline, ZeroEndsGiveZeroTorqueAtBothEnds) {
   const CubicSplineBasis basis(2.5, 5, true);
   Eigen::VectorXd decision = Eigen::VectorXd::Constant(basis.dimension(), 3.0);
@@ -101,6 +254,34 @@ TEST(Spline, RejectsTooFewIntervalsAndBadDuration) {
   EXPECT_THROW(CubicSplineBasis(0.0, 5, true), std::invalid_argument);
   EXPECT_THROW(CubicSplineBasis(std::nan(""), 5, true), std::invalid_argument);
 }
+
+class FourierGramTest : public ::testing::TestWithParam<std::tuple<int, double>> {};
+
+// The trapezoidal rule with M points over the period is exact for trigonometric polynomials of
+// degree < M; a product of two basis functions has degree ≤ 2K.
+TEST_P(FourierGramTest, EqualsTheExactIntegral) {
+  const auto [harmonics, duration] = GetParam();
+  const FourierBasis basis(duration, harmonics);
+  const int n = basis.coefficients_per_input();
+  const int points = 4 * harmonics + 3;
+  const long double pi = 3.141592653589793238462643383279502884L;
+  MatrixL reference = MatrixL::Zero(n, n);
+  VectorL f(n);
+  for (int m = 0; m < points; ++m) {
+    const long double phase = 2 * pi * m / points;  // 2πt/T at t = mT/M
+    f[0] = 1;
+    for (int k = 1; k <= harmonics; ++k) {
+      f[2 * k - 1] = std::cos(k * phase);
+      f[2 * k] = std::sin(k * phase);
+    }
+    reference += (static_cast<long double>(duration) / points) * f * f.transpose();
+  }
+  expect_gram_near(basis.gram(), reference, 1e-13);
+}
+
+INSTANTIATE_TEST_SUITE_P(HarmonicsDurations, FourierGramTest,
+                         ::testing::Combine(::testing::Values(0, 1, 3, 8, 25),
+                                            ::testing::Values(2.5, 0.4, 7.3)));
 
 TEST(Fourier, EnergyEqualsQuadratureAndValuesMatchFormula) {
   const FourierBasis basis(5.0, 3);

@@ -87,9 +87,13 @@ TEST(SessionVersions, Version1SwarmContinues) {
   EXPECT_EQ(swarm.iteration, iteration + 1);
   EXPECT_LE(swarm.global_best_cost, before);
   EXPECT_TRUE(std::isfinite(swarm.global_best_cost));
-  // The stored best is the evaluation of the stored controls.
+  // The stored best is the evaluation of the stored controls: the motion bit for bit, the energy
+  // (and J with it) to the error of the build that wrote the file, whose Gram matrices summed
+  // squares with quadrature weights off by at most 2e-10 relative (exact since issue 14).
   const felis::Evaluation best = problem.evaluate(felis::decision_vector(s));
-  EXPECT_EQ(best.cost, s.result->cost);
+  EXPECT_EQ(best.final_state, s.result->final_state);
+  EXPECT_NEAR(best.energy, s.result->energy, 2e-10 * s.result->energy);
+  EXPECT_NEAR(best.cost, s.result->cost, 2e-10 * s.result->energy);
 }
 
 }  // namespace
