@@ -26,3 +26,13 @@ if(TARGET felis_workbench)
   target_link_libraries(workbench_bench PRIVATE felis_workbench)
   target_compile_definitions(workbench_bench PRIVATE FELIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# The scalar pagmo2 PSO process that bench/process_bench.sh times felis against (libpagmo-dev).
+find_package(Pagmo CONFIG QUIET)
+if(Pagmo_FOUND)
+  add_executable(pagmo_baseline pagmo_baseline.cpp)
+  target_link_libraries(pagmo_baseline PRIVATE Pagmo::pagmo)
+  target_compile_options(pagmo_baseline PRIVATE ${FELIS_WARNINGS})
+else()
+  message(STATUS "pagmo2 not found: bench/pagmo_baseline is not built (install libpagmo-dev)")
+endif()
