@@ -255,6 +255,8 @@ TEST(Spline, RejectsTooFewIntervalsAndBadDuration) {
   EXPECT_THROW(CubicSplineBasis(std::nan(""), 5, true), std::invalid_argument);
 }
 
+// [SECTION] Fourier
+
 class FourierGramTest : public ::testing::TestWithParam<std::tuple<int, double>> {};
 
 // The trapezoidal rule with M points over the period is exact for trigonometric polynomials of
