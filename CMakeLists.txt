@@ -23,6 +23,11 @@ if(FELIS_WERROR)
   list(APPEND FELIS_WARNINGS -Werror)
 endif()
 add_compile_options(-ffp-contract=off)
+# Every library is position-independent: the drawing commands' shared library (app/draw) links the
+# same static libraries as the executable. Nothing relies on interposing a symbol, so calls within
+# a library stay direct and inlinable, as in position-dependent code.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options(-fno-semantic-interposition)
 
 if(NOT FELIS_SANITIZE STREQUAL "")
   # After the build type's -O3 on the command line, so it wins: a third of the build time, and
@@ -52,6 +57,7 @@ find_package(CLI11 REQUIRED)
 
 add_subdirectory(engine)
 add_subdirectory(ui/keys)  # the UI's key codes, header-only
+add_subdirectory(ui/plot_spec)  # what a plot shows, header-only: the CLI's studies describe plots
 add_subdirectory(ui/script)  # the workbench's script format needs no display: built always
 if(FELIS_BUILD_UI)
   add_subdirectory(ui)

@@ -11,6 +11,7 @@
 
 #include "commands/commands.hpp"
 #include "context.hpp"
+#include "draw_library.hpp"
 #include "felis/parameters.hpp"
 #include "felis/session.hpp"
 
@@ -40,6 +41,8 @@ std::string argument_error(const CLI::App& app, const CLI::ParseError& e, int ar
 
 int main(int argc, char** argv) {
   felis::app::Context context;
+  felis::app::DrawLibrary draw_library;
+  context.draw = &draw_library;
   context.err_is_terminal = ::isatty(STDERR_FILENO) == 1;
 
   CLI::App app{"Felis: plan how a falling-cat robot rights itself in mid-air", "felis"};
@@ -65,6 +68,10 @@ int main(int argc, char** argv) {
   } catch (const felis::SessionError& e) {
     std::cerr << "felis: error: " << e.what() << '\n';
     return 2;
+  } catch (const felis::app::DrawLibraryError& e) {
+    // An installation problem, not bad input and not a bug: said as it is, exit 1.
+    std::cerr << "felis: error: " << e.what() << '\n';
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "felis: internal error: " << e.what() << '\n';
     return 1;

@@ -19,11 +19,17 @@
 #include <cstring>
 #include <limits>
 #include <string_view>
+#include <type_traits>
 
 #include "felis/model.hpp"
 #include "felis/ui/dashboard.hpp"  // fit_text
 
 namespace felis::ui {
+
+// plot_spec.hpp's colours are ImGui's, packed the same way.
+static_assert(std::is_same_v<Colour, ImU32>);
+static_assert(rgba(10, 20, 30, 40) == IM_COL32(10, 20, 30, 40));
+
 namespace {
 
 // [SECTION] Ticks and labels

@@ -20,6 +20,7 @@
 
 #include "felis/io/files.hpp"
 #include "felis/io/png_text.hpp"
+#include "felis/ui/plot.hpp"
 #include "felis/ui/renderer.hpp"
 
 namespace felis::ui {
@@ -224,6 +225,32 @@ std::vector<std::uint8_t> encode_png(const Image& image, std::string_view sessio
 void write_png(const std::filesystem::path& path, const Image& image, const io::Inputs& inputs,
                std::string_view session) {
   write_png_bytes(path, encode_png(image, session), inputs);
+}
+
+void write_plot_png(const std::filesystem::path& path, const PlotSpec& spec,
+                    const io::Inputs& inputs, std::string_view session) {
+  RendererOptions options;
+  options.backend.kind = BackendKind::kHeadless;
+  options.backend.width = kPlotPngWidth;
+  options.backend.height = kPlotPngHeight;
+  options.msaa_samples = 0;
+  Renderer renderer(options);
+  PlotState state;
+  Image image;
+  for (int frame = 0; frame < 2; ++frame) {  // auto-sized items settle on the second frame
+    renderer.new_frame();
+    ImGui::SetNextWindowPos(ImVec2(0, 0));
+    ImGui::SetNextWindowSize(ImGui::GetIO().DisplaySize);
+    ImGui::Begin(
+        "study", nullptr,
+        ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings);
+    draw_plot("study", spec, state, ImGui::GetContentRegionAvail());
+    ImGui::End();
+    renderer.render();
+    image = renderer.read_pixels();
+    renderer.end_frame();
+  }
+  write_png(path, image, inputs, session);
 }
 
 AnimationFormat animation_format(const std::filesystem::path& out) {

@@ -12,46 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "felis/ui/plot_spec.hpp"
+
 namespace felis::ui {
-
-enum class AxisScale { kLinear, kLog };
-enum class ValueFormat { kNumber, kAngle };   // how y values are labelled
-enum class AngleUnit { kRadians, kDegrees };  // radians are labelled as fractions of π
-
-// Any length draws: draw_plot draws at most four samples per pixel column (display_samples).
-struct PlotSeries {
-  std::string label;
-  std::vector<double> x;  // increasing
-  std::vector<double> y;  // same length as x
-  ImU32 colour = IM_COL32(0, 0, 0, 255);
-  float thickness = 2.0f;
-  bool line = true;
-  bool markers = false;  // a ring at every drawn sample (e.g. spline knots; see display_samples)
-  bool in_legend = true;
-  // The legend entry (by label) whose switch also shows and hides this series, for a series that
-  // has none of its own (a curve's knots follow the curve). Empty: shown whenever its own entry is.
-  std::string shown_with = {};
-};
-
-// A horizontal dashed line at a value (e.g. the target x_f of one state).
-struct PlotTarget {
-  double value = 0.0;
-  std::string label;
-  ImU32 colour = IM_COL32(0, 0, 0, 255);
-};
-
-struct PlotSpec {
-  std::string title;
-  std::string x_label;
-  std::string y_label;
-  std::vector<PlotSeries> series;
-  std::vector<PlotTarget> targets;
-  AxisScale y_scale = AxisScale::kLinear;
-  ValueFormat y_format = ValueFormat::kNumber;
-  AngleUnit angle_unit = AngleUnit::kRadians;  // only for ValueFormat::kAngle
-  std::string note;                            // shown centred when there is nothing to plot
-  bool x_whole = false;  // x counts something (iterations): the hover readout shows whole numbers
-};
 
 // The "Axis ranges…" popup's fields while it is open: x min, x max, y min, y max as typed, in the
 // units the axes show (degrees on a degree axis, data values on a log axis, not their log10), and

@@ -1,5 +1,5 @@
-// Headless output: a view of a result rendered to an RGBA image, PNG files written atomically, and
-// animations (PNG frames, or GIF/MP4 through ffmpeg).
+// Headless output: a view of a result rendered to an RGBA image, PNG files written atomically, a
+// figure alone as PNG, and animations (PNG frames, or GIF/MP4 through ffmpeg).
 #pragma once
 
 #include <cstdint>
@@ -13,6 +13,7 @@
 
 #include "felis/ui/backend.hpp"
 #include "felis/ui/dashboard.hpp"
+#include "felis/ui/plot_spec.hpp"
 #include "felis/ui/view_model.hpp"
 
 namespace felis::ui {
@@ -43,6 +44,14 @@ Image render_snapshot(const ViewModel& view, const SnapshotOptions& options);
 std::vector<std::uint8_t> encode_png(const Image& image, std::string_view session = {});
 void write_png(const std::filesystem::path& path, const Image& image, const io::Inputs& inputs = {},
                std::string_view session = {});
+
+// A figure alone — one plot filling a 900×520 frame, drawn by the plot widget on a headless
+// renderer made for the call — written as write_png writes a picture (carrying `session` when it
+// is not empty). A study's figures are written this way.
+inline constexpr int kPlotPngWidth = 900;
+inline constexpr int kPlotPngHeight = 520;
+void write_plot_png(const std::filesystem::path& path, const PlotSpec& spec,
+                    const io::Inputs& inputs = {}, std::string_view session = {});
 
 enum class AnimationFormat { kFrames, kGif, kMp4 };
 // .gif and .mp4 by extension; anything else is a directory of PNG frames.
