@@ -3,9 +3,6 @@
 # bodies of `render` and `gui`, a study's figure — is in the draw library libfelis_draw.so, built
 # beside the executable and loaded on first use (draw_library.hpp), so that the commands that draw
 # nothing load no GL library.
-if(TARGET felis_sanitizer_defaults)
-  link_libraries(felis_sanitizer_defaults)  # executables of a sanitizer build
-endif()
 
 # What the commands share (cli_support.hpp), in the executable and in the draw library.
 add_library(felis_cli STATIC cli_support.cpp)
@@ -21,6 +18,11 @@ if(NOT FELIS_BUILD_UI)
   list(REMOVE_ITEM FELIS_COMMAND_SOURCES ${FELIS_UI_COMMAND_SOURCES})
 endif()
 add_executable(felis main.cpp draw_library.cpp ${FELIS_COMMAND_SOURCES})
+if(TARGET felis_sanitizer_defaults)
+  # A sanitizer build's options and suppressions (tests/sanitizers/defaults.cpp) go into the
+  # executable alone: the draw library it loads runs under the executable's.
+  target_link_libraries(felis PRIVATE felis_sanitizer_defaults)
+endif()
 # felis_plot_spec: a study describes its figure without any UI library; the draw library draws it.
 target_link_libraries(felis PRIVATE felis_cli felis_session felis_png_text felis_plot_spec
                                     ${CMAKE_DL_LIBS})

@@ -6,6 +6,7 @@
 #include <memory>
 #include <sstream>
 #include <system_error>
+#include <utility>
 
 #include "commands/study/study.hpp"
 
@@ -131,32 +132,34 @@ struct CollectOptions {
 void run_collect(const CollectOptions& options, Context& context) {
   const std::filesystem::path dir = options.dir;
   const std::string where = (dir / "study.json").string();
-  const Json manifest = read_json_file(
-      dir / "study.json", "DIR should be the FILE.d folder that --emit-jobs FILE wrote");
+  Json manifest = read_json_file(dir / "study.json",
+                                 "DIR should be the FILE.d folder that --emit-jobs FILE wrote");
   if (!manifest.is_object() || !manifest.contains("study") || !manifest["study"].is_string() ||
       (manifest["study"] != "seeds" && manifest["study"] != "penalty" &&
        manifest["study"] != "duration")) {
     throw SessionError(where, "/study", "expected \"seeds\", \"penalty\" or \"duration\"");
   }
   const std::string study = manifest["study"].get<std::string>();
-  const Session base = load_session(dir / "base.json");
-  const std::vector<CollectedPoint> points = collect_points(dir, manifest);
-  if (points.empty()) throw SessionError(where, "/points", "no points");
-  const std::string out_dir = options.out_dir.empty() ? dir.string() : options.out_dir;
-  const std::string source = "collect " + dir.string();
+  CollectedStudy collected;
+  collected.where = where;
+  collected.base = load_session(dir / "base.json");
+  collected.points = collect_points(dir, manifest);
+  if (collected.points.empty()) throw SessionError(where, "/points", "no points");
+  collected.out_dir = options.out_dir.empty() ? dir.string() : options.out_dir;
+  collected.source = "collect " + dir.string();
+  collected.threads = options.threads;
   // Every file collect read: a study.json naming an output seeds.csv had it replaced by the CSV.
-  io::Inputs inputs = inputs_of({dir / "study.json", dir / "base.json"});
+  collected.inputs = inputs_of({dir / "study.json", dir / "base.json"});
   for (std::size_t i = 0; i < manifest["points"].size(); ++i) {
     const std::string path = format("/points/%zu", i);
     for (const char* key : {"output", "result"}) {
       const auto id =
           io::file_id(job_file(dir, manifest["points"][i][key], where, path + "/" + key));
-      if (id) inputs.push_back(*id);
+      if (id) collected.inputs.push_back(*id);
     }
   }
+  collected.manifest = std::move(manifest);
   check_figure_writer();
-  const CollectedStudy collected{where,   manifest, base,   points,
-                                 out_dir, source,   inputs, options.threads};
   if (study == "seeds") {
     collect_seeds(collected, context);
   } else if (study == "penalty") {
