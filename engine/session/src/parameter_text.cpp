@@ -88,8 +88,12 @@ std::string Parameter::json_pointer() const {
 }
 
 std::string Parameter::expectation() const {
-  const std::string range = std::string(low_open ? "(" : "[") + bound_text(low) + ", " +
-                            bound_text(high) + (high_open ? ")" : "]");
+  // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) of a chain of + here.
+  std::string range = low_open ? "(" : "[";
+  range += bound_text(low);
+  range += ", ";
+  range += bound_text(high);
+  range += high_open ? ")" : "]";
   std::string text;
   switch (type) {
     case ParameterType::kReal:
