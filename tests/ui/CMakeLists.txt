@@ -16,7 +16,10 @@ target_link_libraries(ui_window_test PRIVATE felis_ui GTest::gtest_main)
 target_compile_options(ui_window_test PRIVATE ${FELIS_WARNINGS})
 add_test(NAME ui_window_under_xvfb
   COMMAND sh -c "command -v xvfb-run >/dev/null 2>&1 || { echo 'SKIPPED: xvfb-run is missing (install the xvfb package) so the window path is not tested'; exit 77; }; exec xvfb-run -a -s '-screen 0 1280x800x24' \"$0\"" $<TARGET_FILE:ui_window_test>)
-set_tests_properties(ui_window_under_xvfb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+# Never beside the other xvfb-run test: two `xvfb-run -a` started together can both pick :99, and
+# the first to end takes down the server the other is drawing on ("Failed to open display :99").
+set_tests_properties(ui_window_under_xvfb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
+                                                     RESOURCE_LOCK xvfb)
 
 # The command end to end (bad input exits 2, identical bytes from two processes).
 if(TARGET felis)
