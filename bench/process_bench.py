@@ -24,7 +24,7 @@ ROOT = os.path.dirname(HERE)
 
 
 def run_once(command):
-    """Wall seconds from start to reaping, and peak RSS in MB, of one run; output discarded."""
+    """Wall seconds from start to reaping of one run; output discarded."""
     with tempfile.TemporaryFile() as errors:
         start = time.perf_counter()
         child = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
@@ -36,7 +36,20 @@ def run_once(command):
             errors.seek(0)
             message = errors.read().decode(errors="replace")
             sys.exit(f"process_bench: `{' '.join(command)}` exited with {code}:\n{message}")
-    return wall, usage.ru_maxrss / 1024.0
+    return wall
+
+
+def peak_rss(command):
+    """The peak RSS of one more run, as "5.3 MB": measured by GNU time, which starts the command
+    from its own small process. (The rusage of a child of this script would count the Python
+    image the child was forked from until its exec: 15 MB for felis --version.)"""
+    if not os.access("/usr/bin/time", os.X_OK):
+        return "n/a (no /usr/bin/time)"
+    with tempfile.NamedTemporaryFile(mode="r") as report:
+        subprocess.run(["/usr/bin/time", "-f", "%M", "-o", report.name] + command,
+                       stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                       stderr=subprocess.DEVNULL, check=True)
+        return f"{int(report.read().split()[-1]) / 1024.0:.1f} MB"
 
 
 def spread(values, unit_scale, unit):
@@ -75,14 +88,9 @@ def main():
     version = [felis, "--version"]
     for _ in range(args.warmup):
         run_once(version)
-    walls = []
-    peaks = []
-    for _ in range(args.version_runs):
-        wall, peak = run_once(version)
-        walls.append(wall)
-        peaks.append(peak)
+    walls = [run_once(version) for _ in range(args.version_runs)]
     print(f"felis --version, {args.version_runs} runs:")
-    print(f"  wall {spread(walls, 1e3, 'ms')}   peak RSS median {statistics.median(peaks):.1f} MB")
+    print(f"  wall {spread(walls, 1e3, 'ms')}   peak RSS {peak_rss(version)}")
 
     with tempfile.TemporaryDirectory(prefix="felis-bench-") as scratch:
         optimise = [felis, "optimize", session, "--iterations", "500", "-o",
@@ -100,16 +108,15 @@ def main():
             for command, result in zip(commands, results):
                 result.append(run_once(command))
         print(f"\nfelis optimize sessions/paper.json --iterations 500 -o TMP, {args.runs} runs:")
-        print(f"  wall {spread([w for w, _ in results[0]], 1e3, 'ms')}   "
-              f"peak RSS median {statistics.median([p for _, p in results[0]]):.1f} MB")
+        print(f"  wall {spread(results[0], 1e3, 'ms')}   peak RSS {peak_rss(optimise)}")
         print(f"  {result_line(optimise)} (seed 1)")
         if have_baseline:
             print(f"pagmo_baseline 1 (pagmo2 pso, scalar, same problem), {args.runs} runs, "
                   "interleaved:")
-            print(f"  wall {spread([w for w, _ in results[1]], 1e3, 'ms')}   "
-                  f"peak RSS median {statistics.median([p for _, p in results[1]]):.1f} MB")
+            print(f"  wall {spread(results[1], 1e3, 'ms')}   "
+                  f"peak RSS {peak_rss([baseline, '1'])}")
             print(f"  {result_line([baseline, '1'])}")
-            ratios = [b[0] / a[0] for a, b in zip(results[0], results[1])]
+            ratios = [b / a for a, b in zip(results[0], results[1])]
             print(f"speed-up, baseline / felis per pair: median {statistics.median(ratios):.2f}x   "
                   f"min {min(ratios):.2f}x   max {max(ratios):.2f}x")
 
