@@ -546,6 +546,17 @@ const std::vector<BadInput>& cases() {
        "felis: error: --set optimizer.method: the session is invalid with this value: "
        "/optimizer/method: \"pso+polish\" polishes with the gradients of the RK4 steps, but "
        "problem.integrator is dopri5: use rk4 or the method \"pso\""},
+      // The polish's settings are parameters (issue 14).
+      {"polish-setting-out-of-range",
+       good_file(),
+       {"optimize", "bad.json", "--set", "optimizer.polish.max_rounds=0", "-o", "out.json"},
+       "felis: error: --set optimizer.polish.max_rounds: expected an integer in [1, 100000], got "
+       "\"0\""},
+      {"polish-setting-typo",
+       good_file(),
+       {"optimize", "bad.json", "--set", "optimizer.polish.max_round=3", "-o", "out.json"},
+       "felis: error: --set optimizer.polish.max_round: unknown parameter (did you mean "
+       "\"optimizer.polish.max_rounds\"?)"},
       // [SECTION] round two: memory and time
       // dopri5 at rtol = atol = 1e-14 over T = 1000 s stored samples past 3.7 GB with 1e9 steps.
       {"dopri5-max-steps",
