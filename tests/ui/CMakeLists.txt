@@ -15,9 +15,11 @@ add_executable(ui_window_test window_test.cpp)
 target_link_libraries(ui_window_test PRIVATE felis_ui GTest::gtest_main)
 target_compile_options(ui_window_test PRIVATE ${FELIS_WARNINGS})
 add_test(NAME ui_window_under_xvfb
-  COMMAND sh -c "command -v xvfb-run >/dev/null 2>&1 || { echo 'SKIPPED: xvfb-run is missing (install the xvfb package) so the window path is not tested'; exit 77; }; exec xvfb-run -a -s '-screen 0 1280x800x24' \"$0\"" $<TARGET_FILE:ui_window_test>)
-# Never beside the other xvfb-run test: two `xvfb-run -a` started together can both pick :99, and
-# the first to end takes down the server the other is drawing on ("Failed to open display :99").
+  COMMAND sh -c "command -v xvfb-run >/dev/null 2>&1 || { echo 'SKIPPED: xvfb-run is missing (install the xvfb package) so the window path is not tested'; exit 77; }; exec xvfb-run -a -s '-screen 0 1280x800x24 -noreset' \"$0\"" $<TARGET_FILE:ui_window_test>)
+# -noreset: an X server resets when its last client leaves, and a test that opens the next window
+# while it resets fails to connect ("X11: Failed to open display :99", seen in the ASan suite right
+# after a test closed its window). Never beside the other xvfb-run test: two `xvfb-run -a` started
+# together can both pick :99, and the first to end takes down the server the other draws on.
 set_tests_properties(ui_window_under_xvfb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
                                                      RESOURCE_LOCK xvfb)
 

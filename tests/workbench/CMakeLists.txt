@@ -28,7 +28,7 @@ target_compile_definitions(workbench_window_test PRIVATE
   FELIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FELIS_SHOT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 add_test(NAME workbench_window_under_xvfb
-  COMMAND sh -c "command -v xvfb-run >/dev/null 2>&1 || { echo 'SKIPPED: xvfb-run is missing (install the xvfb package) so the window path is not tested'; exit 77; }; exec xvfb-run -a -s '-screen 0 1920x1080x24' \"$0\"" $<TARGET_FILE:workbench_window_test>)
-# RESOURCE_LOCK: see ui_window_under_xvfb (tests/ui/CMakeLists.txt).
+  COMMAND sh -c "command -v xvfb-run >/dev/null 2>&1 || { echo 'SKIPPED: xvfb-run is missing (install the xvfb package) so the window path is not tested'; exit 77; }; exec xvfb-run -a -s '-screen 0 1920x1080x24 -noreset' \"$0\"" $<TARGET_FILE:workbench_window_test>)
+# -noreset and RESOURCE_LOCK: see ui_window_under_xvfb (tests/ui/CMakeLists.txt).
 set_tests_properties(workbench_window_under_xvfb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
                                                             RESOURCE_LOCK xvfb)
