@@ -13,7 +13,8 @@ target_compile_options(felis_cli PRIVATE ${FELIS_WARNINGS})
 file(GLOB_RECURSE FELIS_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
 # Without FELIS_BUILD_UI the CLI builds without the drawing commands.
 set(FELIS_UI_COMMAND_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/commands/render.cpp
-                             ${CMAKE_CURRENT_SOURCE_DIR}/commands/gui.cpp)
+                             ${CMAKE_CURRENT_SOURCE_DIR}/commands/gui.cpp
+                             ${CMAKE_CURRENT_SOURCE_DIR}/commands/serve.cpp)
 if(NOT FELIS_BUILD_UI)
   list(REMOVE_ITEM FELIS_COMMAND_SOURCES ${FELIS_UI_COMMAND_SOURCES})
 endif()
@@ -33,8 +34,8 @@ if(FELIS_BUILD_UI)
   # A MODULE: loaded with dlopen only, never linked against. The static libraries inside it keep
   # their symbols to themselves (--exclude-libs), so it exports felis_draw_library alone and its
   # copies of the engine and the session code never mix with the executable's.
-  add_library(felis_draw MODULE draw/library.cpp draw/render.cpp draw/gui.cpp)
-  target_link_libraries(felis_draw PRIVATE felis_cli felis_ui felis_workbench)
+  add_library(felis_draw MODULE draw/library.cpp draw/render.cpp draw/gui.cpp draw/serve.cpp)
+  target_link_libraries(felis_draw PRIVATE felis_cli felis_ui felis_workbench felis_serve)
   target_compile_definitions(felis_draw PRIVATE FELIS_VERSION="${PROJECT_VERSION}")
   set_target_properties(felis_draw PROPERTIES CXX_VISIBILITY_PRESET hidden
                                               VISIBILITY_INLINES_HIDDEN ON)
@@ -48,7 +49,7 @@ if(FELIS_BUILD_UI)
   add_dependencies(felis felis_draw)  # building felis builds what it loads
   target_compile_definitions(felis PRIVATE FELIS_WITH_UI=1
                                            FELIS_DRAW_LIBRARY="$<TARGET_FILE_NAME:felis_draw>")
-  set_source_files_properties(commands/gui.cpp PROPERTIES
+  set_source_files_properties(commands/gui.cpp commands/serve.cpp PROPERTIES
     COMPILE_DEFINITIONS "FELIS_PRESETS_DIR=\"${PROJECT_SOURCE_DIR}/sessions\"")
 else()
   target_compile_definitions(felis PRIVATE FELIS_WITH_UI=0 FELIS_DRAW_LIBRARY="")

@@ -56,6 +56,7 @@ int main(int argc, char** argv) {
 #if FELIS_WITH_UI
   felis::app::add_render_command(app, context);
   felis::app::add_gui_command(app, context);
+  felis::app::add_serve_command(app, context);
 #endif
 
   try {

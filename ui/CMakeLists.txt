@@ -47,3 +47,4 @@ set_source_files_properties(src/imgui_opengl3.cpp PROPERTIES
   COMPILE_OPTIONS "${FELIS_IMGUI_OPENGL3_OPTIONS}")
 target_include_directories(felis_ui PRIVATE /usr/include/imgui/backends)
 add_subdirectory(workbench)
+add_subdirectory(serve)  # felis serve: the workbench in a browser

@@ -15,5 +15,6 @@ void add_parameters_command(CLI::App& app, Context& context);
 void add_study_command(CLI::App& app, Context& context);
 void add_render_command(CLI::App& app, Context& context);
 void add_gui_command(CLI::App& app, Context& context);
+void add_serve_command(CLI::App& app, Context& context);
 
 }  // namespace felis::app

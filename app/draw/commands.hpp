@@ -8,5 +8,6 @@ namespace felis::app::draw {
 
 void run_render(const RenderOptions& options, Context& context);
 void run_gui(const GuiOptions& options, const Context& context);
+void run_serve(const ServeOptions& options, const Context& context);
 
 }  // namespace felis::app::draw

@@ -51,6 +51,19 @@ struct GuiOptions {
   bool recent_given = false;  // --recent was on the command line (even as an empty path)
 };
 
+// `felis serve`'s options as given on the command line (commands/serve.cpp registers them).
+struct ServeOptions {
+  std::string session_path;
+  std::string bind = "127.0.0.1";
+  int port = 8765;
+  std::string root = ".";
+  double scale = 0.0;
+  std::string presets_dir;
+  int max_connections = 16;
+  double idle_timeout = 120.0;  // seconds
+  int jpeg_quality = 85;
+};
+
 // What the library does. Errors are thrown as from any command: SessionError for bad input (exit
 // 2), other exceptions for internal errors.
 class Api {
@@ -58,6 +71,7 @@ class Api {
   // `felis render` and `felis gui`, whole.
   virtual void render(const RenderOptions& options, Context& context) const = 0;
   virtual void gui(const GuiOptions& options, Context& context) const = 0;
+  virtual void serve(const ServeOptions& options, Context& context) const = 0;
   // A figure alone, as ui::write_plot_png writes it (felis/ui/snapshot.hpp).
   virtual void write_plot_png(const std::filesystem::path& path, const ui::PlotSpec& spec,
                               const io::Inputs& inputs, std::string_view session) const = 0;
@@ -68,7 +82,7 @@ class Api {
 };
 
 // Raised when a change to this header changes what the two sides exchange.
-inline constexpr std::uint32_t kInterfaceVersion = 1;
+inline constexpr std::uint32_t kInterfaceVersion = 2;
 
 // The sizes and alignments of the types the interface passes, folded into one number: a library
 // built against another Session, another set of options or another standard library is refused
@@ -77,9 +91,10 @@ constexpr std::uint64_t layout_fingerprint() {
   std::uint64_t hash = 1469598103934665603ull;  // FNV-1a over the sizes
   for (const std::size_t size :
        {sizeof(RenderOptions), alignof(RenderOptions), sizeof(GuiOptions), alignof(GuiOptions),
-        sizeof(Context), sizeof(Session), alignof(Session), sizeof(ui::PlotSpec),
-        sizeof(ui::PlotSeries), sizeof(ui::PlotTarget), sizeof(io::Inputs), sizeof(io::FileId),
-        sizeof(std::string), sizeof(std::filesystem::path), sizeof(SessionError)}) {
+        sizeof(ServeOptions), alignof(ServeOptions), sizeof(Context), sizeof(Session),
+        alignof(Session), sizeof(ui::PlotSpec), sizeof(ui::PlotSeries), sizeof(ui::PlotTarget),
+        sizeof(io::Inputs), sizeof(io::FileId), sizeof(std::string), sizeof(std::filesystem::path),
+        sizeof(SessionError)}) {
     hash = (hash ^ size) * 1099511628211ull;
   }
   return hash;

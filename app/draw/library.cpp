@@ -1,5 +1,5 @@
 // The draw library's one entry point: its version, for the executable to check, and the Api that
-// runs `felis render`, `felis gui` and writes a study's figure (draw_api.hpp).
+// runs `felis render`, `felis gui`, `felis serve` and writes a study's figure (draw_api.hpp).
 #include "draw/commands.hpp"
 #include "draw/draw_api.hpp"
 #include "felis/ui/snapshot.hpp"
@@ -15,6 +15,9 @@ class DrawApi final : public Api {
   }
   void gui(const GuiOptions& options, Context& context) const override {
     run_gui(options, context);
+  }
+  void serve(const ServeOptions& options, Context& context) const override {
+    run_serve(options, context);
   }
   void write_plot_png(const std::filesystem::path& path, const ui::PlotSpec& spec,
                       const io::Inputs& inputs, std::string_view session) const override {

@@ -56,6 +56,16 @@ Image RenderBackend::read_pixels() const {
 }
 
 namespace {
+void check_size(int width, int height);
+}  // namespace
+
+void RenderBackend::resize(int width, int height) {
+  (void)width;
+  (void)height;
+  throw std::logic_error("a window's size is chosen by its user, not by the program");
+}
+
+namespace {
 
 void check_size(int width, int height) {
   if (width < 16 || width > 8192 || height < 16 || height > 8192) {

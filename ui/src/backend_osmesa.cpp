@@ -47,6 +47,15 @@ class OsMesaBackend final : public RenderBackend {
   [[nodiscard]] void* native_window() const override { return nullptr; }
   [[nodiscard]] bool should_close() const override { return false; }
   void keep_open() override {}
+  void resize(int width, int height) override {
+    if (width < 16 || height < 16 || width > 8192 || height > 8192) {
+      throw std::invalid_argument("image size must be between 16 and 8192 pixels a side");
+    }
+    width_ = width;
+    height_ = height;
+    buffer_.assign(static_cast<std::size_t>(width) * height * 4, 0);
+    make_current();
+  }
   void begin_frame() override { make_current(); }
   void end_frame() override {
     const auto finish = reinterpret_cast<void (*)()>(OSMesaGetProcAddress("glFinish"));

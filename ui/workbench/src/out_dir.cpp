@@ -99,7 +99,8 @@ Resolution resolve(const fs::path& given, const fs::path& inside) {
 
 }  // namespace
 
-OutDir::OutDir(fs::path root) : root_(std::move(root)) {}
+OutDir::OutDir(fs::path root, std::string option)
+    : root_(std::move(root)), option_(std::move(option)) {}
 
 std::string OutDir::outside(const fs::path& path) const {
   if (!confined()) return {};
@@ -110,10 +111,10 @@ std::string OutDir::outside(const fs::path& path) const {
   }
   if (within(file.path, root.path, true)) return {};
   if (!file.link.empty()) {
-    return path.string() + " leaves --out " + root_.string() + ": " + file.link.string() +
+    return path.string() + " leaves " + option_ + " " + root_.string() + ": " + file.link.string() +
            " is a symlink to " + file.link_target.string();
   }
-  return path.string() + " is outside --out " + root_.string();
+  return path.string() + " is outside " + option_ + " " + root_.string();
 }
 
 fs::path OutDir::resolved(const fs::path& path) {

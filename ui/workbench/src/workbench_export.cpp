@@ -47,27 +47,15 @@ void Workbench::export_to(ExportKind kind, const std::filesystem::path& path, ui
   if (!document_.path().empty()) {
     if (const auto id = io::file_id(document_.path())) inputs.push_back(*id);
   }
-  const Session& session = document_.session();
   switch (kind) {
-    case ExportKind::kTrajectoryCsv: {
-      const FlipProblem problem = make_problem(session);
-      io::write_file(path, trajectory_csv(problem.simulate(decision_vector(session))), inputs);
+    case ExportKind::kTrajectoryCsv:
+      io::write_file(path, export_bytes(kind, view), inputs);
       break;
-    }
     case ExportKind::kDashboardPng:
-    case ExportKind::kViewPng: {
-      ui::SnapshotOptions options;
-      options.view = kind == ExportKind::kDashboardPng ? ui::View::kDashboard : view;
-      options.state = dashboard_;  // the time, camera, angle unit and plot ranges shown
-      options.state.torques = torque_plot_;
-      options.state.time = view_settings_.time;
-      options.state.camera = view_settings_.camera;
-      options.state.angle_unit = view_settings_.angle_unit;
-      io::check_output(path, inputs);
-      const ui::Image image = ui::render_snapshot(renderer_, *view_, options);
-      ui::write_png(path, image, inputs, dump_session(session_with_run()));
+    case ExportKind::kViewPng:
+      io::check_output(path, inputs);  // refused before the picture is rendered
+      io::write_file(path, export_bytes(kind, view), inputs);
       break;
-    }
     case ExportKind::kAnimation: {
       ui::AnimationOptions options;
       options.snapshot.view = ui::View::kDashboard;
@@ -80,6 +68,32 @@ void Workbench::export_to(ExportKind kind, const std::filesystem::path& path, ui
     }
   }
   if (out_.confined()) written_.push_back(path);
+}
+
+std::string Workbench::export_bytes(ExportKind kind, ui::View view) {
+  const Session& session = document_.session();
+  switch (kind) {
+    case ExportKind::kTrajectoryCsv: {
+      const FlipProblem problem = make_problem(session);
+      return trajectory_csv(problem.simulate(decision_vector(session)));
+    }
+    case ExportKind::kDashboardPng:
+    case ExportKind::kViewPng: {
+      ui::SnapshotOptions options;
+      options.view = kind == ExportKind::kDashboardPng ? ui::View::kDashboard : view;
+      options.state = dashboard_;  // the time, camera, angle unit and plot ranges shown
+      options.state.torques = torque_plot_;
+      options.state.time = view_settings_.time;
+      options.state.camera = view_settings_.camera;
+      options.state.angle_unit = view_settings_.angle_unit;
+      const ui::Image image = ui::render_snapshot(renderer_, *view_, options);
+      const std::vector<std::uint8_t> png = ui::encode_png(image, dump_session(session_with_run()));
+      return {png.begin(), png.end()};
+    }
+    case ExportKind::kAnimation:
+      break;
+  }
+  throw SessionError("", "", "an animation is written to a file, not sent as bytes");
 }
 
 void Workbench::run_pending_export() {
@@ -103,6 +117,9 @@ void Workbench::pin_reference() {
 }
 
 void Workbench::load_reference(const std::filesystem::path& path) {
+  if (reads_confined_) {
+    if (std::string why = out_.outside(path); !why.empty()) throw SessionError("", "", why);
+  }
   const Session session = load_session(path);
   const FlipProblem problem = make_problem(session);
   std::vector<double> history = session.result ? session.result->history : std::vector<double>{};

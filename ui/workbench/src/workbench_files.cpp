@@ -87,6 +87,11 @@ void Workbench::confine_writes(OutDir out) {
   view_dirty_ = true;
 }
 
+void Workbench::confine_files(OutDir root) {
+  confine_writes(std::move(root));
+  reads_confined_ = true;
+}
+
 std::vector<std::filesystem::path> Workbench::take_written() {
   return std::exchange(written_, {});
 }
@@ -102,6 +107,9 @@ bool Workbench::modified() const {
 
 void Workbench::open_path(const std::filesystem::path& path) {
   try {
+    if (reads_confined_) {
+      if (std::string why = out_.outside(path); !why.empty()) throw SessionError("", "", why);
+    }
     Session loaded = load_session(path);
     open(std::move(loaded), path);
     status_ = "opened " + path.string();

@@ -44,6 +44,10 @@ class RenderBackend {
   // Withdraws the close request (the application asks about unsaved changes first).
   virtual void keep_open() = 0;
 
+  // Gives the off-screen framebuffer a new size (from the next frame on); a window's size is its
+  // user's, so a window backend throws std::logic_error. Sizes as for create_backend.
+  virtual void resize(int width, int height);
+
   // Makes the context current, processes window events and binds the default framebuffer.
   virtual void begin_frame() = 0;
   // The frame drawn since begin_frame, read back before end_frame: flipped to top-down rows, alpha

@@ -10,7 +10,8 @@ namespace felis::workbench {
 class OutDir {
  public:
   OutDir() = default;  // no folder: writes go anywhere (the interactive workbench)
-  explicit OutDir(std::filesystem::path root);
+  // option: how messages name the folder ("--out" for scripts, "--root" for `felis serve`).
+  explicit OutDir(std::filesystem::path root, std::string option = "--out");
 
   [[nodiscard]] bool confined() const { return !root_.empty(); }
   [[nodiscard]] const std::filesystem::path& root() const { return root_; }
@@ -29,6 +30,7 @@ class OutDir {
 
  private:
   std::filesystem::path root_;
+  std::string option_;
 };
 
 }  // namespace felis::workbench

@@ -59,6 +59,9 @@ class Workbench {
   // (the one given on the command line, or opened later) has out/<its file name> as its file, so
   // Save writes there and Save as starts from there.
   void confine_writes(OutDir out);
+  // `felis serve --root`: writes confined as by confine_writes, and reads too: Open and Compare's
+  // "Load a session…" refuse a file that resolves outside the folder.
+  void confine_files(OutDir root);
   // While confined: the files written since the last call, oldest first.
   [[nodiscard]] std::vector<std::filesystem::path> take_written();
   // While confined: why the last save made through the widgets (buttons, keys, the Save as box)
@@ -124,6 +127,9 @@ class Workbench {
   // the script's --out while confined. Throws SessionError naming the path.
   void export_to(ExportKind kind, const std::filesystem::path& path,
                  ui::View view = ui::View::kDashboard);
+  // What export_to writes for the trajectory CSV or a PNG, as bytes (a download of `felis serve`).
+  // Throws SessionError for the animation, which is a file or a folder of frames.
+  [[nodiscard]] std::string export_bytes(ExportKind kind, ui::View view = ui::View::kDashboard);
 
   // Compare: a result drawn beside this one (ghost curves, a faded robot, the differences). Pin
   // takes the result shown now; a session file (JSON or a PNG carrying one) is simulated as it
@@ -271,8 +277,9 @@ class Workbench {
 
   WidgetRegistry widgets_;
   std::string edit_error_;
-  std::string status_;  // the last file operation's result
-  OutDir out_;          // confine_writes()
+  std::string status_;           // the last file operation's result
+  OutDir out_;                   // confine_writes()
+  bool reads_confined_ = false;  // confine_files()
   std::vector<std::filesystem::path> written_;
   std::string write_error_;
   std::uint64_t frames_ = 0;

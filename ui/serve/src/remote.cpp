@@ -1,0 +1,400 @@
+// The served workbench: input in, frames out.
+#include "felis/serve/remote.hpp"
+
+#include <algorithm>
+#include <bitset>
+#include <cctype>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <system_error>
+#include <utility>
+
+#include "felis/io/files.hpp"
+#include "felis/session/files.hpp"
+#include "felis/session/format.hpp"
+#include "felis/ui/renderer.hpp"
+#include "felis/workbench/view_settings.hpp"
+#include "felis/workbench/workbench.hpp"
+
+namespace felis::serve {
+
+namespace {
+
+constexpr std::size_t kMaxQueuedEvents = 4096;
+
+// An uploaded file's name as it is stored in --root: its last component, letters, digits and
+// ". _ -" only; "" when nothing is left or it is not a .json or .png.
+std::string upload_file_name(const std::string& name) {
+  std::string base = std::filesystem::path(name).filename().string();
+  std::string clean;
+  for (const char c : base) {
+    if (std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '.' || c == '_' || c == '-') {
+      clean.push_back(c);
+    }
+  }
+  while (!clean.empty() && clean.front() == '.') clean.erase(clean.begin());
+  auto ends_with = [&](const char* suffix) {
+    const std::string s = suffix;
+    if (clean.size() <= s.size()) return false;
+    std::string tail = clean.substr(clean.size() - s.size());
+    std::transform(tail.begin(), tail.end(), tail.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return tail == s;
+  };
+  if (!ends_with(".json") && !ends_with(".png")) return {};
+  return clean.substr(0, 128);
+}
+
+HttpReply text_reply(int status, std::string body) {
+  HttpReply reply;
+  reply.status = status;
+  reply.body = std::move(body) + "\n";
+  return reply;
+}
+
+}  // namespace
+
+RemoteWorkbench::RemoteWorkbench(workbench::Workbench& bench, ui::Renderer& renderer,
+                                 RemoteOptions options, std::ostream& log)
+    : bench_(bench),
+      renderer_(renderer),
+      options_(std::move(options)),
+      log_(log),
+      encoder_(options_.jpeg_quality) {}
+
+RemoteWorkbench::~RemoteWorkbench() = default;
+
+bool RemoteWorkbench::busy() const {
+  return !bench_.runner().idle() || bench_.view_settings().playing ||
+         bench_.dragged_knot().has_value();
+}
+
+bool RemoteWorkbench::frame_due() const {
+  return !events_.empty() || settle_ > 0 || resized_ || busy() ||
+         (last_.empty() && !clients_.empty());
+}
+
+bool RemoteWorkbench::step(std::chrono::milliseconds max_wait) {
+  server_->poll();
+  send_frames();
+  if (!frame_due()) {
+    server_->run_for(max_wait);
+    return !bench_.quit_confirmed();
+  }
+  // At most max_fps frames a second; nobody watching: two, enough to take up a run's progress.
+  const double fps = clients_.empty() ? 2.0 : options_.max_fps;
+  const auto interval = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(1.0 / fps));
+  const auto since = std::chrono::steady_clock::now() - last_frame_;
+  if (since < interval) {
+    server_->run_for(std::chrono::duration_cast<std::chrono::milliseconds>(interval - since) +
+                     std::chrono::milliseconds(1));
+    return !bench_.quit_confirmed();
+  }
+  take_events();
+  draw_frame();
+  send_frames();
+  send_state();
+  return !bench_.quit_confirmed();
+}
+
+void RemoteWorkbench::take_events() {
+  bool button_changed[3] = {false, false, false};
+  std::bitset<kMaxKeyCode + 1> key_changed;
+  const auto controller = controller_ ? clients_.find(*controller_) : clients_.end();
+  while (!events_.empty()) {
+    const InputEvent& e = events_.front();
+    switch (e.kind) {
+      case InputKind::kMove:
+        mouse_x_ = static_cast<float>(e.x);
+        mouse_y_ = static_cast<float>(e.y);
+        break;
+      case InputKind::kButton:
+        if (button_changed[e.button]) return;  // this press's release waits for the next frame
+        button_changed[e.button] = true;
+        buttons_[e.button] = e.down;
+        mouse_x_ = static_cast<float>(e.x);
+        mouse_y_ = static_cast<float>(e.y);
+        mods_ = e.mods;
+        break;
+      case InputKind::kWheel:
+        wheel_x_ += static_cast<float>(e.dx);
+        wheel_y_ += static_cast<float>(e.dy);
+        break;
+      case InputKind::kKey:
+        if (key_changed[static_cast<std::size_t>(e.key)]) return;
+        key_changed[static_cast<std::size_t>(e.key)] = true;
+        keys_[e.key] = e.down;
+        mods_ = e.mods;
+        break;
+      case InputKind::kText:
+        characters_ += e.text;
+        break;
+      case InputKind::kLeave:
+        mouse_x_ = mouse_y_ = -1e30f;
+        break;
+      case InputKind::kHello:
+      case InputKind::kSize:
+      case InputKind::kTake:
+        break;
+    }
+    if (controller != clients_.end()) controller->second.shown = e.seq;
+    events_.pop_front();
+  }
+}
+
+void RemoteWorkbench::draw_frame() {
+  const auto now = std::chrono::steady_clock::now();
+  const double elapsed = last_frame_ == std::chrono::steady_clock::time_point{}
+                             ? 1.0 / 60.0
+                             : std::chrono::duration<double>(now - last_frame_).count();
+  last_frame_ = now;
+  bench_.frame([&](ImGuiIO& io) {
+    // Real time: double clicks, key repeat and the animation's speed are a person's.
+    io.DeltaTime = static_cast<float>(std::clamp(elapsed, 1e-4, 0.5));
+    io.MousePos = ImVec2(mouse_x_, mouse_y_);
+    for (int b = 0; b < 3; ++b) io.MouseDown[b] = buttons_[b];
+    io.MouseWheel = wheel_y_;
+    io.MouseWheelH = wheel_x_;
+    for (int k = 0; k <= kMaxKeyCode; ++k) io.KeysDown[k] = keys_[k];
+    io.KeyCtrl = (mods_ & kModCtrl) != 0;
+    io.KeyShift = (mods_ & kModShift) != 0;
+    io.KeyAlt = (mods_ & kModAlt) != 0;
+    io.KeySuper = (mods_ & kModSuper) != 0;
+    if (!characters_.empty()) io.AddInputCharactersUTF8(characters_.c_str());
+  });
+  wheel_x_ = wheel_y_ = 0.0f;
+  characters_.clear();
+  ui::Image image = renderer_.read_pixels();
+  bench_.end_frame();
+  ++frame_number_;
+  ++stats_.frames_drawn;
+  Rect changed = resized_ ? Rect{0, 0, image.width, image.height} : changed_rect(last_, image);
+  resized_ = false;
+  if (!changed.empty()) {
+    for (auto& [id, client] : clients_) client.pending = client.pending.united(changed);
+    settle_ = 2;
+  } else if (settle_ > 0) {
+    --settle_;
+  }
+  last_ = std::move(image);
+  for (const auto& path : bench_.take_written())
+    log_ << "felis serve: wrote " << path.string() << '\n';
+  if (std::string error = bench_.take_write_error(); !error.empty()) {
+    log_ << "felis serve: a write was refused: " << error << '\n';
+  }
+}
+
+void RemoteWorkbench::send_frames() {
+  if (last_.empty() || server_ == nullptr) return;
+  std::optional<std::pair<Rect, std::string>> encoded;  // rectangles shared by several pages
+  for (auto& [id, client] : clients_) {
+    if (client.pending.empty() || !server_->idle(id)) continue;
+    Rect r = client.pending.united({});
+    r.x = std::clamp(r.x, 0, last_.width - 1);
+    r.y = std::clamp(r.y, 0, last_.height - 1);
+    r.w = std::min(r.w, last_.width - r.x);
+    r.h = std::min(r.h, last_.height - r.y);
+    if (!encoded || !(encoded->first == r)) encoded.emplace(r, encoder_.encode(last_, r));
+    FrameHeader header;
+    header.frame = static_cast<std::uint32_t>(frame_number_);
+    header.ack = static_cast<std::uint32_t>(client.shown);
+    header.width = static_cast<std::uint16_t>(last_.width);
+    header.height = static_cast<std::uint16_t>(last_.height);
+    header.x = static_cast<std::uint16_t>(r.x);
+    header.y = static_cast<std::uint16_t>(r.y);
+    header.w = static_cast<std::uint16_t>(r.w);
+    header.h = static_cast<std::uint16_t>(r.h);
+    auto bytes = std::make_shared<const std::string>(frame_message(header, encoded->second));
+    stats_.bytes_sent += bytes->size();
+    ++stats_.frames_sent;
+    server_->send_binary(id, std::move(bytes));
+    client.pending = {};
+  }
+}
+
+void RemoteWorkbench::send_state() {
+  if (server_ == nullptr) return;
+  const std::filesystem::path& file = bench_.path();
+  std::string shown_file;
+  if (!file.empty()) {
+    std::error_code ec;
+    const auto relative = std::filesystem::relative(file, options_.root, ec);
+    shown_file = ec ? file.filename().string() : relative.string();
+  }
+  for (auto& [id, client] : clients_) {
+    nlohmann::json state = {{"t", "state"},
+                            {"you", id},
+                            {"control", controller_ == id},
+                            {"controller", controller_ ? *controller_ : 0},
+                            {"clients", clients_.size()},
+                            {"file", shown_file},
+                            {"modified", bench_.modified()},
+                            {"running", !bench_.runner().idle()}};
+    std::string text = state.dump();
+    if (text == client_state_[id]) continue;
+    client_state_[id] = text;
+    server_->send_text(id, std::move(text));
+  }
+}
+
+void RemoteWorkbench::set_controller(std::optional<ClientId> client) {
+  if (controller_ == client) return;
+  controller_ = client;
+  events_.clear();
+  release_input();
+  if (client) {
+    log_ << "felis serve: client " << *client << " controls the workbench\n";
+    fit_to(clients_.at(*client));
+  }
+  send_state();
+}
+
+void RemoteWorkbench::release_input() {
+  // Whatever the last controller held is let go (ImGui sees the release in the next frame).
+  std::fill(std::begin(buttons_), std::end(buttons_), false);
+  std::fill(std::begin(keys_), std::end(keys_), false);
+  mods_ = 0;
+  mouse_x_ = mouse_y_ = -1e30f;
+  characters_.clear();
+  settle_ = 2;
+}
+
+void RemoteWorkbench::fit_to(const Client& client) {
+  if (client.width <= 0 || client.height <= 0) return;
+  // The workbench needs its minimum size; a smaller page scales the picture down.
+  const int w =
+      std::clamp(client.width, static_cast<int>(workbench::kMinWindowWidth), kMaxFrameSide);
+  const int h =
+      std::clamp(client.height, static_cast<int>(workbench::kMinWindowHeight), kMaxFrameSide);
+  ui::RenderBackend& backend = renderer_.backend();
+  if (backend.width() == w && backend.height() == h) return;
+  backend.resize(w, h);
+  resized_ = true;
+}
+
+void RemoteWorkbench::connected(ClientId client) {
+  Client& c = clients_[client];
+  c.pending = last_.empty() ? Rect{} : Rect{0, 0, last_.width, last_.height};
+  if (!controller_) {
+    set_controller(client);
+  } else {
+    send_state();
+  }
+}
+
+void RemoteWorkbench::disconnected(ClientId client) {
+  clients_.erase(client);
+  client_state_.erase(client);
+  if (controller_ == client) {
+    // The page that watched longest takes over; closing a tab stops nothing that runs.
+    set_controller(clients_.empty() ? std::nullopt : std::optional(clients_.begin()->first));
+  }
+  send_state();
+}
+
+void RemoteWorkbench::message(ClientId client, const std::string& text) {
+  ++stats_.messages;
+  const auto it = clients_.find(client);
+  if (it == clients_.end()) return;
+  Client& c = it->second;
+  InputEvent event;
+  try {
+    event = parse_message(text);
+    c.order.check(event);
+  } catch (const ProtocolError& e) {
+    ++stats_.protocol_errors;
+    server_->close(client, e.what());
+    return;
+  }
+  switch (event.kind) {
+    case InputKind::kHello:
+    case InputKind::kSize:
+      c.width = event.width;
+      c.height = event.height;
+      c.shown = event.seq;
+      if (controller_ == client) fit_to(c);
+      return;
+    case InputKind::kTake:
+      c.shown = event.seq;
+      set_controller(client);
+      return;
+    default:
+      break;
+  }
+  if (controller_ != client) {
+    c.shown = event.seq;  // a watching page's input moves nothing
+    return;
+  }
+  if (events_.size() >= kMaxQueuedEvents) {
+    ++stats_.protocol_errors;
+    server_->close(client, "over " + std::to_string(kMaxQueuedEvents) + " input events waiting");
+    return;
+  }
+  events_.push_back(std::move(event));
+}
+
+HttpReply RemoteWorkbench::download(const std::string& name) {
+  const std::filesystem::path& file = bench_.path();
+  const std::string stem = file.empty() ? std::string("session") : file.stem().string();
+  HttpReply reply;
+  try {
+    if (name == "session.json") {
+      reply.content_type = "application/json";
+      reply.body = dump_session(bench_.session_with_run());
+      reply.filename = stem + ".json";
+    } else if (name == "trajectory.csv") {
+      reply.content_type = "text/csv; charset=utf-8";
+      reply.body = bench_.export_bytes(workbench::ExportKind::kTrajectoryCsv);
+      reply.filename = stem + "-trajectory.csv";
+    } else if (name == "dashboard.png") {
+      reply.content_type = "image/png";
+      reply.body = bench_.export_bytes(workbench::ExportKind::kDashboardPng);
+      reply.filename = stem + ".png";
+      resized_ = true;  // the snapshot drew into the frame: the next frame is sent whole
+    } else {
+      return text_reply(404, "no download named " + name.substr(0, 64) +
+                                 " (session.json, trajectory.csv, dashboard.png)");
+    }
+  } catch (const SessionError& e) {
+    return text_reply(500, std::string("could not make ") + name + ": " + e.what());
+  }
+  log_ << "felis serve: sent " << reply.filename << " (" << reply.body.size() << " bytes)\n";
+  return reply;
+}
+
+HttpReply RemoteWorkbench::upload(const std::string& name, std::string body) {
+  const std::string file_name = upload_file_name(name);
+  if (file_name.empty()) {
+    return text_reply(400, "an upload needs ?name=FILE.json (or a .png Felis wrote), got \"" +
+                               name.substr(0, 64) + "\"");
+  }
+  try {
+    parse_session(session_text(body, file_name), file_name);
+  } catch (const SessionError& e) {
+    return text_reply(400, e.what());
+  }
+  // Kept in --root under its name, or NAME-2, NAME-3 … beside a file of that name: an upload
+  // never replaces a file.
+  const std::filesystem::path base = std::filesystem::path(file_name);
+  std::filesystem::path path = options_.root / base;
+  std::error_code ec;
+  for (int k = 2; std::filesystem::exists(std::filesystem::symlink_status(path, ec)); ++k) {
+    if (k > 999) return text_reply(409, "too many files named like " + file_name + " in --root");
+    path = options_.root /
+           (base.stem().string() + "-" + std::to_string(k) + base.extension().string());
+  }
+  try {
+    io::write_file(path, body);
+  } catch (const SessionError& e) {
+    return text_reply(500, e.what());
+  }
+  log_ << "felis serve: wrote the upload " << path.string() << '\n';
+  bench_.open_from_prompt(path);
+  settle_ = 2;
+  return text_reply(200, "uploaded as " + path.filename().string() +
+                             "; the workbench opens it (asking first if the session shown has "
+                             "unsaved changes)");
+}
+
+}  // namespace felis::serve
