@@ -9,6 +9,7 @@ felis_test(workbench_tests
   window_test.cpp
   layout_test.cpp
   view_test.cpp
+  root_test.cpp
 )
 target_link_libraries(workbench_tests PRIVATE felis_workbench)
 target_compile_definitions(workbench_tests PRIVATE

@@ -5,6 +5,7 @@
 
 #include <utility>  // before Asio: Boost 1.74's awaitable.hpp uses std::exchange without it
 
+#include <array>
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
@@ -12,6 +13,7 @@
 #include <cerrno>
 #include <cstring>
 #include <deque>
+#include <limits>
 #include <map>
 #include <optional>
 #include <ostream>
@@ -345,6 +347,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void start() {
     header_.emplace();
     header_->header_limit(static_cast<std::uint32_t>(impl_.options.max_header_bytes));
+    // The body's size is judged after the header (413 for an upload over the cap, with a reason).
+    header_->body_limit(std::numeric_limits<std::uint64_t>::max());
     stream_.expires_after(impl_.options.request_timeout);
     http::async_read_header(
         stream_, buffer_, *header_,
@@ -485,10 +489,22 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     response->prepare_payload();
     stream_.expires_after(impl_.options.request_timeout);
     http::async_write(stream_, *response,
-                      [self = shared_from_this(), response](beast::error_code, std::size_t) {
+                      [self = shared_from_this(), response](beast::error_code ec, std::size_t) {
                         beast::error_code ignored;
                         self->stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+                        if (!ec) self->linger();
                       });
+  }
+
+  // What the client still sends (a refused upload's body) is read and dropped for a few seconds,
+  // so that closing the socket does not reset the connection before the client read the answer.
+  void linger() {
+    stream_.expires_after(std::chrono::seconds(5));
+    stream_.async_read_some(asio::buffer(drain_),
+                            [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+                              self->drained_ += n;
+                              if (!ec && self->drained_ < (std::size_t{64} << 20)) self->linger();
+                            });
   }
 
   std::string peer_;
@@ -500,6 +516,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   std::optional<http::request_parser<http::string_body>> body_;
   std::string host_;
   std::string upload_name_;
+  std::array<char, 16384> drain_{};
+  std::size_t drained_ = 0;
 };
 
 }  // namespace

@@ -1,0 +1,261 @@
+// `felis serve` against a client that is not its page: the token, Host and Origin rules, bad
+// messages of every kind closing only the connection that sent them, uploads validated and kept
+// inside --root, downloads that are the session, and memory that stays flat over many
+// connections. The real page in a real browser is browser_test.cpp.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <random>
+#include <thread>
+
+#include "client.hpp"
+#include "felis/serve/protocol.hpp"
+#include "felis/session/files.hpp"
+#include "felis/session/format.hpp"
+#include "serve_process.hpp"
+
+namespace felis::serve::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path fresh_root(const std::string& name) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("felis-serve-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "root");
+  return dir / "root";
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string origin(const ServeProcess& server) {
+  return "http://127.0.0.1:" + std::to_string(server.port());
+}
+
+// A page's first steps: connect, hello, and the first frame.
+bool first_frame(WsClient& client, const ServeProcess& server) {
+  if (!client.connect(server.port(), "/ws?token=" + server.token(), origin(server))) return false;
+  client.send_text(R"({"t":"hello","seq":1,"w":1280,"h":800})");
+  const auto frame = client.read_until(true, std::chrono::seconds(30));
+  return frame && read_frame_header(frame->data).width == 1280;
+}
+
+TEST(Serve, NoOneWithoutTheTokenTheHostOrTheOrigin) {
+  const fs::path root = fresh_root("security");
+  ServeProcess server(root, {});
+  const unsigned short port = server.port();
+  const std::string good = "/?token=" + server.token();
+  EXPECT_EQ(server.token().size(), 32u);  // 128 bits as hex
+
+  Reply page = request(port, http::verb::get, good);
+  EXPECT_EQ(page.status, 200);
+  EXPECT_NE(page.body.find("app.js?token=" + server.token()), std::string::npos);
+  EXPECT_NE(page.headers["Content-Security-Policy"].find("default-src 'none'"), std::string::npos);
+  EXPECT_EQ(page.headers["X-Frame-Options"], "DENY");
+
+  EXPECT_EQ(request(port, http::verb::get, "/").status, 403);
+  EXPECT_EQ(request(port, http::verb::get, "/").body, "no token\n");
+  std::string wrong = server.token();
+  wrong[31] = wrong[31] == '0' ? '1' : '0';
+  EXPECT_EQ(request(port, http::verb::get, "/?token=" + wrong).body, "a wrong token\n");
+  EXPECT_EQ(request(port, http::verb::get, "/?token=" + server.token() + "0").status, 403);
+  EXPECT_EQ(request(port, http::verb::get, "/app.js").status, 403);
+  EXPECT_EQ(request(port, http::verb::get, "/download/session.json").status, 403);
+  EXPECT_EQ(request(port, http::verb::post, "/upload?name=a.json", {}, "{}").status, 403);
+  // DNS rebinding: a name that resolves here is not this server.
+  const Reply rebound =
+      request(port, http::verb::get, good, {{"Host", "evil.example:" + std::to_string(port)}});
+  EXPECT_EQ(rebound.status, 403);
+  EXPECT_NE(rebound.body.find("Host"), std::string::npos);
+  EXPECT_EQ(request(port, http::verb::get, good, {{"Host", "127.0.0.1:1"}}).status, 403);
+  EXPECT_EQ(
+      request(port, http::verb::get, good, {{"Host", "localhost:" + std::to_string(port)}}).status,
+      200);
+  const Reply foreign = request(port, http::verb::get, good, {{"Origin", "http://evil.example"}});
+  EXPECT_EQ(foreign.status, 403);
+  EXPECT_NE(foreign.body.find("Origin"), std::string::npos);
+  EXPECT_EQ(request(port, http::verb::get, "/nothing?token=" + server.token()).status, 404);
+
+  // No socket without the token or from another origin.
+  WsClient no_token;
+  EXPECT_FALSE(no_token.connect(port, "/ws", origin(server)));
+  WsClient other_origin;
+  EXPECT_FALSE(other_origin.connect(port, "/ws?token=" + server.token(), "http://evil.example"));
+  EXPECT_NE(server.log().find("refused GET /ws from"), std::string::npos) << server.log();
+  WsClient page_client;
+  EXPECT_TRUE(first_frame(page_client, server)) << server.log();
+  EXPECT_TRUE(server.alive());
+}
+
+TEST(Serve, BadMessagesCloseOnlyTheirConnection) {
+  const fs::path root = fresh_root("fuzz");
+  ServeProcess server(root, {});
+  WsClient watcher;
+  ASSERT_TRUE(first_frame(watcher, server)) << server.log();
+
+  const std::string hello = R"({"t":"hello","seq":1,"w":1280,"h":800})";
+  std::mt19937 random(20261221);
+  const std::vector<std::vector<std::string>> attacks = {
+      {"not json at all"},
+      {hello, std::string(5000, '{')},           // over the cap
+      {hello, R"({"t":"move","seq":2,"x":1,)"},  // truncated
+      {R"({"t":"move","seq":1,"x":1,"y":1})"},   // before hello
+      {hello, R"({"t":"move","seq":5,"x":1,"y":1})", R"({"t":"move","seq":3,"x":1,"y":1})"},
+      {hello, hello},  // a second hello
+      {hello, R"({"t":"key","seq":2,"k":99999,"d":1,"m":0})"},
+      {hello, R"({"t":"jump","seq":2})"},
+  };
+  int closed = 0;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(4);
+  for (int round = 0; std::chrono::steady_clock::now() < until || round < 20; ++round) {
+    WsClient attacker;
+    ASSERT_TRUE(attacker.connect(server.port(), "/ws?token=" + server.token(), origin(server)))
+        << attacker.why();
+    if (round % 10 == 9) {
+      std::string noise(1 + random() % 3000, '\0');
+      for (char& c : noise) c = static_cast<char>(random());
+      attacker.send_binary(noise);  // binary, random
+    } else {
+      for (const std::string& m : attacks[static_cast<std::size_t>(round) % attacks.size()]) {
+        attacker.send_text(m);
+      }
+    }
+    // The server closes this connection with a policy error and its reason.
+    while (attacker.read(std::chrono::seconds(20))) {
+    }
+    if (attacker.closed() && attacker.close_code() == 1008) ++closed;
+  }
+  EXPECT_GE(closed, 20);
+  // The watcher is still served, and a new page is too.
+  EXPECT_TRUE(server.alive());
+  WsClient next;
+  EXPECT_TRUE(first_frame(next, server)) << server.log();
+  const std::string log = server.log();
+  EXPECT_NE(log.find("a message over 4096 bytes"), std::string::npos) << log;
+  EXPECT_NE(log.find("out of order"), std::string::npos) << log;
+  EXPECT_NE(log.find("a message before hello"), std::string::npos) << log;
+  EXPECT_NE(log.find("a binary message"), std::string::npos) << log;
+}
+
+TEST(Serve, FiftyConnectionsLeaveTheMemoryFlat) {
+  const fs::path root = fresh_root("cycles");
+  ServeProcess server(root, {});
+  auto cycle = [&] {
+    WsClient client;
+    ASSERT_TRUE(first_frame(client, server)) << server.log();
+    client.close();
+  };
+  for (int i = 0; i < 10; ++i) cycle();  // the first frames allocate what the later reuse
+  const long before = server.rss_kb();
+  for (int i = 0; i < 50; ++i) cycle();
+  const long after = server.rss_kb();
+  std::cout << "felis serve RSS: " << before << " kB after 10 connections, " << after
+            << " kB after 60\n";
+  EXPECT_LT(after - before, 8192) << "RSS grew from " << before << " to " << after << " kB";
+  EXPECT_TRUE(server.alive());
+}
+
+TEST(Serve, UploadsAreValidatedAndStayInTheRoot) {
+  const fs::path root = fresh_root("upload");
+  ServeProcess server(root, {});
+  const std::string paper = read_text(FELIS_SOURCE_DIR "/sessions/paper.json");
+  const std::string up = "/upload?token=" + server.token() + "&name=";
+  Reply ok = request(server.port(), http::verb::post, up + "..%2F..%2Fescape.json", {}, paper);
+  EXPECT_EQ(ok.status, 200) << ok.body;
+  EXPECT_TRUE(fs::exists(root / "escape.json"));
+  EXPECT_FALSE(fs::exists(root.parent_path() / "escape.json"));
+  EXPECT_FALSE(fs::exists(root.parent_path().parent_path() / "escape.json"));
+  // The same name again is kept beside, never over the first.
+  EXPECT_EQ(request(server.port(), http::verb::post, up + "escape.json", {}, paper).status, 200);
+  EXPECT_TRUE(fs::exists(root / "escape-2.json"));
+
+  const Reply bad = request(server.port(), http::verb::post, up + "bad.json", {},
+                            R"({"version": 1, "problem": {"x0": [0, 0, 0, "x"]}})");
+  EXPECT_EQ(bad.status, 400);
+  EXPECT_FALSE(fs::exists(root / "bad.json"));
+  EXPECT_EQ(request(server.port(), http::verb::post, up + "notes.txt", {}, paper).status, 400);
+  const Reply big = request(server.port(), http::verb::post, up + "big.json", {},
+                            std::string((std::size_t{16} << 20) + 1, ' '));
+  EXPECT_EQ(big.status, 413);
+  EXPECT_FALSE(fs::exists(root / "big.json"));
+  EXPECT_TRUE(server.alive());
+}
+
+TEST(Serve, DownloadsAreTheSessionShown) {
+  const fs::path root = fresh_root("download");
+  fs::copy_file(FELIS_SOURCE_DIR "/sessions/paper-replay.json", root / "replay.json");
+  ServeProcess server(root, {"replay.json"});
+  Reply json =
+      request(server.port(), http::verb::get, "/download/session.json?token=" + server.token());
+  ASSERT_EQ(json.status, 200);
+  EXPECT_EQ(json.headers["Content-Disposition"], "attachment; filename=\"replay.json\"");
+  const Session shown = parse_session(json.body, "download");
+  const Session given = load_session(root / "replay.json");
+  EXPECT_EQ(shown.controls.coefficients, given.controls.coefficients);
+  EXPECT_EQ(shown.problem.penalty, given.problem.penalty);
+  const Reply csv =
+      request(server.port(), http::verb::get, "/download/trajectory.csv?token=" + server.token());
+  EXPECT_EQ(csv.status, 200);
+  EXPECT_EQ(csv.body.rfind("t,", 0), 0u) << csv.body.substr(0, 80);
+  const Reply png =
+      request(server.port(), http::verb::get, "/download/dashboard.png?token=" + server.token());
+  EXPECT_EQ(png.status, 200);
+  EXPECT_EQ(png.body.substr(0, 8), "\x89PNG\r\n\x1a\n");
+  EXPECT_EQ(session_text(png.body, "png"), dump_session(parse_session(json.body, "d")));
+  EXPECT_EQ(request(server.port(), http::verb::get,
+                    "/download/..%2F..%2Fetc%2Fpasswd?token=" + server.token())
+                .status,
+            404);
+}
+
+TEST(Serve, ConnectionsAreCapped) {
+  const fs::path root = fresh_root("cap");
+  ServeProcess server(root, {"--max-connections", "3"});
+  std::vector<std::unique_ptr<WsClient>> pages;
+  for (int i = 0; i < 3; ++i) {
+    pages.push_back(std::make_unique<WsClient>());
+    ASSERT_TRUE(first_frame(*pages.back(), server)) << server.log();
+  }
+  WsClient fourth;
+  EXPECT_FALSE(fourth.connect(server.port(), "/ws?token=" + server.token(), origin(server)));
+  pages.pop_back();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  WsClient again;
+  EXPECT_TRUE(first_frame(again, server)) << server.log();
+  EXPECT_NE(server.log().find("are open (the cap)"), std::string::npos);
+}
+
+TEST(Serve, StoppingKeepsUnsavedWorkAndTellsTheNonLoopbackRisk) {
+  const fs::path root = fresh_root("stop");
+  {
+    ServeProcess server(root, {"--bind", "0.0.0.0"});
+    EXPECT_NE(server.log().find("reachable from the network"), std::string::npos);
+    WsClient page;
+    ASSERT_TRUE(first_frame(page, server));
+    // A click on Step 1 (the Run tab's second row) makes a run: unsaved work.
+    page.send_text(R"({"t":"move","seq":2,"x":57,"y":109})");
+    page.send_text(R"({"t":"button","seq":3,"x":57,"y":109,"b":0,"d":1,"m":0})");
+    page.send_text(R"({"t":"button","seq":4,"x":57,"y":109,"b":0,"d":0,"m":0})");
+    page.read_until(true, std::chrono::seconds(10));
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+    EXPECT_EQ(server.stop(), 0);
+    EXPECT_NE(server.log().find("unsaved changes: kept in"), std::string::npos) << server.log();
+  }
+  int kept = 0;
+  for (const auto& entry : fs::directory_iterator(root)) {
+    if (entry.path().filename().string().rfind("session.unsaved-", 0) == 0) {
+      ++kept;
+      EXPECT_EQ(load_session(entry.path()).result.has_value(), true);
+    }
+  }
+  EXPECT_EQ(kept, 1);
+}
+
+}  // namespace
+}  // namespace felis::serve::testing
