@@ -11,3 +11,25 @@ target_compile_definitions(serve_tests PRIVATE
   FELIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FELIS_BINARY="$<TARGET_FILE:felis>")
 add_dependencies(serve_tests felis)
+
+# The page in a real headless Chromium (the chromium package), one Chromium at a time.
+find_program(FELIS_CHROMIUM NAMES chromium chromium-browser google-chrome
+             DOC "Chromium for the browser tests (Debian package chromium)")
+if(NOT FELIS_CHROMIUM)
+  message(STATUS "Chromium not found (install the chromium package): serve_browser_tests are skipped")
+  return()
+endif()
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)  # stb_image reads the screenshots
+add_executable(serve_browser_tests browser_test.cpp)
+target_link_libraries(serve_browser_tests PRIVATE felis_browser felis_serve felis_workbench
+                                                  PkgConfig::STB GTest::gtest_main)
+target_compile_options(serve_browser_tests PRIVATE ${FELIS_WARNINGS})
+target_include_directories(serve_browser_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(serve_browser_tests PRIVATE
+  FELIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  FELIS_BINARY="$<TARGET_FILE:felis>"
+  FELIS_SHOT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+add_dependencies(serve_browser_tests felis)
+gtest_discover_tests(serve_browser_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES RESOURCE_LOCK chromium TIMEOUT 300
+                                ENVIRONMENT "FELIS_CHROMIUM=${FELIS_CHROMIUM}")

@@ -152,6 +152,8 @@ void RemoteWorkbench::draw_frame() {
   bench_.frame([&](ImGuiIO& io) {
     // Real time: double clicks, key repeat and the animation's speed are a person's.
     io.DeltaTime = static_cast<float>(std::clamp(elapsed, 1e-4, 0.5));
+    // A blinking text cursor would need frames while nothing happens.
+    io.ConfigInputTextCursorBlink = false;
     io.MousePos = ImVec2(mouse_x_, mouse_y_);
     for (int b = 0; b < 3; ++b) io.MouseDown[b] = buttons_[b];
     io.MouseWheel = wheel_y_;

@@ -261,6 +261,9 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
         why = "a message over " + std::to_string(impl_.options.max_message_bytes) + " bytes";
       } else if (ec == websocket::error::closed) {
         why = "closed by the page";
+      } else if (ec == asio::error::eof || ec == asio::error::connection_reset ||
+                 ec == asio::error::not_connected) {
+        why = "the page went away";
       } else if (ec == beast::error::timeout) {
         why = "silent for " + std::to_string(impl_.options.idle_timeout.count()) + " s";
       } else {
