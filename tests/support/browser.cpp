@@ -100,17 +100,11 @@ std::string exit_description(int status) {
   return "stopped (wait status " + std::to_string(status) + ")";
 }
 
-// Waits up to `seconds` for the child; its wait status, or nullopt if it is still running.
-std::optional<int> wait_child(pid_t pid, double seconds) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (true) {
-    int status = 0;
-    const pid_t done = waitpid(pid, &status, WNOHANG);
-    if (done == pid) return status;
-    if (done < 0 && errno != EINTR) return std::nullopt;  // not our child any more
-    if (std::chrono::steady_clock::now() >= deadline) return std::nullopt;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+// 0.3, 30: a duration as a person writes it.
+std::string seconds_text(double seconds) {
+  std::ostringstream out;
+  out << seconds;
+  return out.str();
 }
 
 // The text of one console argument (a RemoteObject).
@@ -121,8 +115,26 @@ std::string remote_object_text(const nlohmann::json& object) {
   }
   if (object.contains("unserializableValue"))
     return object["unserializableValue"].get<std::string>();
-  if (object.contains("description")) return object["description"].get<std::string>();
-  return object.value("type", std::string("?"));
+  std::string text = object.value("description", object.value("type", std::string("?")));
+  if (object.contains("preview") && object["preview"].contains("properties")) {
+    // An object logged by console.*: its first properties, as the DevTools console shows them.
+    const auto& preview = object["preview"];
+    const bool array = preview.value("subtype", std::string()) == "array";
+    text += array ? " [" : " {";
+    bool first = true;
+    for (const auto& property : preview["properties"]) {
+      if (!first) text += ", ";
+      first = false;
+      if (!array) {
+        text += property.value("name", std::string("?"));
+        text += ": ";
+      }
+      text += property.value("value", property.value("type", std::string("?")));
+    }
+    if (preview.value("overflow", false)) text += ", ...";
+    text += array ? "]" : "}";
+  }
+  return text;
 }
 
 std::string exception_text(const nlohmann::json& details) {
@@ -272,14 +284,10 @@ void Browser::shutdown() noexcept {
       options_.timeout_seconds = saved;
     } catch (...) {
     }
-    if (!wait_child(pid_, 5)) {
+    if (!reap(5)) {
       kill(-pid_, SIGKILL);
-      kill(pid_, SIGKILL);
-      wait_child(pid_, 10);
+      reap(10);
     }
-    // Helpers Chromium left in its group (none normally) go with it.
-    kill(-pid_, SIGKILL);
-    pid_ = -1;
   }
   for (int* fd : {&to_chromium_, &from_chromium_}) {
     if (*fd >= 0) close(*fd);
@@ -297,6 +305,8 @@ std::string Browser::stderr_tail() const {
   std::deque<std::string> lines;
   std::string line;
   while (std::getline(file, line)) {
+    // Without a D-Bus (a container, CI) Chromium logs dozens of these; they would hide the rest.
+    if (line.find(":ERROR:dbus/") != std::string::npos) continue;
     lines.push_back(line);
     if (lines.size() > 15) lines.pop_front();
   }
@@ -309,24 +319,48 @@ std::string Browser::stderr_tail() const {
   return out;
 }
 
-void Browser::chromium_died(const std::string& what) {
-  std::string status = "closed its pipe";
-  if (pid_ > 0) {
-    if (const auto wait_status = wait_child(pid_, 5)) {
-      status = exit_description(*wait_status);
-      kill(-pid_, SIGKILL);  // what is left of its group
+std::optional<int> Browser::reap(double seconds) {
+  if (pid_ <= 0) return std::nullopt;
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(seconds));
+  while (true) {
+    siginfo_t info{};
+    const int result = waitid(P_PID, static_cast<id_t>(pid_), &info, WEXITED | WNOHANG | WNOWAIT);
+    if (result == 0 && info.si_pid == pid_) break;
+    if (result < 0 && errno != EINTR) {  // not our child any more
       pid_ = -1;
-    } else {
-      status = "closed its pipe but is still running";
+      return std::nullopt;
     }
+    if (Clock::now() >= deadline) return std::nullopt;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  throw std::runtime_error("Chromium " + status + " while waiting for " + what + stderr_tail());
+  // The unreaped leader still holds the group's id, so this reaches only what Chromium started.
+  kill(-pid_, SIGKILL);
+  int status = 0;
+  while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+  }
+  pid_ = -1;
+  return status;
+}
+
+void Browser::chromium_ended(const std::string& how, const std::string& what) {
+  ended_ = how;
+  throw std::runtime_error("Chromium " + how + " while waiting for " + what + stderr_tail());
+}
+
+void Browser::chromium_died(const std::string& what) {
+  const auto status = reap(5);
+  chromium_ended(status ? exit_description(*status) : "closed its pipe but is still running", what);
 }
 
 // [SECTION] Transport: NUL-terminated JSON on the pipes
 
 void Browser::send(const nlohmann::json& message) {
-  if (to_chromium_ < 0) throw std::runtime_error("Chromium is not running");
+  const std::string method = message.value("method", std::string("?"));
+  if (!ended_.empty())
+    throw std::runtime_error("Chromium is not running (it " + ended_ + " earlier): cannot send " +
+                             method);
+  if (to_chromium_ < 0) throw std::runtime_error("Chromium is not running: cannot send " + method);
   std::string bytes = message.dump();
   bytes.push_back('\0');
   // A write to a pipe whose reader died raises SIGPIPE: blocked here (and a pending one taken)
@@ -352,7 +386,6 @@ void Browser::send(const nlohmann::json& message) {
     sigtimedwait(&pipe_signal, nullptr, &no_wait);
   }
   pthread_sigmask(SIG_SETMASK, &previous, nullptr);
-  const std::string method = message.value("method", std::string("?"));
   if (error == EPIPE) chromium_died("the command " + method + " to be written");
   if (error != 0)
     throw std::runtime_error("cannot write " + method + " to Chromium: " + std::strerror(error));
@@ -376,7 +409,7 @@ nlohmann::json Browser::read_message(Clock::time_point deadline, const std::stri
       throw std::runtime_error("Chromium sent a message over 64 MiB while waiting for " + what);
     const auto now = Clock::now();
     if (now >= deadline)
-      throw std::runtime_error("timed out after " + std::to_string(options_.timeout_seconds) +
+      throw std::runtime_error("timed out after " + seconds_text(options_.timeout_seconds) +
                                " s waiting for " + what);
     // Slices of at most 200 ms, so that an exit whose pipe stays open (a helper holding fd 4)
     // is noticed too.
@@ -386,13 +419,7 @@ nlohmann::json Browser::read_message(Clock::time_point deadline, const std::stri
     if (ready < 0 && errno != EINTR)
       throw std::runtime_error(std::string("poll on Chromium's pipe: ") + std::strerror(errno));
     if (ready <= 0) {
-      int status = 0;
-      if (pid_ > 0 && waitpid(pid_, &status, WNOHANG) == pid_) {
-        const std::string how = exit_description(status);
-        kill(-pid_, SIGKILL);
-        pid_ = -1;
-        throw std::runtime_error("Chromium " + how + " while waiting for " + what + stderr_tail());
-      }
+      if (const auto status = reap(0)) chromium_ended(exit_description(*status), what);
       continue;
     }
     char chunk[1 << 16];
@@ -525,7 +552,7 @@ void Browser::wait_for(const std::string& js_condition, double timeout_seconds) 
       last_exception = error.what();
     }
     if (Clock::now() >= deadline) {
-      std::string text = "timed out after " + std::to_string(timeout_seconds) + " s waiting for " +
+      std::string text = "timed out after " + seconds_text(timeout_seconds) + " s waiting for " +
                          shortened(js_condition) + " to be true";
       if (!last_exception.empty()) {
         text += "; it threw: ";

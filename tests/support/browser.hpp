@@ -88,7 +88,12 @@ class Browser {
   // The next message, reading the pipe until the deadline; throws naming `what` on a timeout.
   nlohmann::json read_message(Clock::time_point deadline, const std::string& what);
   void record_event(nlohmann::json event);
+  // Chromium closed its pipe: throws how it ended (it is reaped if it exits within 5 s).
   [[noreturn]] void chromium_died(const std::string& what);
+  [[noreturn]] void chromium_ended(const std::string& how, const std::string& what);
+  // Waits up to `seconds` for Chromium to exit; then kills the rest of its process group and
+  // reaps it. Its wait status, or nullopt while it runs.
+  std::optional<int> reap(double seconds);
   void dispatch_mouse(const std::string& type, double x, double y, int button, int click_count);
   std::string stderr_tail() const;
 
@@ -96,6 +101,7 @@ class Browser {
   pid_t pid_ = -1;
   int to_chromium_ = -1;    // our end of Chromium's fd 3
   int from_chromium_ = -1;  // our end of Chromium's fd 4
+  std::string ended_;       // how Chromium ended ("was killed by signal 9"), once it has
   std::string profile_dir_;
   std::string stderr_path_;
   std::string buffer_;  // bytes read but not yet split at a NUL

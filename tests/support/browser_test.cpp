@@ -227,10 +227,18 @@ TEST(Browser, EvaluateReturnsValuesAwaitsPromisesAndWaits) {
   EXPECT_TRUE(browser.evaluate("undefined").is_null());
   browser.evaluate("setTimeout(() => { window.later = true; }, 100)");
   EXPECT_NO_THROW(browser.wait_for("window.later === true", 20));
+  browser.evaluate("console.warn('knots', {a: 1, b: 'x'}, [1, 2])");
+  browser.evaluate("setTimeout(() => { throw new Error('late failure'); }, 0)");
+  browser.evaluate("new Promise(r => setTimeout(r, 100))");
   const auto messages = browser.console_messages();
-  EXPECT_NE(std::find(messages.begin(), messages.end(), "console.log: page ready 42"),
-            messages.end())
-      << "console messages seen: " << nlohmann::json(messages).dump();
+  const auto seen = [&](const std::string& start) {
+    return std::any_of(messages.begin(), messages.end(),
+                       [&](const std::string& m) { return m.rfind(start, 0) == 0; });
+  };
+  const std::string all = nlohmann::json(messages).dump();
+  EXPECT_TRUE(seen("console.log: page ready 42")) << all;
+  EXPECT_TRUE(seen("console.warning: knots Object {a: 1, b: x} Array(2) [1, 2]")) << all;
+  EXPECT_TRUE(seen("uncaught: Error: late failure")) << all;
 }
 
 TEST(Browser, FailuresThrowWithWhatHappened) {
@@ -280,6 +288,15 @@ TEST(Browser, ChromiumKilledThrowsNamingHowItEnded) {
     const std::string text = error.what();
     EXPECT_NE(text.find("killed by signal 9"), std::string::npos) << text;
     EXPECT_NE(text.find("Runtime.evaluate"), std::string::npos) << text;
+  }
+  // Later calls say so at once, without waiting out a timeout.
+  try {
+    browser.screenshot_png();
+    FAIL() << "a screenshot of a killed Chromium returned";
+  } catch (const std::runtime_error& error) {
+    const std::string text = error.what();
+    EXPECT_NE(text.find("not running (it was killed by signal 9 earlier)"), std::string::npos)
+        << text;
   }
 }
 
