@@ -36,3 +36,9 @@ if(Pagmo_FOUND)
 else()
   message(STATUS "pagmo2 not found: bench/pagmo_baseline is not built (install libpagmo-dev)")
 endif()
+
+# The headless-Chromium driver of the browser tests (built with the tests).
+if(TARGET felis_browser)
+  felis_benchmark(browser_bench browser_bench.cpp)
+  target_link_libraries(browser_bench PRIVATE felis_browser)
+endif()

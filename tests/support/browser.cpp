@@ -65,8 +65,10 @@ namespace {
 
 constexpr std::size_t kMaxMessageBytes = std::size_t{64} << 20;  // screenshots are a few MB
 
+// A program: a regular file we may execute (a directory passes access(X_OK) too).
 bool is_executable(const std::string& path) {
-  return access(path.c_str(), X_OK) == 0;
+  struct stat info {};
+  return stat(path.c_str(), &info) == 0 && S_ISREG(info.st_mode) && access(path.c_str(), X_OK) == 0;
 }
 
 std::optional<std::string> on_path(const std::string& name) {
@@ -160,10 +162,15 @@ std::optional<std::string> Browser::find_chromium() {
 
 Browser::Browser(BrowserOptions options) : options_(options) {
   const auto chromium = find_chromium();
-  if (!chromium)
+  if (!chromium) {
+    const char* chosen = std::getenv("FELIS_CHROMIUM");
+    if (chosen != nullptr && *chosen != '\0')
+      throw std::runtime_error(std::string("FELIS_CHROMIUM=") + chosen +
+                               " is not an executable (nor one on PATH)");
     throw std::runtime_error(
         "no Chromium found: set FELIS_CHROMIUM or install chromium (PATH has none of chromium, "
         "chromium-browser, google-chrome)");
+  }
   try {
     start(*chromium);
     // The browser's first page is not ours to drive: a page of our own, attached flat (every
@@ -230,6 +237,7 @@ void Browser::start(const std::string& chromium) {
       "--force-color-profile=srgb",
       "about:blank",
   };
+  const std::string exec_failed = "felis: cannot execute " + chromium + "\n";
   std::vector<char*> argv;
   for (auto& arg : args) argv.push_back(arg.data());
   argv.push_back(nullptr);
@@ -263,6 +271,8 @@ void Browser::start(const std::string& chromium) {
         dup2(read_end, 3) < 0 || dup2(write_end, 4) < 0)
       _exit(127);
     execv(argv[0], argv.data());
+    // Into the stderr log, where the parent's error message will quote it.
+    if (write(2, exec_failed.data(), exec_failed.size()) < 0) _exit(127);
     _exit(127);
   }
   pid_ = pid;

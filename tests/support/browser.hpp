@@ -1,7 +1,7 @@
 // A headless Chromium for tests, driven over the DevTools protocol on --remote-debugging-pipe
 // (NUL-terminated JSON on fds 3 and 4, puppeteer's pipe transport) so that no node/npm is needed.
 // Every call blocks; every wait has a timeout and throws std::runtime_error naming what it waited
-// for, with the last lines of Chromium's stderr when Chromium died.
+// for, with the last lines of Chromium's stderr when Chromium died. One thread at a time.
 #pragma once
 
 #include <sys/types.h>
@@ -70,7 +70,7 @@ class Browser {
   // console.* calls, uncaught exceptions and log entries seen so far, one line each, for failure
   // messages.
   std::vector<std::string> console_messages() const { return console_; }
-  // Chromium's process id (the leader of its process group).
+  // Chromium's process id (the leader of its process group); -1 once it has ended.
   pid_t pid() const { return pid_; }
 
  private:

@@ -10,7 +10,9 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -122,6 +124,57 @@ TEST(Base64, DecodesPaddedUnpaddedAndAllSixtyFourDigits) {
 TEST(Browser, FindsChromium) {
   const auto chromium = Browser::find_chromium();
   ASSERT_TRUE(chromium.has_value()) << "ctest sets FELIS_CHROMIUM to the configured Chromium";
+}
+
+// FELIS_CHROMIUM set to something else for one scope.
+class ChosenChromium {
+ public:
+  explicit ChosenChromium(const char* path) {
+    if (const char* old = std::getenv("FELIS_CHROMIUM")) saved_ = old;
+    setenv("FELIS_CHROMIUM", path, 1);
+  }
+  ~ChosenChromium() {
+    if (saved_)
+      setenv("FELIS_CHROMIUM", saved_->c_str(), 1);
+    else
+      unsetenv("FELIS_CHROMIUM");
+  }
+
+ private:
+  std::optional<std::string> saved_;
+};
+
+std::string start_error() {
+  try {
+    Browser browser({.timeout_seconds = 10});
+  } catch (const std::runtime_error& error) {
+    return error.what();
+  }
+  return "(started)";
+}
+
+TEST(Browser, AChromiumThatIsMissingOrFailsIsNamed) {
+  {
+    const ChosenChromium chosen("/nonexistent/chromium");
+    EXPECT_FALSE(Browser::find_chromium().has_value());
+    const auto text = start_error();
+    EXPECT_NE(text.find("FELIS_CHROMIUM=/nonexistent/chromium is not an executable"),
+              std::string::npos)
+        << text;
+  }
+  {
+    const ChosenChromium chosen("/tmp");  // a directory is not a program
+    EXPECT_FALSE(Browser::find_chromium().has_value());
+  }
+  {
+    const ChosenChromium chosen("false");  // on PATH, exits 1 at once
+    ASSERT_TRUE(Browser::find_chromium().has_value());
+    const auto text = start_error();
+    // Its end is seen writing the first command or waiting for the reply, whichever comes first.
+    EXPECT_NE(text.find("Chromium exited with status 1 while waiting for "), std::string::npos)
+        << text;
+    EXPECT_NE(text.find("Target.setDiscoverTargets"), std::string::npos) << text;
+  }
 }
 
 TEST(Browser, ClickTypeKeysAndWheelArriveAsTheyWereSent) {
