@@ -74,16 +74,13 @@ class BrowserTest : public ::testing::Test {
   }
   void open(Browser& browser, const ServeProcess& server) {
     browser.navigate(server.url());
-    browser.wait_for(
-        "window.felisStats && felisStats.frames > 0 && felisStats.state !== null", 60);
+    browser.wait_for("window.felisStats && felisStats.frames > 0 && felisStats.state !== null", 60);
     top_ = browser.evaluate("document.getElementById('screen').getBoundingClientRect().top")
                .get<double>();
     width_ = browser.evaluate("document.getElementById('screen').width").get<int>();
     height_ = browser.evaluate("document.getElementById('screen').height").get<int>();
   }
-  void click(Browser& browser, ImVec2 at) {
-    browser.click(at.x, at.y + top_);
-  }
+  void click(Browser& browser, ImVec2 at) { browser.click(at.x, at.y + top_); }
   void drag(Browser& browser, ImVec2 from, float to_y) {
     browser.mouse_move(from.x, from.y + top_);
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -94,7 +91,11 @@ class BrowserTest : public ::testing::Test {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     browser.mouse_up(from.x, to_y + top_);
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    settle(browser);
+  }
+  // Until a frame shows the last input the page sent (the release of a drag ended the drag).
+  static void settle(Browser& browser) {
+    browser.wait_for("felisStats.acked >= felisStats.sent", 30);
   }
   // The session the served workbench shows now (its download).
   static Session shown(const ServeProcess& server) {
@@ -104,7 +105,8 @@ class BrowserTest : public ::testing::Test {
     return parse_session(reply.body, "download");
   }
   // Polls the shown session until done(it) (at most 30 s).
-  static Session wait_shown(const ServeProcess& server, const std::function<bool(const Session&)>& done) {
+  static Session wait_shown(const ServeProcess& server,
+                            const std::function<bool(const Session&)>& done) {
     const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
     Session s = shown(server);
     while (!done(s) && std::chrono::steady_clock::now() < until) {
@@ -134,7 +136,8 @@ TEST_F(BrowserTest, OptimiseDragUndoSaveReachTheFile) {
   // Not blank: the workbench's picture has many colours across the canvas.
   const auto png = browser.screenshot_png();
   int w = 0, h = 0, n = 0;
-  unsigned char* pixels = stbi_load_from_memory(png.data(), static_cast<int>(png.size()), &w, &h, &n, 3);
+  unsigned char* pixels =
+      stbi_load_from_memory(png.data(), static_cast<int>(png.size()), &w, &h, &n, 3);
   ASSERT_NE(pixels, nullptr);
   std::set<int> colours;
   for (int y = static_cast<int>(top_) + 4; y < h; y += 7) {
@@ -150,9 +153,8 @@ TEST_F(BrowserTest, OptimiseDragUndoSaveReachTheFile) {
   const Session given = load_session(root / "work.json");
   mirror.show(given, root / "work.json");
   click(browser, mirror.centre("Optimise"));
-  const Session optimised = wait_shown(server, [](const Session& s) {
-    return s.result && s.result->history.size() >= 500;
-  });
+  const Session optimised = wait_shown(
+      server, [](const Session& s) { return s.result && s.result->history.size() >= 500; });
   ASSERT_TRUE(optimised.result.has_value()) << server.log();
   ASSERT_NE(optimised.controls.coefficients, given.controls.coefficients);
   browser.wait_for("felisStats.state && !felisStats.state.running", 60);
@@ -161,25 +163,23 @@ TEST_F(BrowserTest, OptimiseDragUndoSaveReachTheFile) {
   mirror.show(optimised, root / "work.json");
   const double a0 = optimised.controls.coefficients[0][2];
   drag(browser, mirror.centre("knot:1:2"), mirror.torque_y(a0 + 2.0));
-  const Session first = wait_shown(server, [&](const Session& s) {
-    return s.controls.coefficients[0][2] != a0;
-  });
+  const Session first =
+      wait_shown(server, [&](const Session& s) { return s.controls.coefficients[0][2] != a0; });
   const double a1 = first.controls.coefficients[0][2];
   EXPECT_NEAR(a1, a0 + 2.0, 0.5) << server.log();
   const double b0 = optimised.controls.coefficients[1][3];
   mirror.show(first, root / "work.json");
   drag(browser, mirror.centre("knot:2:3"), mirror.torque_y(b0 - 2.0));
-  const Session second = wait_shown(server, [&](const Session& s) {
-    return s.controls.coefficients[1][3] != b0;
-  });
+  const Session second =
+      wait_shown(server, [&](const Session& s) { return s.controls.coefficients[1][3] != b0; });
   EXPECT_NEAR(second.controls.coefficients[1][3], b0 - 2.0, 0.5);
   EXPECT_EQ(second.controls.coefficients[0][2], a1);
 
   // Ctrl+Z takes the second drag back; Ctrl+S saves.
   browser.key("z", "KeyZ", 90, 2);
-  const Session undone = wait_shown(server, [&](const Session& s) {
-    return s.controls.coefficients[1][3] == b0;
-  });
+  settle(browser);
+  const Session undone =
+      wait_shown(server, [&](const Session& s) { return s.controls.coefficients[1][3] == b0; });
   EXPECT_EQ(undone.controls.coefficients[1][3], b0);
   EXPECT_EQ(undone.controls.coefficients[0][2], a1);
   browser.key("s", "KeyS", 83, 2);
@@ -193,7 +193,9 @@ TEST_F(BrowserTest, OptimiseDragUndoSaveReachTheFile) {
   EXPECT_EQ(saved.result->history, optimised.result->history);
   EXPECT_EQ(saved.problem.penalty, given.problem.penalty);
   save_screenshot(browser, "serve-browser.png");
-  EXPECT_NE(server.log().find("wrote work.json"), std::string::npos) << server.log();
+  if (HasFailure()) std::cout << "felis serve's log:\n" << server.log();
+  EXPECT_NE(server.log().find("wrote " + (root / "work.json").string()), std::string::npos)
+      << server.log();
 }
 
 TEST_F(BrowserTest, OneTabControlsAndAClosedTabStopsNothing) {

@@ -16,6 +16,7 @@
   // What the tests and the benchmark read.
   const stats = {
     frames: 0, bytes: 0, messages: 0, latencies: [], state: null, closed: null,
+    sent: 0, acked: 0,  // the last input sent, the last a drawn frame shows
     firstFrameAt: 0, lastFrameAt: 0, frameTimes: [],
   };
   window.felisStats = stats;
@@ -51,6 +52,7 @@
   function send(message, measured) {
     if (!socket || socket.readyState !== WebSocket.OPEN) return;
     message.seq = ++seq;
+    stats.sent = seq;
     if (measured) sentAt.set(message.seq, performance.now());
     socket.send(JSON.stringify(message));
   }
@@ -117,6 +119,7 @@
       stats.frames += 1;
       stats.bytes += buffer.byteLength;
       stats.lastFrameAt = now;
+      stats.acked = Math.max(stats.acked, header.ack);
       if (!stats.firstFrameAt) stats.firstFrameAt = now;
       stats.frameTimes.push(now);
       if (stats.frameTimes.length > 600) stats.frameTimes.shift();
@@ -136,6 +139,7 @@
     role.textContent = 'connecting…';
     role.className = 'role';
     seq = 0;
+    stats.sent = stats.acked = 0;
     sentAt.clear();
     socket = new WebSocket(`ws://${location.host}/ws?token=${encodeURIComponent(token)}`);
     socket.binaryType = 'arraybuffer';
@@ -149,6 +153,8 @@
       if (typeof event.data === 'string') {
         const state = JSON.parse(event.data);
         if (state.t === 'state') onState(state);
+        // Input that changed nothing on screen has been taken in all the same.
+        if (state.t === 'ack') stats.acked = Math.max(stats.acked, state.seq);
       } else {
         onFrame(event.data);
       }

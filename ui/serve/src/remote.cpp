@@ -78,6 +78,7 @@ bool RemoteWorkbench::step(std::chrono::milliseconds max_wait) {
   server_->poll();
   send_frames();
   if (!frame_due()) {
+    send_acks();
     server_->run_for(max_wait);
     return !bench_.quit_confirmed();
   }
@@ -212,6 +213,15 @@ void RemoteWorkbench::send_frames() {
     ++stats_.frames_sent;
     server_->send_binary(id, std::move(bytes));
     client.pending = {};
+    client.told = client.shown;
+  }
+}
+
+void RemoteWorkbench::send_acks() {
+  for (auto& [id, client] : clients_) {
+    if (client.shown <= client.told || !client.pending.empty() || !server_->idle(id)) continue;
+    client.told = client.shown;
+    server_->send_text(id, nlohmann::json{{"t", "ack"}, {"seq", client.shown}}.dump());
   }
 }
 

@@ -103,7 +103,10 @@ void ControlsPanel::draw_plot(Workbench& wb, ImVec2 size) {
         const double v = c.coefficients[static_cast<std::size_t>(j)][static_cast<std::size_t>(k)];
         const ImVec2 centre(s.area_min.x + static_cast<float>((t - s.x_min) / xr) * w,
                             *wb.torque_plot_y(v));
-        if (centre.y < s.area_min.y - 4 || centre.y > s.area_max.y + 4) continue;
+        // A knot off the plot is not drawn, unless it is the one being dragged: its button must
+        // stay submitted, or its release would never end the drag.
+        const bool held = wb.dragged_knot() == std::make_pair(j, k);
+        if (!held && (centre.y < s.area_min.y - 4 || centre.y > s.area_max.y + 4)) continue;
         const float r = wb.px(7);
         ImGui::SetCursorScreenPos(ImVec2(centre.x - r, centre.y - r));
         ImGui::PushID(j * 100000 + k);

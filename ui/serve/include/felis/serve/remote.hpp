@@ -70,6 +70,7 @@ class RemoteWorkbench : public ServerHost {
   struct Client {
     SequenceCheck order;
     std::uint64_t shown = 0;  // the last of its input the workbench has taken in
+    std::uint64_t told = 0;   // the last `shown` it was sent (in a frame or an ack)
     Rect pending;             // what changed since its last frame
     int width = 0;            // its view
     int height = 0;
@@ -79,6 +80,9 @@ class RemoteWorkbench : public ServerHost {
   void draw_frame();
   void send_frames();
   void send_state();
+  // Input that changed nothing on screen is acknowledged once the workbench has settled, so a
+  // page can tell that all it sent has been taken in.
+  void send_acks();
   void set_controller(std::optional<ClientId> client);
   void release_input();
   void fit_to(const Client& client);
