@@ -42,3 +42,14 @@ if(TARGET felis_browser)
   felis_benchmark(browser_bench browser_bench.cpp)
   target_link_libraries(browser_bench PRIVATE felis_browser)
 endif()
+
+# felis serve in a headless Chromium: frames per second, latency, bytes, idle CPU.
+if(TARGET felis_browser AND TARGET felis_serve)
+  add_executable(serve_bench serve_bench.cpp)
+  target_link_libraries(serve_bench PRIVATE felis_browser felis_workbench)
+  target_include_directories(serve_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/serve)
+  target_compile_options(serve_bench PRIVATE ${FELIS_WARNINGS})
+  target_compile_definitions(serve_bench PRIVATE FELIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                 FELIS_BINARY="$<TARGET_FILE:felis>")
+  add_dependencies(serve_bench felis)
+endif()

@@ -174,9 +174,12 @@ void run_serve(const ServeOptions& options, const Context& context) {
     err << "felis serve: stopping (" << strsignal(signal) << ")\n";
   }
   const serve::RemoteStats& stats = remote.stats();
-  err << "felis serve: " << stats.frames_drawn << " frames drawn, " << stats.frames_sent
-      << " sent (" << stats.bytes_sent << " bytes), " << stats.messages << " messages, "
-      << stats.protocol_errors << " refused\n";
+  const double per_frame =
+      stats.frames_drawn > 0 ? 1e3 / static_cast<double>(stats.frames_drawn) : 0.0;
+  err << "felis serve: " << stats.frames_drawn << " frames drawn ("
+      << stats.draw_seconds * per_frame << " ms each, " << stats.encode_seconds * per_frame
+      << " ms to compare and encode), " << stats.frames_sent << " sent (" << stats.bytes_sent
+      << " bytes), " << stats.messages << " messages, " << stats.protocol_errors << " refused\n";
   if (!bench.runner().idle()) {
     bench.send(workbench::RunCommandKind::kStop);
     bench.runner().wait_idle(10.0);

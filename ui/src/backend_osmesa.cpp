@@ -1,6 +1,7 @@
 // The off-screen backend: an OSMesa OpenGL 3.3 core context rendering into memory (no X server).
 #include <GL/osmesa.h>
 
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -57,6 +58,25 @@ class OsMesaBackend final : public RenderBackend {
     make_current();
   }
   void begin_frame() override { make_current(); }
+  // The frame is in buffer_ already (OSMesa draws into it, rows bottom-up as glReadPixels gives
+  // them): one flipped copy with alpha forced, without glReadPixels' copy (a third of a served
+  // frame at 1280×800).
+  [[nodiscard]] Image read_pixels() const override {
+    const auto finish = reinterpret_cast<void (*)()>(OSMesaGetProcAddress("glFinish"));
+    finish();
+    Image image;
+    image.width = width_;
+    image.height = height_;
+    image.rgba.resize(buffer_.size());
+    const std::size_t row = static_cast<std::size_t>(width_) * 4;
+    for (int y = 0; y < height_; ++y) {
+      const unsigned char* from = buffer_.data() + row * static_cast<std::size_t>(height_ - 1 - y);
+      unsigned char* to = image.rgba.data() + row * static_cast<std::size_t>(y);
+      std::memcpy(to, from, row);
+      for (std::size_t i = 3; i < row; i += 4) to[i] = 255;
+    }
+    return image;
+  }
   void end_frame() override {
     const auto finish = reinterpret_cast<void (*)()>(OSMesaGetProcAddress("glFinish"));
     finish();

@@ -86,8 +86,9 @@ bool RemoteWorkbench::step(std::chrono::milliseconds max_wait) {
   const double fps = clients_.empty() ? 2.0 : options_.max_fps;
   const auto interval = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(1.0 / fps));
+  // Input is drawn at once (the frame rate is then the drawing's own); the rest is paced.
   const auto since = std::chrono::steady_clock::now() - last_frame_;
-  if (since < interval) {
+  if (since < interval && events_.empty()) {
     server_->run_for(std::chrono::duration_cast<std::chrono::milliseconds>(interval - since) +
                      std::chrono::milliseconds(1));
     return !bench_.quit_confirmed();
@@ -170,6 +171,8 @@ void RemoteWorkbench::draw_frame() {
   characters_.clear();
   ui::Image image = renderer_.read_pixels();
   bench_.end_frame();
+  const auto drawn = std::chrono::steady_clock::now();
+  stats_.draw_seconds += std::chrono::duration<double>(drawn - now).count();
   ++frame_number_;
   ++stats_.frames_drawn;
   Rect changed = resized_ ? Rect{0, 0, image.width, image.height} : changed_rect(last_, image);
@@ -181,6 +184,8 @@ void RemoteWorkbench::draw_frame() {
     --settle_;
   }
   last_ = std::move(image);
+  stats_.encode_seconds +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - drawn).count();
   for (const auto& path : bench_.take_written())
     log_ << "felis serve: wrote " << path.string() << '\n';
   if (std::string error = bench_.take_write_error(); !error.empty()) {
@@ -190,6 +195,7 @@ void RemoteWorkbench::draw_frame() {
 
 void RemoteWorkbench::send_frames() {
   if (last_.empty() || server_ == nullptr) return;
+  const auto start = std::chrono::steady_clock::now();
   std::optional<std::pair<Rect, std::string>> encoded;  // rectangles shared by several pages
   for (auto& [id, client] : clients_) {
     if (client.pending.empty() || !server_->idle(id)) continue;
@@ -215,6 +221,8 @@ void RemoteWorkbench::send_frames() {
     client.pending = {};
     client.told = client.shown;
   }
+  stats_.encode_seconds +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 void RemoteWorkbench::send_acks() {

@@ -52,7 +52,7 @@ class RenderBackend {
   virtual void begin_frame() = 0;
   // The frame drawn since begin_frame, read back before end_frame: flipped to top-down rows, alpha
   // forced to 255.
-  [[nodiscard]] Image read_pixels() const;
+  [[nodiscard]] virtual Image read_pixels() const;
   // Finishes the frame: swaps the window's buffers, or waits for the off-screen frame to complete.
   virtual void end_frame() = 0;
 };

@@ -42,6 +42,8 @@ struct RemoteStats {
   std::uint64_t bytes_sent = 0;
   std::uint64_t messages = 0;
   std::uint64_t protocol_errors = 0;
+  double draw_seconds = 0.0;    // drawing frames and reading their pixels back
+  double encode_seconds = 0.0;  // comparing them and encoding what changed
 };
 
 class RemoteWorkbench : public ServerHost {
