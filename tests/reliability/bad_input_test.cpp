@@ -790,6 +790,18 @@ const std::vector<BadInput>& cases() {
        {"gui", "bad.png", "--headless", "--script", "s.json", "--out", "out"},
        "felis: error: bad.png: this PNG carries no Felis session (felis render, the workbench's "
        "snapshots and study plots write one, in an iTXt chunk \"felis-session\")"},
+      {"serve-bind-name",
+       [](const fs::path&) {},
+       {"serve", "--bind", "example.com"},
+       "felis: error: --bind: \"example.com\" is not an IP address (e.g. 127.0.0.1 or ::1)"},
+      {"serve-root-missing",
+       [](const fs::path&) {},
+       {"serve", "--root", "nowhere"},
+       "felis: error: --root: nowhere: No such file or directory"},
+      {"serve-root-file",
+       [](const fs::path& folder) { write_bytes(folder / "notes.txt", "x"); },
+       {"serve", "--root", "notes.txt"},
+       "felis: error: --root: notes.txt is not a folder"},
 #endif
   };
   return table;
