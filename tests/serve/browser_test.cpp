@@ -27,14 +27,6 @@ namespace fs = std::filesystem;
 using felis::testing::Browser;
 using felis::testing::BrowserOptions;
 
-fs::path fresh_root(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("felis-browser-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir / "root");
-  return dir / "root";
-}
-
 // The workbench drawn here, to find where a widget of the served one is.
 class Mirror {
  public:
@@ -196,6 +188,35 @@ TEST_F(BrowserTest, OptimiseDragUndoSaveReachTheFile) {
   if (HasFailure()) std::cout << "felis serve's log:\n" << server.log();
   EXPECT_NE(server.log().find("wrote " + (root / "work.json").string()), std::string::npos)
       << server.log();
+}
+
+// The person's clipboard and the workbench's: a paste in the page types into the field that has
+// focus; Ctrl+C in a field reaches the page (which puts it on the clipboard).
+TEST_F(BrowserTest, PasteAndCopyGoThroughTheClipboard) {
+  const fs::path root = fresh_root("clipboard");
+  fs::copy_file(fs::path(FELIS_SOURCE_DIR) / "sessions" / "paper.json", root / "work.json");
+  ServeProcess server(root, {"work.json"});
+  Browser browser(BrowserOptions{1280, 830, 60});
+  open(browser, server);
+  Mirror mirror(width_, height_);
+  mirror.show(load_session(root / "work.json"), root / "work.json");
+  const ImVec2 field = mirror.centre("param:optimizer.iterations");
+  click(browser, field);  // the field selects its text
+  settle(browser);
+  browser.evaluate(
+      "(() => { const data = new DataTransfer(); data.setData('text/plain', '250');"
+      " document.getElementById('screen').dispatchEvent("
+      " new ClipboardEvent('paste', { clipboardData: data, bubbles: true })); })()");
+  settle(browser);
+  browser.key("Enter", "Enter", 13);
+  const Session pasted =
+      wait_shown(server, [](const Session& s) { return s.optimizer.iterations == 250; });
+  EXPECT_EQ(pasted.optimizer.iterations, 250) << server.log();
+
+  click(browser, field);
+  settle(browser);
+  browser.key("c", "KeyC", 67, 2);
+  browser.wait_for("felisStats.clipboard === '250'", 30);
 }
 
 TEST_F(BrowserTest, OneTabControlsAndAClosedTabStopsNothing) {

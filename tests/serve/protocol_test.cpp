@@ -70,6 +70,10 @@ TEST(Protocol, BadMessagesAreRefusedNamingTheField) {
   EXPECT_EQ(refusal(R"({"t":"text","seq":1,"s":"a\nb"})"), "/s: a control character");
   EXPECT_EQ(refusal(R"({"t":"hello","seq":1,"w":0,"h":800})"), "/w: 0 is outside 1 … 4096");
   EXPECT_EQ(refusal(R"({"t":"size","seq":1,"w":800,"h":5000})"), "/h: 5000 is outside 1 … 4096");
+  EXPECT_EQ(parse_message(R"({"t":"paste","seq":1,"s":"a\tb\nc"})").text, "a\tb\nc");
+  EXPECT_EQ(refusal(R"({"t":"paste","seq":1,"s":"a\u0007"})"), "/s: a control character");
+  EXPECT_EQ(refusal(R"({"t":"paste","seq":1,"s":")" + std::string(3073, 'a') + "\"}"),
+            "/s: 3073 bytes of pasted text (1 … 3072)");
   const std::string big = R"({"t":"text","seq":1,"s":")" + std::string(5000, 'a') + "\"}";
   EXPECT_EQ(refusal(big), "a message of 5027 bytes (at most 4096)");
   EXPECT_EQ(refusal(R"({"t":"move","seq":1,"x":1,"y":)"), "a message that is not JSON");

@@ -19,6 +19,16 @@
 
 namespace felis::serve::testing {
 
+// A fresh, empty DIR/root for one test (DIR named after the test and the process), returned as
+// the root; ServeProcess keeps its log beside it.
+inline std::filesystem::path fresh_root(const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("felis-serve-" + name + "-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "root");
+  return dir / "root";
+}
+
 class ServeProcess {
  public:
   ServeProcess(const std::filesystem::path& root, std::vector<std::string> args)

@@ -19,14 +19,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path fresh_root(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("felis-serve-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir / "root");
-  return dir / "root";
-}
-
 std::string read_text(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream s;

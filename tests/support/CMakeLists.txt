@@ -5,10 +5,7 @@ target_include_directories(felis_browser PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(felis_browser PUBLIC nlohmann_json::nlohmann_json)
 target_compile_options(felis_browser PRIVATE ${FELIS_WARNINGS})
 
-find_program(FELIS_CHROMIUM NAMES chromium chromium-browser google-chrome
-             DOC "Chromium for the browser tests (Debian package chromium)")
-if(NOT FELIS_CHROMIUM)
-  message(STATUS "Chromium not found (install the chromium package): browser_tests are skipped")
+if(NOT FELIS_CHROMIUM)  # tests/CMakeLists.txt looks for it
   return()
 endif()
 find_package(PkgConfig REQUIRED)

@@ -153,6 +153,17 @@
       if (typeof event.data === 'string') {
         const state = JSON.parse(event.data);
         if (state.t === 'state') onState(state);
+        // What the workbench copied (Ctrl+C in a field, a plot's "Copy values"): to the
+        // person's clipboard.
+        if (state.t === 'clipboard') {
+          stats.clipboard = state.text;
+          if (navigator.clipboard) {
+            navigator.clipboard.writeText(state.text).then(
+              () => show('Copied to the clipboard'),
+              () => show('Copied on the server; this browser did not allow the page to set the clipboard'));
+            setTimeout(() => show(''), 3000);
+          }
+        }
         // Input that changed nothing on screen has been taken in all the same.
         if (state.t === 'ack') stats.acked = Math.max(stats.acked, state.seq);
       } else {
@@ -208,24 +219,27 @@
     return e.code === 'F5' || e.code === 'F11' || e.code === 'F12' ||
       (e.ctrlKey && e.shiftKey && e.code === 'KeyI');
   }
+  // Ctrl+V (or Cmd+V) is left to the browser, whose paste event sends the text (below).
+  function pastes(e) {
+    return (e.ctrlKey || e.metaKey) && e.code === 'KeyV';
+  }
   canvas.addEventListener('keydown', (e) => {
-    if (browserKeeps(e)) return;
+    if (browserKeeps(e) || pastes(e)) return;
     const k = keyCodes[e.code];
     if (k !== undefined && !e.repeat) send({ t: 'key', k, d: 1, m: mods(e) }, true);
     if ([...e.key].length === 1 && !e.ctrlKey && !e.metaKey) send({ t: 'text', s: e.key }, true);
     e.preventDefault();
   });
   canvas.addEventListener('keyup', (e) => {
-    if (browserKeeps(e)) return;
+    if (browserKeeps(e) || pastes(e)) return;
     const k = keyCodes[e.code];
     if (k !== undefined) send({ t: 'key', k, d: 0, m: mods(e) }, false);
     e.preventDefault();
   });
-  canvas.addEventListener('paste', (e) => {
-    const text = (e.clipboardData && e.clipboardData.getData('text')) || '';
-    for (const piece of text.replace(/[\u0000-\u001f]/g, ' ').match(/[\s\S]{1,60}/g) || []) {
-      send({ t: 'text', s: piece }, true);
-    }
+  document.addEventListener('paste', (e) => {
+    const text = ((e.clipboardData && e.clipboardData.getData('text')) || '')
+      .replace(/\r\n?/g, '\n').replace(/[\u0000-\u0008\u000b-\u001f]/g, ' ');
+    if (text) send({ t: 'paste', s: text.slice(0, 1000) }, true);
     e.preventDefault();
   });
   canvas.addEventListener('blur', () => {

@@ -28,6 +28,7 @@ const Kind kKinds[] = {
     {"text", InputKind::kText, {"s"}},
     {"leave", InputKind::kLeave, {}},
     {"take", InputKind::kTake, {}},
+    {"paste", InputKind::kPaste, {"s"}},
 };
 
 [[noreturn]] void fail(const std::string& message) {
@@ -125,6 +126,21 @@ InputEvent parse_message(std::string_view text) {
       }
       for (const char c : event.text) {
         if (static_cast<unsigned char>(c) < 0x20) fail("/s: a control character");
+      }
+      break;
+    }
+    case InputKind::kPaste: {
+      const Json& s = message.at("s");
+      if (!s.is_string()) fail("/s: not a string");
+      event.text = s.get<std::string>();
+      if (event.text.empty() || event.text.size() > kMaxPasteBytes) {
+        fail("/s: " + std::to_string(event.text.size()) + " bytes of pasted text (1 … " +
+             std::to_string(kMaxPasteBytes) + ")");
+      }
+      for (const char c : event.text) {
+        if (static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t') {
+          fail("/s: a control character");
+        }
       }
       break;
     }

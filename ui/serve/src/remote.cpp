@@ -132,6 +132,9 @@ void RemoteWorkbench::take_events() {
       case InputKind::kText:
         characters_ += e.text;
         break;
+      case InputKind::kPaste:
+        clipboard_ = e.text;  // the Ctrl+V that follows pastes it
+        break;
       case InputKind::kLeave:
         mouse_x_ = mouse_y_ = -1e30f;
         break;
@@ -156,6 +159,9 @@ void RemoteWorkbench::draw_frame() {
     io.DeltaTime = static_cast<float>(std::clamp(elapsed, 1e-4, 0.5));
     // A blinking text cursor would need frames while nothing happens.
     io.ConfigInputTextCursorBlink = false;
+    io.GetClipboardTextFn = &RemoteWorkbench::get_clipboard;
+    io.SetClipboardTextFn = &RemoteWorkbench::set_clipboard;
+    io.ClipboardUserData = this;
     io.MousePos = ImVec2(mouse_x_, mouse_y_);
     for (int b = 0; b < 3; ++b) io.MouseDown[b] = buttons_[b];
     io.MouseWheel = wheel_y_;
@@ -169,6 +175,15 @@ void RemoteWorkbench::draw_frame() {
   });
   wheel_x_ = wheel_y_ = 0.0f;
   characters_.clear();
+  if (copied_ && controller_ && server_ != nullptr) {
+    copied_ = false;
+    constexpr std::size_t kMaxClipboardBytes = std::size_t{1} << 20;
+    if (clipboard_.size() <= kMaxClipboardBytes) {
+      server_->send_text(*controller_,
+                         nlohmann::json{{"t", "clipboard"}, {"text", clipboard_}}.dump(
+                             -1, ' ', false, nlohmann::json::error_handler_t::replace));
+    }
+  }
   ui::Image image = renderer_.read_pixels();
   bench_.end_frame();
   const auto drawn = std::chrono::steady_clock::now();
@@ -223,6 +238,16 @@ void RemoteWorkbench::send_frames() {
   }
   stats_.encode_seconds +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+const char* RemoteWorkbench::get_clipboard(void* self) {
+  return static_cast<RemoteWorkbench*>(self)->clipboard_.c_str();
+}
+
+void RemoteWorkbench::set_clipboard(void* self, const char* text) {
+  auto* remote = static_cast<RemoteWorkbench*>(self);
+  remote->clipboard_ = text != nullptr ? text : "";
+  remote->copied_ = true;
 }
 
 void RemoteWorkbench::send_acks() {
@@ -349,6 +374,20 @@ void RemoteWorkbench::message(ClientId client, const std::string& text) {
   if (events_.size() >= kMaxQueuedEvents) {
     ++stats_.protocol_errors;
     server_->close(client, "over " + std::to_string(kMaxQueuedEvents) + " input events waiting");
+    return;
+  }
+  if (event.kind == InputKind::kPaste) {
+    // The text becomes the clipboard, then Ctrl+V pastes it where the workbench has focus.
+    InputEvent key;
+    key.kind = InputKind::kKey;
+    key.seq = event.seq;
+    key.key = 'V';
+    key.mods = kModCtrl;
+    events_.push_back(std::move(event));
+    key.down = true;
+    events_.push_back(key);
+    key.down = false;
+    events_.push_back(key);
     return;
   }
   events_.push_back(std::move(event));

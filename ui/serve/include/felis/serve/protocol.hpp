@@ -23,6 +23,7 @@ class ProtocolError : public std::runtime_error {
 // The caps on what a client sends.
 inline constexpr std::size_t kMaxMessageBytes = 4096;  // one input event as JSON
 inline constexpr std::size_t kMaxTextBytes = 256;      // typed text in one message
+inline constexpr std::size_t kMaxPasteBytes = 3072;    // pasted text in one message
 inline constexpr int kMaxFrameSide = 4096;             // a view the page asks for, in pixels
 inline constexpr int kMaxKeyCode = 511;                // ImGuiIO::KeysDown has 512 entries
 inline constexpr double kMaxCoordinate = 1e5;          // a pointer position or wheel delta
@@ -37,6 +38,7 @@ enum class InputKind {
   kText,    // characters typed (s)
   kLeave,   // the pointer left the view
   kTake,    // "Take control": this tab's input drives the workbench from now on
+  kPaste,   // the person pasted text (s) into the page: the workbench's clipboard, then Ctrl+V
 };
 
 // Modifier bits of kKey and kButton messages.

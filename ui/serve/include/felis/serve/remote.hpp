@@ -110,6 +110,12 @@ class RemoteWorkbench : public ServerHost {
   float wheel_x_ = 0.0f;
   float wheel_y_ = 0.0f;
   std::string characters_;
+  // ImGui's clipboard: what the page pasted, and what the workbench copied (sent to the
+  // controlling page, which puts it on the person's clipboard).
+  std::string clipboard_;
+  bool copied_ = false;
+  static const char* get_clipboard(void* self);
+  static void set_clipboard(void* self, const char* text);
 
   ui::Image last_;  // the picture as last drawn
   std::uint64_t frame_number_ = 0;
