@@ -200,6 +200,14 @@ TEST(Serve, DownloadsAreTheSessionShown) {
   EXPECT_EQ(png.status, 200);
   EXPECT_EQ(png.body.substr(0, 8), "\x89PNG\r\n\x1a\n");
   EXPECT_EQ(session_text(png.body, "png"), dump_session(parse_session(json.body, "d")));
+  Reply robot =
+      request(server.port(), http::verb::get, "/download/robot.png?token=" + server.token());
+  EXPECT_EQ(robot.status, 200);
+  EXPECT_EQ(robot.headers["Content-Disposition"], "attachment; filename=\"replay-robot.png\"");
+  EXPECT_NE(robot.body, png.body);
+  EXPECT_EQ(request(server.port(), http::verb::get, "/download/nothing.png?token=" + server.token())
+                .status,
+            404);
   EXPECT_EQ(request(server.port(), http::verb::get,
                     "/download/..%2F..%2Fetc%2Fpasswd?token=" + server.token())
                 .status,

@@ -12,6 +12,7 @@
 #include "felis/io/files.hpp"
 #include "felis/session/files.hpp"
 #include "felis/session/format.hpp"
+#include "felis/ui/dashboard.hpp"
 #include "felis/ui/renderer.hpp"
 #include "felis/workbench/view_settings.hpp"
 #include "felis/workbench/workbench.hpp"
@@ -43,6 +44,16 @@ std::string upload_file_name(const std::string& name) {
   };
   if (!ends_with(".json") && !ends_with(".png")) return {};
   return clean.substr(0, 128);
+}
+
+// "robot.png" → the robot's view; nullopt for any other name.
+std::optional<ui::View> png_view(const std::string& name) {
+  if (name.size() <= 4 || name.substr(name.size() - 4) != ".png") return std::nullopt;
+  try {
+    return ui::parse_view(name.substr(0, name.size() - 4));
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;
+  }
 }
 
 HttpReply text_reply(int status, std::string body) {
@@ -406,14 +417,21 @@ HttpReply RemoteWorkbench::download(const std::string& name) {
       reply.content_type = "text/csv; charset=utf-8";
       reply.body = bench_.export_bytes(workbench::ExportKind::kTrajectoryCsv);
       reply.filename = stem + "-trajectory.csv";
-    } else if (name == "dashboard.png") {
+    } else if (const auto view = png_view(name)) {
+      // The dashboard, or one view (robot.png, torques.png …), as the Export menu writes them.
       reply.content_type = "image/png";
-      reply.body = bench_.export_bytes(workbench::ExportKind::kDashboardPng);
-      reply.filename = stem + ".png";
+      reply.body = *view == ui::View::kDashboard
+                       ? bench_.export_bytes(workbench::ExportKind::kDashboardPng)
+                       : bench_.export_bytes(workbench::ExportKind::kViewPng, *view);
+      reply.filename =
+          stem + (*view == ui::View::kDashboard ? "" : "-" + name.substr(0, name.size() - 4)) +
+          ".png";
       resized_ = true;  // the snapshot drew into the frame: the next frame is sent whole
     } else {
       return text_reply(404, "no download named " + name.substr(0, 64) +
-                                 " (session.json, trajectory.csv, dashboard.png)");
+                                 " (session.json, trajectory.csv, dashboard.png, robot.png, "
+                                 "torques.png, angles.png, euler.png, rates.png, "
+                                 "convergence.png)");
     }
   } catch (const SessionError& e) {
     return text_reply(500, std::string("could not make ") + name + ": " + e.what());
