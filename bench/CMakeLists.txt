@@ -43,6 +43,13 @@ if(TARGET felis_browser)
   target_link_libraries(browser_bench PRIVATE felis_browser)
 endif()
 
+# What a served frame costs to encode: JPEG against PNG, a changed rectangle, finding it.
+if(TARGET felis_serve)
+  felis_benchmark(frames_bench frames_bench.cpp)
+  target_link_libraries(frames_bench PRIVATE felis_serve felis_workbench)
+  target_compile_definitions(frames_bench PRIVATE FELIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
 # felis serve in a headless Chromium: frames per second, latency, bytes, idle CPU.
 if(TARGET felis_browser AND TARGET felis_serve)
   add_executable(serve_bench serve_bench.cpp)
