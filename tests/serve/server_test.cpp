@@ -135,6 +135,45 @@ TEST(Serve, BadMessagesCloseOnlyTheirConnection) {
   EXPECT_NE(log.find("a binary message"), std::string::npos) << log;
 }
 
+// The controlling page's size is the workbench's (at least its minimum, 800×600); a resize is
+// sent whole.
+TEST(Serve, ThePageSizesTheWorkbench) {
+  const fs::path root = fresh_root("size");
+  ServeProcess server(root, {});
+  WsClient page;
+  ASSERT_TRUE(page.connect(server.port(), "/ws?token=" + server.token(), origin(server)));
+  // The next frame of a width (frames of the size before may still come first).
+  std::optional<Message> frame;
+  auto frame_of = [&](int width) {
+    for (int i = 0; i < 10; ++i) {
+      frame = page.read_until(true, std::chrono::seconds(30));
+      if (!frame) break;
+      const FrameHeader h = read_frame_header(frame->data);
+      if (h.width == width) return h;
+    }
+    ADD_FAILURE() << "no frame " << width << " pixels wide";
+    return FrameHeader{};
+  };
+  page.send_text(R"({"t":"hello","seq":1,"w":1000,"h":700})");
+  FrameHeader h = frame_of(1000);
+  EXPECT_EQ(h.height, 700);
+  page.send_text(R"({"t":"size","seq":2,"w":1100,"h":650})");
+  h = frame_of(1100);
+  EXPECT_EQ(h.height, 650);
+  EXPECT_EQ(h.x, 0);  // sent whole
+  EXPECT_EQ(h.y, 0);
+  EXPECT_EQ(h.w, 1100);
+  EXPECT_EQ(h.h, 650);
+  EXPECT_GE(h.ack, 2u);
+  page.send_text(R"({"t":"size","seq":3,"w":500,"h":400})");
+  h = frame_of(800);  // the workbench's minimum; the page scales it down
+  EXPECT_EQ(h.height, 600);
+  ASSERT_TRUE(frame);
+  // The JPEG is the rectangle the header names.
+  const std::string jpeg = frame->data.substr(kFrameHeaderBytes);
+  EXPECT_EQ(jpeg.substr(0, 2), "\xff\xd8");
+}
+
 TEST(Serve, FiftyConnectionsLeaveTheMemoryFlat) {
   const fs::path root = fresh_root("cycles");
   ServeProcess server(root, {});
