@@ -31,7 +31,9 @@ inline std::filesystem::path fresh_root(const std::string& name) {
 
 class ServeProcess {
  public:
-  ServeProcess(const std::filesystem::path& root, std::vector<std::string> args)
+  // env: NAME=VALUE entries set in the child (beside the test's own environment).
+  ServeProcess(const std::filesystem::path& root, std::vector<std::string> args,
+               const std::vector<std::string>& env = {})
       : log_(root.parent_path() / (root.filename().string() + ".log")) {
     int out[2];
     if (::pipe(out) != 0) throw std::runtime_error("pipe failed");
@@ -43,6 +45,10 @@ class ServeProcess {
       ::close(out[0]);
       ::close(out[1]);
       if (::chdir(root.c_str()) != 0) ::_exit(126);
+      for (const std::string& entry : env) {
+        const std::size_t eq = entry.find('=');
+        ::setenv(entry.substr(0, eq).c_str(), entry.substr(eq + 1).c_str(), 1);
+      }
       std::vector<std::string> all = {FELIS_BINARY, "serve", "--port", "0"};
       all.insert(all.end(), args.begin(), args.end());
       std::vector<char*> argv;

@@ -4,6 +4,7 @@
 // connections. The real page in a real browser is browser_test.cpp.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <random>
 #include <thread>
@@ -176,7 +177,13 @@ TEST(Serve, ThePageSizesTheWorkbench) {
 
 TEST(Serve, FiftyConnectionsLeaveTheMemoryFlat) {
   const fs::path root = fresh_root("cycles");
-  ServeProcess server(root, {});
+  // In an AddressSanitizer build the allocator's quarantine holds freed memory back (RSS grew by
+  // 55 MB over these 50 cycles with it): without it, freed memory is reused as in a plain build,
+  // and a leak still shows. (A plain build ignores ASAN_OPTIONS.)
+  const char* asan = std::getenv("ASAN_OPTIONS");
+  std::string options = asan != nullptr ? std::string(asan) + ":" : std::string();
+  options += "quarantine_size_mb=0:thread_local_quarantine_size_kb=0";
+  ServeProcess server(root, {}, {"ASAN_OPTIONS=" + options});
   auto cycle = [&] {
     WsClient client;
     ASSERT_TRUE(first_frame(client, server)) << server.log();
