@@ -57,6 +57,23 @@ int integer(const Json& message, const char* field, int low, int high) {
   return static_cast<int>(x);
 }
 
+// The string field s: 1 … cap bytes, no control characters (a paste may hold tabs and newlines).
+std::string string_field(const Json& message, std::size_t cap, const char* what, bool lines) {
+  const Json& s = message.at("s");
+  if (!s.is_string()) fail("/s: not a string");
+  std::string value = s.get<std::string>();
+  if (value.empty() || value.size() > cap) {
+    fail("/s: " + std::to_string(value.size()) + " bytes of " + what + " (1 … " +
+         std::to_string(cap) + ")");
+  }
+  for (const char c : value) {
+    if (static_cast<unsigned char>(c) < 0x20 && !(lines && (c == '\n' || c == '\t'))) {
+      fail("/s: a control character");
+    }
+  }
+  return value;
+}
+
 }  // namespace
 
 InputEvent parse_message(std::string_view text) {
@@ -116,34 +133,12 @@ InputEvent parse_message(std::string_view text) {
       event.down = integer(message, "d", 0, 1) == 1;
       event.mods = integer(message, "m", 0, 15);
       break;
-    case InputKind::kText: {
-      const Json& s = message.at("s");
-      if (!s.is_string()) fail("/s: not a string");
-      event.text = s.get<std::string>();
-      if (event.text.empty() || event.text.size() > kMaxTextBytes) {
-        fail("/s: " + std::to_string(event.text.size()) + " bytes of text (1 … " +
-             std::to_string(kMaxTextBytes) + ")");
-      }
-      for (const char c : event.text) {
-        if (static_cast<unsigned char>(c) < 0x20) fail("/s: a control character");
-      }
+    case InputKind::kText:
+      event.text = string_field(message, kMaxTextBytes, "text", false);
       break;
-    }
-    case InputKind::kPaste: {
-      const Json& s = message.at("s");
-      if (!s.is_string()) fail("/s: not a string");
-      event.text = s.get<std::string>();
-      if (event.text.empty() || event.text.size() > kMaxPasteBytes) {
-        fail("/s: " + std::to_string(event.text.size()) + " bytes of pasted text (1 … " +
-             std::to_string(kMaxPasteBytes) + ")");
-      }
-      for (const char c : event.text) {
-        if (static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t') {
-          fail("/s: a control character");
-        }
-      }
+    case InputKind::kPaste:
+      event.text = string_field(message, kMaxPasteBytes, "pasted text", true);
       break;
-    }
     case InputKind::kLeave:
     case InputKind::kTake:
       break;
