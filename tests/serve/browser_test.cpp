@@ -145,11 +145,15 @@ TEST_F(BrowserTest, OptimiseDragUndoSaveReachTheFile) {
   const Session given = load_session(root / "work.json");
   mirror.show(given, root / "work.json");
   click(browser, mirror.centre("Optimise"));
-  const Session optimised = wait_shown(
-      server, [](const Session& s) { return s.result && s.result->history.size() >= 500; });
+  // The run is over (and unsaved) before its result is read: a session downloaded while it runs
+  // holds the best so far.
+  browser.wait_for("felisStats.state && felisStats.state.modified && !felisStats.state.running",
+                   120);
+  settle(browser);
+  const Session optimised = shown(server);
   ASSERT_TRUE(optimised.result.has_value()) << server.log();
+  ASSERT_GE(optimised.result->history.size(), 500u);
   ASSERT_NE(optimised.controls.coefficients, given.controls.coefficients);
-  browser.wait_for("felisStats.state && !felisStats.state.running", 60);
 
   // Two drags on the torque plot, each by about two newton-metres.
   mirror.show(optimised, root / "work.json");

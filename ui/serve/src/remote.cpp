@@ -76,8 +76,13 @@ RemoteWorkbench::RemoteWorkbench(workbench::Workbench& bench, ui::Renderer& rend
 RemoteWorkbench::~RemoteWorkbench() = default;
 
 bool RemoteWorkbench::busy() const {
-  return !bench_.runner().idle() || bench_.view_settings().playing ||
-         bench_.dragged_knot().has_value();
+  return running() || bench_.view_settings().playing || bench_.dragged_knot().has_value();
+}
+
+bool RemoteWorkbench::running() const {
+  // Until the workbench shows the run's end (it takes up the runner's last snapshot in a frame),
+  // not only until the runner is idle: a download in between would hold the best so far.
+  return !bench_.runner().idle() || bench_.run().running;
 }
 
 bool RemoteWorkbench::frame_due() const {
@@ -286,7 +291,7 @@ void RemoteWorkbench::send_state() {
                             {"clients", clients_.size()},
                             {"file", shown_file},
                             {"modified", bench_.modified()},
-                            {"running", !bench_.runner().idle()}};
+                            {"running", running()}};
     std::string text = state.dump();
     if (text == client_state_[id]) continue;
     client_state_[id] = text;

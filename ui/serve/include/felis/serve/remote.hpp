@@ -77,6 +77,7 @@ class RemoteWorkbench : public ServerHost {
     int width = 0;            // its view
     int height = 0;
   };
+  [[nodiscard]] bool running() const;
   [[nodiscard]] bool busy() const;
   [[nodiscard]] bool frame_due() const;
   void draw_frame();
