@@ -118,6 +118,7 @@ bool RemoteWorkbench::step(std::chrono::milliseconds max_wait) {
 
 void RemoteWorkbench::take_events() {
   bool button_changed[3] = {false, false, false};
+  bool moved = false;  // the pointer moved in this frame
   std::bitset<kMaxKeyCode + 1> key_changed;
   const auto controller = controller_ ? clients_.find(*controller_) : clients_.end();
   while (!events_.empty()) {
@@ -126,13 +127,20 @@ void RemoteWorkbench::take_events() {
       case InputKind::kMove:
         mouse_x_ = static_cast<float>(e.x);
         mouse_y_ = static_cast<float>(e.y);
+        moved = true;
         break;
       case InputKind::kButton:
         if (button_changed[e.button]) return;  // this press's release waits for the next frame
+        // A button changes in a frame of its own after the pointer moved: a drag's last motion
+        // is drawn with the button still held (else the release took it in the same frame and
+        // the knot stayed a step short), and a press lands where the pointer already hovers.
+        if (moved || mouse_x_ != static_cast<float>(e.x) || mouse_y_ != static_cast<float>(e.y)) {
+          mouse_x_ = static_cast<float>(e.x);
+          mouse_y_ = static_cast<float>(e.y);
+          return;
+        }
         button_changed[e.button] = true;
         buttons_[e.button] = e.down;
-        mouse_x_ = static_cast<float>(e.x);
-        mouse_y_ = static_cast<float>(e.y);
         mods_ = e.mods;
         break;
       case InputKind::kWheel:
