@@ -238,7 +238,7 @@ void RemoteWorkbench::send_frames() {
   std::optional<std::pair<Rect, std::string>> encoded;  // rectangles shared by several pages
   for (auto& [id, client] : clients_) {
     if (client.pending.empty() || !server_->idle(id)) continue;
-    Rect r = client.pending.united({});
+    Rect r = client.pending;
     r.x = std::clamp(r.x, 0, last_.width - 1);
     r.y = std::clamp(r.y, 0, last_.height - 1);
     r.w = std::min(r.w, last_.width - r.x);

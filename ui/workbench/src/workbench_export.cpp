@@ -117,9 +117,7 @@ void Workbench::pin_reference() {
 }
 
 void Workbench::load_reference(const std::filesystem::path& path) {
-  if (reads_confined_) {
-    if (std::string why = out_.outside(path); !why.empty()) throw SessionError("", "", why);
-  }
+  check_read(path);
   const Session session = load_session(path);
   const FlipProblem problem = make_problem(session);
   std::vector<double> history = session.result ? session.result->history : std::vector<double>{};

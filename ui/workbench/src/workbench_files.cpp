@@ -92,6 +92,11 @@ void Workbench::confine_files(OutDir root) {
   reads_confined_ = true;
 }
 
+void Workbench::check_read(const std::filesystem::path& path) const {
+  if (!reads_confined_) return;
+  if (std::string why = out_.outside(path); !why.empty()) throw SessionError("", "", why);
+}
+
 std::vector<std::filesystem::path> Workbench::take_written() {
   return std::exchange(written_, {});
 }
@@ -107,9 +112,7 @@ bool Workbench::modified() const {
 
 void Workbench::open_path(const std::filesystem::path& path) {
   try {
-    if (reads_confined_) {
-      if (std::string why = out_.outside(path); !why.empty()) throw SessionError("", "", why);
-    }
+    check_read(path);
     Session loaded = load_session(path);
     open(std::move(loaded), path);
     status_ = "opened " + path.string();

@@ -280,6 +280,8 @@ class Workbench {
   std::string status_;           // the last file operation's result
   OutDir out_;                   // confine_writes()
   bool reads_confined_ = false;  // confine_files()
+  // Throws SessionError when reads are confined and path resolves outside (Open, Compare).
+  void check_read(const std::filesystem::path& path) const;
   std::vector<std::filesystem::path> written_;
   std::string write_error_;
   std::uint64_t frames_ = 0;
