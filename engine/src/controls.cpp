@@ -208,4 +208,37 @@ std::unique_ptr<ControlBasis> FourierBasis::clone() const {
   return std::make_unique<FourierBasis>(*this);
 }
 
+// [SECTION] Time rescaling
+
+namespace {
+
+bool same_shape(const ControlBasis& a, const ControlBasis& b) {
+  if (a.kind() != b.kind() || a.coefficients_per_input() != b.coefficients_per_input()) {
+    return false;
+  }
+  if (a.kind() == BasisKind::kSpline) {
+    const auto& sa = static_cast<const CubicSplineBasis&>(a);
+    const auto& sb = static_cast<const CubicSplineBasis&>(b);
+    return sa.intervals() == sb.intervals() && sa.zero_ends() == sb.zero_ends();
+  }
+  return static_cast<const FourierBasis&>(a).harmonics() ==
+         static_cast<const FourierBasis&>(b).harmonics();
+}
+
+}  // namespace
+
+Eigen::VectorXd rescale_in_time(const ControlBasis& from, const ControlBasis& to,
+                                const Eigen::VectorXd& decision) {
+  if (!same_shape(from, to)) {
+    throw std::invalid_argument(
+        "time rescaling maps controls between bases of one kind and size only");
+  }
+  if (decision.size() != from.dimension()) {
+    throw std::invalid_argument("decision vector has " + std::to_string(decision.size()) +
+                                " values, the controls need " + std::to_string(from.dimension()));
+  }
+  const double ratio = from.duration() / to.duration();
+  return (ratio * ratio) * decision;
+}
+
 }  // namespace felis

@@ -305,3 +305,79 @@ TEST(Fourier, EnergyEqualsQuadratureAndValuesMatchFormula) {
 
 }  // namespace
 }  // namespace felis
+
+namespace felis {
+namespace {
+
+// [SECTION] Time rescaling (continuation along T)
+
+// rescale_in_time maps controls for T0 onto T: u_T(t) = (T0/T)² u_T0(t·T0/T) at every t, the
+// energy times (T0/T)³, and with the RK4 step scaled by T/T0 as well the simulated flip is the
+// same flip run slower, to round-off: the angles at T equal those at T0, the rates are T0/T of
+// them. This is the exactness the duration study's continuation rests on.
+class TimeRescalingTest : public ::testing::TestWithParam<BasisKind> {};
+
+std::shared_ptr<const ControlBasis> rescaling_basis(BasisKind kind, double duration) {
+  if (kind == BasisKind::kSpline) return std::make_shared<CubicSplineBasis>(duration, 5, true);
+  return std::make_shared<FourierBasis>(duration, 2);
+}
+
+TEST_P(TimeRescalingTest, MapsAFlipOntoAnotherDurationExactly) {
+  const double t0 = 2.5;
+  for (const double t1 : {1.5, 4.0, 6.0}) {
+    SCOPED_TRACE("T = " + std::to_string(t1));
+    const auto from = rescaling_basis(GetParam(), t0);
+    const auto to = rescaling_basis(GetParam(), t1);
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> value(-2.0, 2.0);
+    Eigen::VectorXd c0(from->dimension());
+    for (Eigen::Index i = 0; i < c0.size(); ++i) c0[i] = value(rng);
+    const Eigen::VectorXd c1 = rescale_in_time(*from, *to, c0);
+    const double ratio = t0 / t1;
+    for (int k = 0; k <= 40; ++k) {
+      const double t = t1 * k / 40.0;
+      const Input expected = ratio * ratio * from->evaluate(c0, t * ratio);
+      const Input got = to->evaluate(c1, t);
+      EXPECT_LE((got - expected).norm(), 1e-13 * (1.0 + expected.norm())) << "t = " << t;
+    }
+    EXPECT_NEAR(to->energy(c1), ratio * ratio * ratio * from->energy(c0),
+                1e-13 * from->energy(c0));
+
+    ProblemSettings s0;
+    s0.duration = t0;
+    s0.dt = 0.05;
+    ProblemSettings s1 = s0;
+    s1.duration = t1;
+    s1.dt = 0.05 / ratio;  // the same 50 steps, each T/T0 times longer
+    const Evaluation e0 = FlipProblem(ModelParams{}, s0, from).evaluate(c0);
+    const Evaluation e1 = FlipProblem(ModelParams{}, s1, to).evaluate(c1);
+    ASSERT_TRUE(e0.feasible());
+    ASSERT_TRUE(e1.feasible());
+    for (int i = 0; i < kStateDim; ++i) {
+      const double expected = i >= kBendRate ? ratio * e0.final_state[i] : e0.final_state[i];
+      EXPECT_NEAR(e1.final_state[i], expected, 1e-12 * (1.0 + std::abs(expected))) << "x" << i;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Bases, TimeRescalingTest,
+                         ::testing::Values(BasisKind::kSpline, BasisKind::kFourier));
+
+TEST(TimeRescaling, RefusesBasesOfAnotherKindOrSize) {
+  const CubicSplineBasis spline(2.5, 5, true);
+  const Eigen::VectorXd c = Eigen::VectorXd::Ones(spline.dimension());
+  EXPECT_THROW((void)rescale_in_time(spline, CubicSplineBasis(3.0, 6, true), c),
+               std::invalid_argument);
+  EXPECT_THROW((void)rescale_in_time(spline, CubicSplineBasis(3.0, 5, false), c),
+               std::invalid_argument);
+  EXPECT_THROW((void)rescale_in_time(spline, FourierBasis(3.0, 2), c), std::invalid_argument);
+  EXPECT_THROW((void)rescale_in_time(FourierBasis(2.5, 2), FourierBasis(3.0, 3),
+                                     Eigen::VectorXd::Ones(15)),
+               std::invalid_argument);
+  EXPECT_THROW((void)rescale_in_time(spline, CubicSplineBasis(3.0, 5, true),
+                                     Eigen::VectorXd::Ones(3)),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace felis

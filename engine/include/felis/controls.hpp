@@ -113,4 +113,13 @@ class FourierBasis final : public ControlBasis {
   Eigen::MatrixXd gram_;
 };
 
+// Time rescaling (MODEL.md: free-fall attitude control has no potential and no drift, so a flip
+// run α = T/T0 times slower is again a flip): u_T(t) = (T0/T)² u_T0(t·T0/T). Both bases' weights
+// depend on t/T alone (the spline's knots move with T), so the map is exact on the coefficients:
+// the decision vector for `to` is (T0/T)² times the one for `from`. The energy scales by
+// (T0/T)³. Throws std::invalid_argument unless the two bases are of one kind and size (a spline's
+// N and ends, a Fourier basis's K).
+[[nodiscard]] Eigen::VectorXd rescale_in_time(const ControlBasis& from, const ControlBasis& to,
+                                              const Eigen::VectorXd& decision);
+
 }  // namespace felis
