@@ -16,3 +16,10 @@ if(TARGET felis)
                                    $<TARGET_FILE:felis> ${PROJECT_SOURCE_DIR}/sessions)
   set_tests_properties(study_jobs PROPERTIES SKIP_RETURN_CODE 77)
 endif()
+
+# The continuation along a study's parameter, end to end (penalty and duration).
+if(TARGET felis)
+  add_test(NAME study_continuation
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/study_continuation_test.sh $<TARGET_FILE:felis>
+                   ${PROJECT_SOURCE_DIR}/sessions ${CMAKE_CURRENT_SOURCE_DIR}/data)
+endif()

@@ -40,11 +40,13 @@ round_trip() {  # name csv kept-columns study-args...
 round_trip seeds seeds.csv 1-7 seeds "$sessions/paper.json" --seeds 1..3 --iterations 100 \
   --method pso+polish
 [ "$(wc -l <"$dir/seeds.jobs")" -eq 3 ] || fail "seeds: expected 3 jobs"
-round_trip penalty penalty.csv 1-5 penalty "$sessions/paper.json" --tau 100..1000 --steps 2 \
+round_trip penalty penalty.csv 1-8 penalty "$sessions/paper.json" --tau 100..1000 --steps 2 \
   --iterations 60
-round_trip duration duration.csv 1-10 duration "$sessions/paper.json" --T 2.5 --steps 1 \
+round_trip duration duration.csv 1-18 duration "$sessions/paper.json" --T 2.5..3 --steps 2 \
   --starts 2 --iterations 60
-[ "$(wc -l <"$dir/duration.jobs")" -eq 4 ] || fail "duration: expected 2 bases x 2 starts"
+[ "$(wc -l <"$dir/duration.jobs")" -eq 8 ] || fail "duration: expected 2 times x 2 bases x 2 starts"
+grep -q "continuation along T: [1-9]" "$dir/duration.collect.txt" ||
+  fail "duration: collect ran no continuation: $(cat "$dir/duration.collect.txt")"
 awk -F, 'NR > 1 && ($10 != 2 || $9 < 0 || $9 > $10 || ($7 == "true") != ($9 > 0)) { bad = 1 }
          END { exit bad }' "$dir/duration.jobs.d/duration.csv" ||
   fail "duration: starts columns: $(cat "$dir/duration.jobs.d/duration.csv")"
@@ -52,7 +54,7 @@ awk -F, 'NR > 1 && ($10 != 2 || $9 < 0 || $9 > $10 || ($7 == "true") != ($9 > 0)
 "$felis" study duration "$sessions/paper.json" --T 2.5 --steps 1 --starts 1 --iterations 60 \
   --threads 2 --out "$dir/one-start" >/dev/null 2>&1 || fail "duration, one start"
 paste -d, "$dir/one-start/duration.csv" "$dir/duration-inproc/duration.csv" |
-  awk -F, 'NR > 1 && $7 == "true" && !($17 == "true" && $14 <= $4) { bad = 1 } END { exit bad }' ||
+  awk -F, 'NR > 1 && $7 == "true" && !($25 == "true" && $22 <= $4) { bad = 1 } END { exit bad }' ||
   fail "duration: the best of 2 starts is worse than its first start"
 
 # A job that has not run: collect names its result and exits 2.

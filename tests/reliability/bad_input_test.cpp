@@ -538,6 +538,14 @@ const std::vector<BadInput>& cases() {
        {"study", "collect", "d"},
        "felis: error: d/study.json: /starts: expected a whole number of starts per point, in [1, "
        "1000]"},
+      {"collect-continuation-not-boolean",
+       study_folder(1,
+                    [](StudyFolder& s) {
+                      s.manifest["study"] = "penalty";
+                      s.manifest["continuation"] = "yes";
+                    }),
+       {"study", "collect", "d"},
+       "felis: error: d/study.json: /continuation: expected true or false, got \"yes\""},
       // [SECTION] round two: optimiser divergence, signals and exit codes
       {"polish-needs-rk4",
        good_file(),
