@@ -340,8 +340,7 @@ TEST_P(TimeRescalingTest, MapsAFlipOntoAnotherDurationExactly) {
       const Input got = to->evaluate(c1, t);
       EXPECT_LE((got - expected).norm(), 1e-13 * (1.0 + expected.norm())) << "t = " << t;
     }
-    EXPECT_NEAR(to->energy(c1), ratio * ratio * ratio * from->energy(c0),
-                1e-13 * from->energy(c0));
+    EXPECT_NEAR(to->energy(c1), ratio * ratio * ratio * from->energy(c0), 1e-13 * from->energy(c0));
 
     ProblemSettings s0;
     s0.duration = t0;
@@ -371,12 +370,12 @@ TEST(TimeRescaling, RefusesBasesOfAnotherKindOrSize) {
   EXPECT_THROW((void)rescale_in_time(spline, CubicSplineBasis(3.0, 5, false), c),
                std::invalid_argument);
   EXPECT_THROW((void)rescale_in_time(spline, FourierBasis(3.0, 2), c), std::invalid_argument);
-  EXPECT_THROW((void)rescale_in_time(FourierBasis(2.5, 2), FourierBasis(3.0, 3),
-                                     Eigen::VectorXd::Ones(15)),
-               std::invalid_argument);
-  EXPECT_THROW((void)rescale_in_time(spline, CubicSplineBasis(3.0, 5, true),
-                                     Eigen::VectorXd::Ones(3)),
-               std::invalid_argument);
+  EXPECT_THROW(
+      (void)rescale_in_time(FourierBasis(2.5, 2), FourierBasis(3.0, 3), Eigen::VectorXd::Ones(15)),
+      std::invalid_argument);
+  EXPECT_THROW(
+      (void)rescale_in_time(spline, CubicSplineBasis(3.0, 5, true), Eigen::VectorXd::Ones(3)),
+      std::invalid_argument);
 }
 
 }  // namespace
