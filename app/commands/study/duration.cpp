@@ -14,6 +14,7 @@
 #include "commands/study/study.hpp"
 #include "felis/session/files.hpp"
 #include "felis/session/format.hpp"
+#include "felis/session/parameters.hpp"
 
 namespace felis::app::study {
 
@@ -30,6 +31,7 @@ struct DurationOptions : CommonStudyOptions {
   int starts = 4;
   std::optional<double> torque_limit;
   bool no_continuation = false;
+  std::string method = "pso+polish";
 };
 
 struct DurationPoint {
@@ -336,13 +338,16 @@ std::string duration_headline(const std::string& source, const Session& session,
                    continuation->waves, continuation->waves == 1 ? "" : "s", continuation->tries,
                    continuation->improved, continuation->stopped ? ", stopped by a signal" : "");
   }
+  const std::string& method = session.optimizer.method;
+  const std::string iterations =
+      uses_pso(parse_method(method)) ? format(", %d iterations", session.optimizer.iterations) : "";
   return format(
       "study duration %s: spline N = %d%s vs Fourier K = %d, %zu flip times, best of %d "
-      "starts (seeds %llu..), %d PSO iterations + polish each%s; %s; %d threads\n",
+      "starts (seeds %llu..), %s%s each, then slsqp%s; %s; %d threads\n",
       source.c_str(), controls.intervals, controls.zero_ends ? " (zero ends)" : "",
       controls.harmonics, times, starts,
-      static_cast<unsigned long long>(session.optimizer.pso.seed), session.optimizer.iterations,
-      limit.c_str(), along.c_str(), threads);
+      static_cast<unsigned long long>(session.optimizer.pso.seed), method.c_str(),
+      iterations.c_str(), limit.c_str(), along.c_str(), threads);
 }
 
 // The independent starts' rows → the points' bests, the continuation along T (unless off), and
@@ -403,7 +408,7 @@ void run_duration_study(const DurationOptions& options, Context& context) {
     if (durations.empty() || rounded > durations.back() + 0.5 * dt) durations.push_back(rounded);
   }
   if (options.iterations_option->count() > 0) session.optimizer.iterations = options.iterations;
-  session.optimizer.method = "pso+polish";
+  apply_setting(session, "optimizer.method=" + options.method);
   session.optimizer.warm_start = false;
   session.optimizer.polish.algorithm = PolishAlgorithm::kLbfgs;
   (void)method_settings(session, options.session_path);  // invalid settings are refused here
@@ -571,6 +576,11 @@ void add_duration_command(CLI::App& study, Context& context) {
                    "Deterministic starts per point (PSO seeds seed, seed + 1, ...), the best kept "
                    "(default 4)")
       ->check(CLI::Range(1, kMaxStarts));
+  duration
+      ->add_option("--method", options->method,
+                   "The optimiser of every start, before its SLSQP on x(T) = x_f (default "
+                   "pso+polish)")
+      ->check(CLI::IsMember(optimizer_methods()));
   duration->add_flag("--no-continuation", options->no_continuation,
                      "Only the independent starts: no continuation along T from the neighbouring "
                      "flip times' optima");
