@@ -65,19 +65,12 @@ void keep_unsaved(workbench::Workbench& bench, const std::filesystem::path& root
   char stamp[32];
   std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
   const std::string stem = bench.path().empty() ? "session" : bench.path().stem().string();
-  std::filesystem::path path;
-  std::error_code ec;
-  for (int k = 1; k < 100; ++k) {
-    std::string name = stem;
-    name += ".unsaved-";
-    name += stamp;
-    if (k > 1) name += "-" + std::to_string(k);
-    name += ".json";
-    path = root / name;
-    if (!std::filesystem::exists(std::filesystem::symlink_status(path, ec))) break;
-  }
+  std::string name = stem;
+  name += ".unsaved-";
+  name += stamp;
+  name += ".json";
   try {
-    save_session_atomic(bench.session_with_run(), path);
+    const std::filesystem::path path = save_new_session(bench.session_with_run(), root / name);
     err << "felis serve: the session had unsaved changes: kept in " << path.string() << '\n';
   } catch (const SessionError& e) {
     err << "felis serve: the session had unsaved changes and could not be kept: " << e.what()

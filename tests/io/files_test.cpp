@@ -128,6 +128,33 @@ TEST_F(Folder, WritesANewFileAndReplacesOneKeepingItsMode) {
   EXPECT_EQ(names(), std::vector<std::string>{"s.json"});
 }
 
+// A new file never replaces one: the first free name of NAME.json, NAME-2.json, … is taken, also
+// when a file appears at a name after the writer was made (the race a check-then-rename had), and
+// a link at a name is never followed; all names taken is an error that leaves nothing behind.
+TEST_F(Folder, ANewFileTakesTheFirstFreeNameAndNeverReplacesOne) {
+  write_bytes(dir / "s.json", "theirs");
+  EXPECT_EQ(io::write_new_file(dir / "s.json", "mine"), dir / "s-2.json");
+  EXPECT_EQ(read_bytes(dir / "s.json"), "theirs");
+  EXPECT_EQ(read_bytes(dir / "s-2.json"), "mine");
+  ASSERT_EQ(::symlink("elsewhere", (dir / "s-3.json").c_str()), 0);
+  EXPECT_EQ(io::write_new_file(dir / "s.json", "again"), dir / "s-4.json");
+  EXPECT_EQ(fs::read_symlink(dir / "s-3.json"), "elsewhere");
+  EXPECT_EQ(read_bytes(dir / "s-4.json"), "again");
+
+  io::AtomicFile late(dir / "late.json");
+  late.write("mine");
+  write_bytes(dir / "late.json", "appeared meanwhile");
+  EXPECT_FALSE(late.commit_new(dir / "late.json"));
+  EXPECT_EQ(read_bytes(dir / "late.json"), "appeared meanwhile");
+  EXPECT_TRUE(late.commit_new(dir / "late-2.json"));
+  EXPECT_EQ(read_bytes(dir / "late-2.json"), "mine");
+
+  const std::string full = error_of([&] { (void)io::write_new_file(dir / "s.json", "x", 3); });
+  EXPECT_NE(full.find("s-2.json … s-3.json beside it are all taken"), std::string::npos) << full;
+  EXPECT_EQ(names(), (std::vector<std::string>{"late-2.json", "late.json", "s-2.json", "s-3.json",
+                                               "s-4.json", "s.json"}));
+}
+
 TEST_F(Folder, KeepsTheOwnerOfAReplacedFile) {
   if (::geteuid() != 0) GTEST_SKIP() << "changing a file's owner needs root";
   io::write_file(dir / "s.json", "one");

@@ -271,20 +271,64 @@ void AtomicFile::commit() {
   }
   // Keep the permissions and owner of the file being replaced; a new file gets rw-r--r--.
   const mode_t mode = existing.st_mode != 0 ? (existing.st_mode & 07777) : 0644;
-  if (::fchmod(fd_, mode) != 0) abandon("cannot set the permissions of the temporary file", errno);
   if (existing.st_mode != 0 && ::geteuid() == 0 &&
       (existing.st_uid != ::geteuid() || existing.st_gid != ::getegid()) &&
       ::fchown(fd_, existing.st_uid, existing.st_gid) != 0) {
     abandon("cannot keep the owner of the file", errno);
   }
-  if (::fsync(fd_) != 0) abandon("cannot write", errno);
-  const int fd = fd_;
-  fd_ = -1;
-  if (::close(fd) != 0) abandon("cannot write", errno);
+  close_for_commit(mode);
   if (::rename(temporary_.c_str(), path_.c_str()) != 0) abandon("cannot replace the file", errno);
   committed_ = true;
   temporary_.clear();
   fsync_folder(folder_of(path_));
+}
+
+// The written file made durable and closed: mode, fsync, close (a failure discards it).
+void AtomicFile::close_for_commit(mode_t mode) {
+  auto abandon = [&](const std::string& what, int error) {
+    discard();
+    fail(path_, what + ": " + errno_text(error));
+  };
+  if (::fchmod(fd_, mode) != 0) abandon("cannot set the permissions of the temporary file", errno);
+  if (::fsync(fd_) != 0) abandon("cannot write", errno);
+  const int fd = fd_;
+  fd_ = -1;
+  if (::close(fd) != 0) abandon("cannot write", errno);
+}
+
+bool AtomicFile::commit_new(const fs::path& target) {
+  if (committed_ || temporary_.empty()) fail(target, "cannot write: the file is already closed");
+  if (folder_of(target) != folder_of(path_)) {
+    discard();
+    fail(target, "cannot write: not in the folder of " + path_.string());
+  }
+  if (fd_ >= 0) close_for_commit(0644);
+  if (::renameat2(AT_FDCWD, temporary_.c_str(), AT_FDCWD, target.c_str(), RENAME_NOREPLACE) != 0) {
+    const int error = errno;
+    if (error == EEXIST) return false;
+    discard();
+    fail(target, "cannot write: " + errno_text(error));
+  }
+  path_ = target;
+  committed_ = true;
+  temporary_.clear();
+  fsync_folder(folder_of(path_));
+  return true;
+}
+
+fs::path write_new_file(const fs::path& first, std::string_view bytes, int max_names) {
+  AtomicFile file(first);
+  file.write(bytes);
+  const fs::path stem = first.stem();
+  const fs::path extension = first.extension();
+  for (int k = 1; k <= max_names; ++k) {
+    fs::path name = first;
+    if (k > 1) name.replace_filename(stem.string() + "-" + std::to_string(k) + extension.string());
+    if (file.commit_new(name)) return name;
+  }
+  fail(first, "cannot write: " + first.filename().string() + " and the names " + stem.string() +
+                  "-2" + extension.string() + " … " + stem.string() + "-" +
+                  std::to_string(max_names) + extension.string() + " beside it are all taken");
 }
 
 void write_file(const fs::path& path, std::string_view bytes, const Inputs& inputs) {

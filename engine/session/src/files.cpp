@@ -34,9 +34,10 @@ void check_session_output(const std::filesystem::path& path) {
   }
 }
 
-void save_session_atomic(const Session& session, const std::filesystem::path& path,
-                         const io::Inputs& inputs) {
-  check_session_output(path);
+namespace {
+
+// The session's text, refused when no read would accept it.
+std::string session_text_to_write(const Session& session, const std::filesystem::path& path) {
   const std::string text = dump_session(session);
   // The dump can outgrow what it was read from (control characters escaped as \u0001, ", "
   // between a ui array's values) or the cap altogether (a stored swarm of 3000 particles in 2997
@@ -47,7 +48,20 @@ void save_session_atomic(const Session& session, const std::filesystem::path& pa
                            " MiB, more than " + std::to_string(io::kMaxSessionBytes >> 20) +
                            " MiB, the most a session may hold; nothing written");
   }
-  io::write_file(path, text, inputs);
+  return text;
+}
+
+}  // namespace
+
+void save_session_atomic(const Session& session, const std::filesystem::path& path,
+                         const io::Inputs& inputs) {
+  check_session_output(path);
+  io::write_file(path, session_text_to_write(session, path), inputs);
+}
+
+std::filesystem::path save_new_session(const Session& session, const std::filesystem::path& first) {
+  check_session_output(first);
+  return io::write_new_file(first, session_text_to_write(session, first));
 }
 
 }  // namespace felis

@@ -465,19 +465,12 @@ HttpReply RemoteWorkbench::upload(const std::string& name, std::string body) {
     return text_reply(400, e.what());
   }
   // Kept in --root under its name, or NAME-2, NAME-3 … beside a file of that name: an upload
-  // never replaces a file.
-  const std::filesystem::path base = std::filesystem::path(file_name);
-  std::filesystem::path path = options_.root / base;
-  std::error_code ec;
-  for (int k = 2; std::filesystem::exists(std::filesystem::symlink_status(path, ec)); ++k) {
-    if (k > 999) return text_reply(409, "too many files named like " + file_name + " in --root");
-    path = options_.root /
-           (base.stem().string() + "-" + std::to_string(k) + base.extension().string());
-  }
+  // never replaces a file, not even one that appears while it is written.
+  std::filesystem::path path;
   try {
-    io::write_file(path, body);
+    path = io::write_new_file(options_.root / std::filesystem::path(file_name), body);
   } catch (const SessionError& e) {
-    return text_reply(500, e.what());
+    return text_reply(409, e.what());
   }
   log_ << "felis serve: wrote the upload " << path.string() << '\n';
   bench_.open_from_prompt(path);

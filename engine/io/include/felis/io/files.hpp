@@ -80,9 +80,16 @@ class AtomicFile {
   [[nodiscard]] int fd() const { return fd_; }
   [[nodiscard]] const std::filesystem::path& temporary_path() const { return temporary_; }
   void commit();
+  // Puts the file in place as `target`, a name in the same folder, only if nothing is there: the
+  // temporary file is renamed with RENAME_NOREPLACE, so even a file that appeared at the name
+  // since it was checked is never replaced. New files get rw-r--r--. Returns false, keeping the
+  // written temporary file for another name, when the name is taken; throws SessionError on any
+  // other failure (and discards the file).
+  bool commit_new(const std::filesystem::path& target);
 
  private:
   void discard() noexcept;
+  void close_for_commit(mode_t mode);
 
   std::filesystem::path path_;
   Inputs inputs_;
@@ -94,6 +101,13 @@ class AtomicFile {
 // write_file(path, bytes) = AtomicFile(path, inputs), write(bytes), commit().
 void write_file(const std::filesystem::path& path, std::string_view bytes,
                 const Inputs& inputs = {});
+
+// A new file, never over one: `first` (e.g. root/NAME.json), or beside it NAME-2.json,
+// NAME-3.json, … up to NAME-<max_names>.json, whichever is free when the file is put in place
+// (AtomicFile::commit_new: no race with a file appearing meanwhile). Returns the name it took;
+// throws SessionError when all are taken ("… NAME-2 … are all taken") or the write fails.
+std::filesystem::path write_new_file(const std::filesystem::path& first, std::string_view bytes,
+                                     int max_names = 999);
 
 // [SECTION] folders
 // A folder of outputs (an animation's frames) replaced whole: the files are written into a new

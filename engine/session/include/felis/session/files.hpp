@@ -26,6 +26,9 @@ std::string session_text(std::string file_bytes, const std::string& source_name)
 // session larger than io::kMaxSessionBytes (which no read would accept) is not written.
 void save_session_atomic(const Session& session, const std::filesystem::path& path,
                          const io::Inputs& inputs = {});
+// The same as a new file, never over one: `first` or NAME-2.json, NAME-3.json … beside it
+// (io::write_new_file). Returns the name it took.
+std::filesystem::path save_new_session(const Session& session, const std::filesystem::path& first);
 // What save_session_atomic refuses beyond the safe writer's rules, for a check before a long run:
 // a PNG at path (a picture opened as a session is never replaced by its JSON). Throws
 // SessionError(path, "", "cannot write: …").
