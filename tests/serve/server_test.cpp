@@ -9,6 +9,8 @@
 #include <random>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "client.hpp"
 #include "felis/serve/protocol.hpp"
 #include "felis/session/files.hpp"
@@ -288,8 +290,18 @@ TEST(Serve, StoppingKeepsUnsavedWorkAndTellsTheNonLoopbackRisk) {
     page.send_text(R"({"t":"move","seq":2,"x":57,"y":109})");
     page.send_text(R"({"t":"button","seq":3,"x":57,"y":109,"b":0,"d":1,"m":0})");
     page.send_text(R"({"t":"button","seq":4,"x":57,"y":109,"b":0,"d":0,"m":0})");
-    page.read_until(true, std::chrono::seconds(10));
-    std::this_thread::sleep_for(std::chrono::seconds(1));
+    // Until the page is told the run is over and the session is modified (a fixed second was too
+    // short on a loaded machine).
+    bool unsaved = false;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (!unsaved && std::chrono::steady_clock::now() < deadline) {
+      const auto m = page.read(std::chrono::seconds(5));
+      if (!m || m->binary) continue;
+      const nlohmann::json state = nlohmann::json::parse(m->data, nullptr, false);
+      unsaved = state.is_object() && state.value("t", "") == "state" &&
+                state.value("modified", false) && !state.value("running", true);
+    }
+    ASSERT_TRUE(unsaved) << "the click on Step 1 made no run";
     EXPECT_EQ(server.stop(), 0);
     EXPECT_NE(server.log().find("unsaved changes: kept in"), std::string::npos) << server.log();
   }
