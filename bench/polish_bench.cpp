@@ -45,6 +45,19 @@ void BM_CostGradient(benchmark::State& state) {
 }
 BENCHMARK(BM_CostGradient);
 
+// The same J and gradient by the adjoint (reverse) pass, which the L-BFGS polish uses.
+void BM_CostGradientAdjoint(benchmark::State& state) {
+  const FlipProblem problem = paper_problem();
+  const Eigen::VectorXd c = pso_point(problem);
+  SensitivityWorkspace work = make_sensitivity_workspace(problem);
+  Eigen::VectorXd gradient(problem.dimension());
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(cost_gradient_adjoint(problem, c.data(), gradient.data(), work));
+    benchmark::DoNotOptimize(gradient.data());
+  }
+}
+BENCHMARK(BM_CostGradientAdjoint);
+
 void BM_ModelJacobians(benchmark::State& state) {
   const ModelParams model;
   State x = paper_initial_state();

@@ -60,6 +60,32 @@ TerminalJacobian finite_difference_jacobian(const FlipProblem& problem, const Ei
   return jac;
 }
 
+// The adjoint pass against the forward sensitivities at the same point: J, the energy and x(T)
+// bit for bit (the same RK4 arithmetic), the gradient to round-off (the same sums in another
+// order; the forward one is checked against finite differences above).
+void check_adjoint_at(const FlipProblem& problem, const Eigen::VectorXd& c, int trial) {
+  SensitivityWorkspace work = make_sensitivity_workspace(problem);
+  const CostDerivatives forward = cost_derivatives(problem, c);
+  Eigen::VectorXd adjoint = Eigen::VectorXd::Constant(c.size(), 7.0);
+  const CostGradient r = cost_gradient_adjoint(problem, c.data(), adjoint.data(), work);
+  ASSERT_EQ(r.feasible(), forward.value.feasible()) << "trial " << trial;
+  EXPECT_EQ(r.cost, forward.value.cost) << "trial " << trial;
+  EXPECT_EQ(r.final_state, forward.value.final_state) << "trial " << trial;
+  if (!r.feasible()) {
+    EXPECT_EQ(adjoint, Eigen::VectorXd::Constant(c.size(), 7.0));  // left untouched
+    return;
+  }
+  EXPECT_EQ(r.energy, forward.value.energy) << "trial " << trial;
+  const double scale = forward.gradient.norm();
+  EXPECT_LE((adjoint - forward.gradient).norm(), 1e-11 * scale)
+      << "trial " << trial << "\nadjoint " << adjoint.transpose() << "\nforward "
+      << forward.gradient.transpose();
+  // Entry by entry too, so a wrong small entry cannot hide behind a large one.
+  for (int j = 0; j < c.size(); ++j) {
+    EXPECT_NEAR(adjoint[j], forward.gradient[j], 1e-11 * scale) << "trial " << trial << ", " << j;
+  }
+}
+
 // Checks gradient and Jacobian on `count` random feasible points; returns how many were feasible.
 int check_against_finite_differences(const FlipProblem& problem, double scale, int count) {
   int feasible = 0;
@@ -134,6 +160,28 @@ TEST(Gradient, SplineWithFreeEndsMatchesFiniteDifferences) {
 TEST(Gradient, FourierMatchesFiniteDifferences) {
   const FlipProblem problem = make_problem(std::make_shared<FourierBasis>(5.0, 2), 5.0);
   EXPECT_GE(check_against_finite_differences(problem, 1.0, 6), 3);
+}
+
+TEST(Gradient, AdjointPassEqualsTheForwardSensitivities) {
+  const std::vector<std::pair<FlipProblem, double>> cases = {
+      {make_problem(std::make_shared<CubicSplineBasis>(2.5, 5, true)), 3.0},
+      {make_problem(std::make_shared<CubicSplineBasis>(2.5, 7, false)), 2.0},
+      {make_problem(std::make_shared<FourierBasis>(5.0, 2), 5.0), 1.0}};
+  int feasible = 0;
+  for (const auto& [problem, scale] : cases) {
+    for (int trial = 0; trial < 6; ++trial) {
+      const Eigen::VectorXd c =
+          random_point(problem.dimension(), 200 + static_cast<std::uint64_t>(trial), scale);
+      check_adjoint_at(problem, c, trial);
+      feasible += problem.evaluate(c).feasible() ? 1 : 0;
+    }
+  }
+  EXPECT_GE(feasible, 9);  // most points are feasible: the comparison is not vacuous
+  // And at an infeasible point: the same violation, no gradient.
+  const FlipProblem problem = make_problem(std::make_shared<CubicSplineBasis>(2.5, 5, true));
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(problem.dimension());
+  c.head(4).setConstant(60.0);
+  check_adjoint_at(problem, c, -1);
 }
 
 TEST(Gradient, CostAndFinalStateAgreeWithFitnessAndEvaluate) {

@@ -161,7 +161,8 @@ DomainViolation violation_at(const State& x, double time) {
 
 std::size_t sensitivity_workspace_bytes(const FlipProblem& problem) {
   const auto d = static_cast<std::size_t>(problem.dimension());
-  return (static_cast<std::size_t>(2 * problem.steps() + 1) * kInputDim + 4 * kStateDim * d) *
+  const auto steps = static_cast<std::size_t>(problem.steps());
+  return ((2 * steps + 1) * 2 * kInputDim + 4 * steps * kStateDim + 4 * kStateDim * d) *
          sizeof(double);
 }
 
@@ -179,6 +180,8 @@ SensitivityWorkspace make_sensitivity_workspace(const FlipProblem& problem) {
   work.stage.resize(kStateDim, d);
   work.slope.resize(kStateDim, d);
   work.slope_sum.resize(kStateDim, d);
+  work.stage_states.resize(kStateDim, 4 * problem.steps());
+  work.input_adjoint.resize(kInputDim, 2 * problem.steps() + 1);
   return work;
 }
 
@@ -271,10 +274,15 @@ void energy_gradient(const ControlBasis& basis, const double* decision, double* 
   out.noalias() = 2.0 * basis.gram() * coefficients;
 }
 
-CostGradient cost_gradient(const FlipProblem& problem, const double* decision, double* gradient,
-                           SensitivityWorkspace& work, TerminalJacobian& jacobian) {
+namespace {
+
+// J and its gradient from a run's x(T): 2Gc plus the terminal part `add_terminal(error, g)` adds
+// (2τ·∂x(T)/∂cᵀ·e, by either pass), then the ranking of fitness() by the chain rule.
+template <typename AddTerminal>
+CostGradient finish_cost_gradient(const FlipProblem& problem, const double* decision,
+                                  double* gradient, const TerminalSensitivity& run,
+                                  AddTerminal&& add_terminal) {
   CostGradient result;
-  const TerminalSensitivity run = terminal_jacobian(problem, decision, jacobian, work);
   result.final_state = run.final_state;
   const int d = problem.dimension();
   const Eigen::Map<const Eigen::VectorXd> c(decision, d);
@@ -290,7 +298,7 @@ CostGradient cost_gradient(const FlipProblem& problem, const double* decision, d
   result.energy = 0.5 * c.dot(g);
   const State error = run.final_state - problem.settings().target;
   const double tau = problem.settings().penalty;
-  g.noalias() += (2.0 * tau) * jacobian.transpose() * error;
+  add_terminal(error, g);
   // The same ranked J as fitness(), and its gradient by the chain rule.
   const double cost = result.energy + tau * error.squaredNorm();
   result.cost = ranked_feasible_cost(cost);
@@ -300,6 +308,103 @@ CostGradient cost_gradient(const FlipProblem& problem, const double* decision, d
     result.cost = problem.fitness(c);
   }
   return result;
+}
+
+// x(T) by the RK4 steps of fitness() (the arithmetic of terminal_jacobian without ∂x/∂c), keeping
+// the state of every stage: columns 4k … 4k + 3 of work.stage_states are x_k, x_k + h/2·k1,
+// x_k + h/2·k2 and x_k + h·k3.
+TerminalSensitivity forward_stage_states(const FlipProblem& problem, const double* decision,
+                                         SensitivityWorkspace& work) {
+  const int n = problem.basis().coefficients_per_input();
+  const int steps = problem.steps();
+  if (work.stage_states.cols() != 4 * steps || work.stage_inputs.cols() != 2 * steps + 1 ||
+      work.sensitivity.cols() != problem.dimension()) {
+    work = make_sensitivity_workspace(problem);
+  }
+  const Eigen::Map<const Eigen::MatrixXd> coefficients(decision, n, kInputDim);
+  work.stage_inputs.noalias() = coefficients.transpose() * problem.stage_weights();
+  const ModelParams& model = problem.model();
+  const double h = problem.settings().duration / steps;
+  State x = problem.settings().initial;
+  State k1, k2, k3, k4, stage;
+  TerminalSensitivity result;
+  for (int k = 0; k < steps; ++k) {
+    const double* u = work.stage_inputs.col(2 * k).data();
+    work.stage_states.col(4 * k) = x;
+    tksm_rhs(model, x.data(), u, k1.data());
+    stage = x + (0.5 * h) * k1;
+    work.stage_states.col(4 * k + 1) = stage;
+    tksm_rhs(model, stage.data(), u + kInputDim, k2.data());
+    stage = x + (0.5 * h) * k2;
+    work.stage_states.col(4 * k + 2) = stage;
+    tksm_rhs(model, stage.data(), u + kInputDim, k3.data());
+    stage = x + h * k3;
+    work.stage_states.col(4 * k + 3) = stage;
+    tksm_rhs(model, stage.data(), u + 2 * kInputDim, k4.data());
+    x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    if (outside_domain(x)) {
+      result.final_state = x;
+      result.violation = violation_at(x, (k + 1) * h);
+      return result;
+    }
+  }
+  result.final_state = x;
+  return result;
+}
+
+}  // namespace
+
+CostGradient cost_gradient(const FlipProblem& problem, const double* decision, double* gradient,
+                           SensitivityWorkspace& work, TerminalJacobian& jacobian) {
+  const TerminalSensitivity run = terminal_jacobian(problem, decision, jacobian, work);
+  const double tau = problem.settings().penalty;
+  return finish_cost_gradient(problem, decision, gradient, run,
+                              [&](const State& error, Eigen::Map<Eigen::VectorXd>& g) {
+                                g.noalias() += (2.0 * tau) * jacobian.transpose() * error;
+                              });
+}
+
+CostGradient cost_gradient_adjoint(const FlipProblem& problem, const double* decision,
+                                   double* gradient, SensitivityWorkspace& work) {
+  const TerminalSensitivity run = forward_stage_states(problem, decision, work);
+  const auto add_terminal = [&](const State& error, Eigen::Map<Eigen::VectorXd>& g) {
+    const ModelParams& model = problem.model();
+    const int steps = problem.steps();
+    const double h = problem.settings().duration / steps;
+    ActiveJacobian fx;
+    InputJacobian fu;
+    work.input_adjoint.setZero();
+    // The adjoint of one slope k = f(s, u): given μ = ∂L/∂k, returns ∂L/∂s and adds ∂L/∂u = fuᵀμ
+    // at the stage's input column. Rows ψ, θ1, θ2 of f are ψ̇, φ̇1 + φ̇2, φ̇1 − φ̇2.
+    const auto pull = [&](int state_column, int input_column, const State& mu) -> State {
+      coupled_jacobians(model, work.stage_states.col(state_column).data(),
+                        work.stage_inputs.col(input_column).data(), fx, fu);
+      const Eigen::Matrix<double, kCoupledRows, 1> coupled =
+          mu.segment<kCoupledRows>(kFirstCoupledRow);
+      const Eigen::Matrix<double, kActiveStates, 1> active = fx.transpose() * coupled;
+      State out = State::Zero();
+      for (int a = 0; a < kActiveStates; ++a) out[kActive[a]] = active[a];
+      out[kBendRate] += mu[kBend];
+      out[kMeanTwistRate] += mu[kTwistFront] + mu[kTwistRear];
+      out[kDiffTwistRate] += mu[kTwistFront] - mu[kTwistRear];
+      work.input_adjoint.col(input_column).noalias() += fu.transpose() * coupled;
+      return out;
+    };
+    // λ = ∂(τ‖x(T) − x_f‖²)/∂x_k, swept from x(T) back to x_0 through each step's four stages.
+    State lambda = (2.0 * problem.settings().penalty) * error;
+    for (int k = steps - 1; k >= 0; --k) {
+      const State s4 = pull(4 * k + 3, 2 * k + 2, (h / 6.0) * lambda);
+      const State s3 = pull(4 * k + 2, 2 * k + 1, (h / 3.0) * lambda + h * s4);
+      const State s2 = pull(4 * k + 1, 2 * k + 1, (h / 3.0) * lambda + (0.5 * h) * s3);
+      const State s1 = pull(4 * k, 2 * k, (h / 6.0) * lambda + (0.5 * h) * s2);
+      lambda += s4 + s3 + s2 + s1;
+    }
+    // u at stage j is Cᵀw_j, so ∂L/∂C = W·(∂L/∂U)ᵀ, one n × 3 block per input.
+    const int n = problem.basis().coefficients_per_input();
+    Eigen::Map<Eigen::MatrixXd> blocks(g.data(), n, kInputDim);
+    blocks.noalias() += problem.stage_weights() * work.input_adjoint.transpose();
+  };
+  return finish_cost_gradient(problem, decision, gradient, run, add_terminal);
 }
 
 CostDerivatives cost_derivatives(const FlipProblem& problem, const Eigen::VectorXd& decision) {

@@ -123,7 +123,8 @@ double soft_objective(unsigned n, const double* x, double* grad, void* data) {
     scratch.resize(n);
     gradient = scratch.data();
   }
-  const CostGradient r = cost_gradient(*ctx.problem, x, gradient, ctx.work, ctx.jacobian);
+  // The adjoint pass: the same J, the gradient to round-off, at a third of the forward cost.
+  const CostGradient r = cost_gradient_adjoint(*ctx.problem, x, gradient, ctx.work);
   ++ctx.evaluations;
   if (!r.feasible()) {
     if (grad) g.setZero();

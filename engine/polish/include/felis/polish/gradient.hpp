@@ -26,11 +26,13 @@ using TerminalJacobian = Eigen::Matrix<double, kStateDim, Eigen::Dynamic>;
 // Scratch space of the sensitivity propagation, sized once for a problem; one per thread. With it
 // the hot path allocates nothing.
 struct SensitivityWorkspace {
-  Eigen::MatrixXd stage_inputs;  // 3 × (2·steps + 1): u at the RK4 stage times
-  TerminalJacobian sensitivity;  // ∂x_k/∂c at the current step
-  TerminalJacobian stage;        // ∂(stage state)/∂c
-  TerminalJacobian slope;        // ∂k_i/∂c of the current stage
-  TerminalJacobian slope_sum;    // ∂(k1 + 2k2 + 2k3 + k4)/∂c
+  Eigen::MatrixXd stage_inputs;   // 3 × (2·steps + 1): u at the RK4 stage times
+  TerminalJacobian sensitivity;   // ∂x_k/∂c at the current step
+  TerminalJacobian stage;         // ∂(stage state)/∂c
+  TerminalJacobian slope;         // ∂k_i/∂c of the current stage
+  TerminalJacobian slope_sum;     // ∂(k1 + 2k2 + 2k3 + k4)/∂c
+  Eigen::MatrixXd stage_states;   // 9 × 4·steps: the state at each RK4 stage (adjoint pass)
+  Eigen::MatrixXd input_adjoint;  // 3 × (2·steps + 1): ∂J/∂u at the stage times (adjoint pass)
 };
 
 // The discretised problem's value and first derivatives at one decision vector.
@@ -66,6 +68,14 @@ struct CostGradient {
 };
 CostGradient cost_gradient(const FlipProblem& problem, const double* decision, double* gradient,
                            SensitivityWorkspace& work, TerminalJacobian& jacobian);
+
+// The same J and ∂J/∂c by the adjoint (reverse) pass of the RK4 steps: one forward run keeping
+// the stage states, then one backward sweep of a 9-vector through the transposed stage Jacobians.
+// The value (J, energy, x(T)) is bit for bit cost_gradient's; the gradient equals it to round-off
+// (another order of the same sums) at about a third of its cost on the paper preset. No x(T)
+// Jacobian: the L-BFGS polish needs none.
+CostGradient cost_gradient_adjoint(const FlipProblem& problem, const double* decision,
+                                   double* gradient, SensitivityWorkspace& work);
 
 // Convenience forms that allocate (tests, reports): the gradient and the Jacobian as values.
 struct CostDerivatives {
