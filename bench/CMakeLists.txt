@@ -21,6 +21,11 @@ endif()
 felis_benchmark(polish_bench polish_bench.cpp)
 target_link_libraries(polish_bench PRIVATE felis_polish)
 
+# pso+polish's stagnation hand-over on the paper preset: CPU time, hand-over iteration, J per seed.
+add_executable(handover_bench handover_bench.cpp)
+target_link_libraries(handover_bench PRIVATE felis_session)
+target_compile_options(handover_bench PRIVATE ${FELIS_WARNINGS})
+
 if(TARGET felis_workbench)
   felis_benchmark(workbench_bench workbench_bench.cpp)
   target_link_libraries(workbench_bench PRIVATE felis_workbench)

@@ -171,12 +171,15 @@ TEST(Method, NamesRoundTripAndBadOnesAreRejected) {
 }
 
 // The paper preset (Table I, intended target): the optimum an independent multistart found,
-// J = 34.477, from every seed, where PSO alone ends anywhere between 60 and 260.
+// J = 34.477, from every seed, where PSO alone ends anywhere between 60 and 260. Here after 100
+// PSO iterations with the stagnation hand-over off (it has its own tests below).
 TEST(Method, PsoPlusPolishReachesThePaperOptimumOnEverySeed) {
   const FlipProblem problem = paper_problem();
   for (std::uint64_t seed = 1; seed <= 10; ++seed) {
     MethodState state;
-    run_method(problem, hybrid(seed, 2), state, 100, std::nullopt);
+    MethodSettings settings = hybrid(seed, 2);
+    settings.handover_window = 0;
+    run_method(problem, settings, state, 100, std::nullopt);
     const MethodBest best = best_of(state);
     EXPECT_LE(best.cost, 34.50) << "seed " << seed;
     EXPECT_GE(best.cost, 34.47) << "seed " << seed;  // nothing below the known optimum
@@ -185,6 +188,115 @@ TEST(Method, PsoPlusPolishReachesThePaperOptimumOnEverySeed) {
     EXPECT_EQ(state.swarm.iteration, 100);
     EXPECT_EQ(state.polished_at, 100);
     EXPECT_GE(state.polishes.size(), 1u);
+  }
+}
+
+// The rule itself on a made-up history: the improvement over the window against rel·|J|.
+TEST(Method, StagnationRuleComparesTheWindowsImprovementWithRel) {
+  Swarm swarm;
+  swarm.history = {100.0, 90.0, 89.0, 88.5, 88.4};
+  swarm.iteration = 4;
+  EXPECT_FALSE(swarm_stagnated(swarm, 2, 0.001));    // 89 → 88.4: 0.6 > 0.0884
+  EXPECT_TRUE(swarm_stagnated(swarm, 2, 0.01));      // 0.6 <= 0.884
+  EXPECT_FALSE(swarm_stagnated(swarm, 4, 0.01));     // 100 → 88.4 over four iterations
+  EXPECT_FALSE(swarm_stagnated(swarm, 5, 1.0));      // fewer iterations than the window
+  EXPECT_FALSE(swarm_stagnated(swarm, 0, 1.0));      // window 0: off
+  EXPECT_FALSE(swarm_stagnated(swarm, 2, 0.01, 5));  // before the minimum
+  EXPECT_TRUE(swarm_stagnated(swarm, 2, 0.01, 4));
+  swarm.history.push_back(88.4);
+  swarm.iteration = 5;
+  EXPECT_TRUE(swarm_stagnated(swarm, 1, 0.0));  // no improvement at all stagnates at rel 0
+}
+
+// The first iteration at which the rule holds, from the swarm's history alone (-1: none).
+int first_stagnation(const std::vector<double>& history, const MethodSettings& s) {
+  for (std::size_t k = 1; k < history.size(); ++k) {
+    const int it = static_cast<int>(k);
+    if (it < s.handover_window || it < s.handover_min) continue;
+    const double now = history[k];
+    if (history[k - static_cast<std::size_t>(s.handover_window)] - now <=
+        s.handover_rel * std::abs(now)) {
+      return it;
+    }
+  }
+  return -1;
+}
+
+// With the default settings the hand-over fires on the paper preset's 500 iterations: the PSO
+// phase ends at the first iteration the rule holds (recomputed here from the stored history), the
+// state says so, the optimum is reached, one thread and two give the same bits, and a second run
+// of the same seed too.
+TEST(Method, TheStagnationHandOverFiresOnThePaperPresetAndIsDeterministic) {
+  const FlipProblem problem = paper_problem();
+  for (std::uint64_t seed : {1u, 7u}) {
+    MethodState one, two, again;
+    run_method(problem, hybrid(seed, 1), one, 500, std::nullopt);
+    run_method(problem, hybrid(seed, 2), two, 500, std::nullopt);
+    run_method(problem, hybrid(seed, 2), again, 500, std::nullopt);
+    EXPECT_TRUE(one == two) << "seed " << seed;
+    EXPECT_TRUE(two == again) << "seed " << seed;
+    const MethodSettings s = hybrid(seed, 1);
+    EXPECT_GE(one.swarm.iteration, s.handover_min) << "seed " << seed;
+    EXPECT_LT(one.swarm.iteration, 500) << "seed " << seed;
+    EXPECT_EQ(one.swarm.iteration, first_stagnation(one.swarm.history, s)) << "seed " << seed;
+    EXPECT_EQ(one.pso_target, one.swarm.iteration);
+    EXPECT_EQ(one.polished_at, one.swarm.iteration);
+    EXPECT_EQ(one.swarm.history.size(), static_cast<std::size_t>(one.swarm.iteration) + 1);
+    EXPECT_LE(best_of(one).cost, 34.478) << "seed " << seed;
+    EXPECT_GE(best_of(one).cost, 34.47) << "seed " << seed;
+  }
+}
+
+// The paper's "pso" keeps Table I's iterations, however the swarm stagnates; pso+polish with the
+// hand-over off (window 0) runs them all too, as before the rule.
+TEST(Method, PsoAndAWindowOfZeroRunEveryIteration) {
+  const FlipProblem problem = paper_problem();
+  MethodSettings hand_over = hybrid(1, 2);
+  MethodState fired;
+  run_method(problem, hand_over, fired, 150, std::nullopt);
+  ASSERT_LT(fired.swarm.iteration, 150);  // the seed and length where the rule fires
+
+  MethodSettings pso = hand_over;
+  pso.method = Method::kPso;
+  MethodState alone;
+  run_method(problem, pso, alone, 150, std::nullopt);
+  EXPECT_EQ(alone.swarm.iteration, 150);
+  EXPECT_TRUE(alone.polishes.empty());
+  // The same swarm up to the hand-over: the rule only ends the phase, it changes no iteration.
+  for (int k = 0; k <= fired.swarm.iteration; ++k) {
+    EXPECT_EQ(alone.swarm.history[static_cast<std::size_t>(k)],
+              fired.swarm.history[static_cast<std::size_t>(k)]);
+  }
+
+  MethodSettings off = hand_over;
+  off.handover_window = 0;
+  MethodState all;
+  run_method(problem, off, all, 150, std::nullopt);
+  EXPECT_EQ(all.swarm.iteration, 150);
+  EXPECT_EQ(all.polished_at, 150);
+  EXPECT_EQ(all.swarm, alone.swarm);
+}
+
+// A run stopped before, at and after the hand-over (a save is a copy of the plain data) and
+// continued, or finished with zero iterations, gives the uninterrupted run's bits.
+TEST(Method, ARunStoppedAroundTheHandOverResumesExactly) {
+  const FlipProblem problem = paper_problem();
+  const MethodSettings settings = hybrid(2, 2);
+  MethodState whole;
+  run_method(problem, settings, whole, 500, std::nullopt);
+  const int at = whole.polished_at;
+  ASSERT_LT(at, 500);
+  for (int stop_after : {10, at - 1, at, at + 1, at + 2}) {
+    MethodState part;
+    begin_run(problem, settings, part, 500, std::nullopt);
+    for (int k = 0; k < stop_after && advance(problem, settings, part); ++k) {
+    }
+    MethodState resumed = part;
+    while (advance(problem, settings, resumed)) {
+    }
+    EXPECT_TRUE(resumed == whole) << "stopped after " << stop_after << " units";
+    run_method(problem, settings, part, 0, std::nullopt);
+    EXPECT_TRUE(part == whole) << "finished with zero iterations after " << stop_after;
   }
 }
 

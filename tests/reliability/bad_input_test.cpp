@@ -552,6 +552,22 @@ const std::vector<BadInput>& cases() {
        {"optimize", "bad.json", "--set", "optimizer.polish.max_rounds=0", "-o", "out.json"},
        "felis: error: --set optimizer.polish.max_rounds: expected an integer in [1, 100000], got "
        "\"0\""},
+      // The stagnation hand-over of pso+polish (issue 15): its three settings are parameters.
+      {"handover-window-negative",
+       good_file(),
+       {"optimize", "bad.json", "--set", "optimizer.polish.handover_window=-1", "-o", "out.json"},
+       "felis: error: --set optimizer.polish.handover_window: expected an integer in [0, 1000000], "
+       "got \"-1\""},
+      {"handover-rel-not-a-number",
+       good_file(),
+       {"optimize", "bad.json", "--set", "optimizer.polish.handover_rel=fast", "-o", "out.json"},
+       "felis: error: --set optimizer.polish.handover_rel: expected a number in [0, inf), got "
+       "\"fast\""},
+      {"handover-min-in-file",
+       file(edited([](Json& d) { d["optimizer"]["polish"]["handover_min"] = 2.5; })),
+       {"optimize", "bad.json", "-o", "out.json"},
+       "felis: error: bad.json: /optimizer/polish/handover_min: expected an integer in [0, "
+       "1000000], got 2.5"},
       {"polish-setting-typo",
        good_file(),
        {"optimize", "bad.json", "--set", "optimizer.polish.max_round=3", "-o", "out.json"},

@@ -59,6 +59,23 @@ void validate(const MethodSettings& s) {
           "candidates must be in [1, 10000], got " + std::to_string(s.candidates));
   require(std::isfinite(s.distinct_distance) && s.distinct_distance >= 0.0,
           "distinct_distance must be a finite number >= 0");
+  require(s.handover_window >= 0 && s.handover_window <= kMaxIterations,
+          "handover_window must be in [0, " + std::to_string(kMaxIterations) + "], got " +
+              std::to_string(s.handover_window));
+  require_finite_nonnegative(s.handover_rel, "handover_rel");
+  require(s.handover_min >= 0 && s.handover_min <= kMaxIterations,
+          "handover_min must be in [0, " + std::to_string(kMaxIterations) + "], got " +
+              std::to_string(s.handover_min));
+}
+
+bool swarm_stagnated(const Swarm& swarm, int window, double rel, int min_iterations) {
+  if (window <= 0 || swarm.iteration < std::max(window, min_iterations) ||
+      swarm.history.size() != static_cast<std::size_t>(swarm.iteration) + 1) {
+    return false;
+  }
+  const double now = swarm.history[static_cast<std::size_t>(swarm.iteration)];
+  const double before = swarm.history[static_cast<std::size_t>(swarm.iteration - window)];
+  return before - now <= rel * std::abs(now);
 }
 
 MethodBest best_of(const MethodState& state) {
@@ -181,7 +198,13 @@ MethodDriver::MethodDriver(const MethodSettings& settings)
 bool MethodDriver::advance(const FlipProblem& problem, MethodState& state,
                            const std::atomic<bool>* stop) const {
   if (uses_pso(state.method) && state.swarm.iteration < state.pso_target) {
-    return pso_.step(problem, state.swarm, stop);
+    if (!pso_.step(problem, state.swarm, stop)) return false;
+    if (state.method == Method::kPsoPolish &&
+        swarm_stagnated(state.swarm, settings_.handover_window, settings_.handover_rel,
+                        settings_.handover_min)) {
+      state.pso_target = state.swarm.iteration;  // the hand-over: the PSO phase ends here
+    }
+    return true;
   }
   if (state.method == Method::kPsoPolish && state.polished_at < 0) {
     std::vector<PolishState> polishes;

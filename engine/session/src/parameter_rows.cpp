@@ -307,6 +307,41 @@ void add_optimizer_rows(std::vector<Parameter>& rows) {
       .set = [](Session& s,
                 const ParameterValue& v) { s.optimizer.distinct_distance = as_real(v); },
   });
+  rows.push_back({
+      .key = "optimizer.polish.handover_window",
+      .type = ParameterType::kInteger,
+      .default_value = integer(optimizer.handover_window),
+      .low = 0,
+      .high = kMaxIterations,
+      .tooltip = "pso+polish: the stagnation hand-over's window, in iterations: the polish takes "
+                 "over once the best J improved by at most handover_rel over it (0: off)",
+      .get = [](const Session& s) -> ParameterValue {
+        return integer(s.optimizer.handover_window);
+      },
+      .set = [](Session& s, const ParameterValue& v) { s.optimizer.handover_window = as_int(v); },
+  });
+  rows.push_back({
+      .key = "optimizer.polish.handover_rel",
+      .type = ParameterType::kReal,
+      .default_value = optimizer.handover_rel,
+      .low = 0.0,
+      .high = kInf,
+      .high_open = true,
+      .tooltip = "pso+polish: the stagnation hand-over's threshold, the best J's relative "
+                 "improvement over handover_window iterations",
+      .get = [](const Session& s) -> ParameterValue { return s.optimizer.handover_rel; },
+      .set = [](Session& s, const ParameterValue& v) { s.optimizer.handover_rel = as_real(v); },
+  });
+  rows.push_back({
+      .key = "optimizer.polish.handover_min",
+      .type = ParameterType::kInteger,
+      .default_value = integer(optimizer.handover_min),
+      .low = 0,
+      .high = kMaxIterations,
+      .tooltip = "pso+polish: PSO iterations before the stagnation hand-over may end the PSO phase",
+      .get = [](const Session& s) -> ParameterValue { return integer(s.optimizer.handover_min); },
+      .set = [](Session& s, const ParameterValue& v) { s.optimizer.handover_min = as_int(v); },
+  });
 }
 
 }  // namespace felis::parameter_rows

@@ -165,6 +165,9 @@ MethodSettings method_settings(const Session& session, const std::string& source
   s.polish = o.polish;
   s.candidates = o.candidates;
   s.distinct_distance = o.distinct_distance;
+  s.handover_window = o.handover_window;
+  s.handover_rel = o.handover_rel;
+  s.handover_min = o.handover_min;
   try {
     validate(s);
   } catch (const std::invalid_argument& e) {

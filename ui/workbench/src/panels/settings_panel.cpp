@@ -171,7 +171,8 @@ bool polish_setting_applies(const Session& session, const std::string& key) {
   const PolishAlgorithm algorithm = session.optimizer.polish.algorithm;
   if (key == "optimizer.polish.memory") return algorithm == PolishAlgorithm::kLbfgs;
   if (key == "optimizer.polish.constraint_tol") return algorithm == PolishAlgorithm::kConstrained;
-  if (key == "optimizer.polish.candidates" || key == "optimizer.polish.distinct_distance") {
+  if (key == "optimizer.polish.candidates" || key == "optimizer.polish.distinct_distance" ||
+      key.starts_with("optimizer.polish.handover_")) {
     return method == "pso+polish";
   }
   return true;

@@ -31,6 +31,12 @@ Method parse_method(const std::string& name);
   return m != Method::kPso;
 }
 
+// The stagnation hand-over's defaults (MethodSettings, swarm_stagnated), chosen by measurement on
+// seeds 1–60 of the paper preset (bench/handover_bench.cpp, README).
+inline constexpr int kDefaultHandoverWindow = 10;
+inline constexpr double kDefaultHandoverRel = 0.1;
+inline constexpr int kDefaultHandoverMin = 50;
+
 struct MethodSettings {
   Method method = Method::kPsoPolish;
   PsoSettings pso;        // pso, pso+polish; pso.threads also sets the polish's threads
@@ -39,8 +45,20 @@ struct MethodSettings {
   // least distinct_distance (Euclidean, in decision space) from every start already chosen.
   int candidates = 2;
   double distinct_distance = 0.5;
+  // pso+polish: the stagnation hand-over (swarm_stagnated), window 0 turns it off.
+  int handover_window = kDefaultHandoverWindow;
+  double handover_rel = kDefaultHandoverRel;
+  int handover_min = kDefaultHandoverMin;
   bool operator==(const MethodSettings&) const = default;
 };
+
+// The stagnation hand-over of pso+polish: after iteration k ≥ min_iterations the PSO phase ends,
+// and the polish takes over, once the swarm's global best J has improved by at most rel (relative)
+// over the last `window` iterations: history[k − window] − history[k] <= rel·|history[k]|. A window
+// of 0 never fires (the PSO phase runs every planned iteration). A pure function of the swarm's
+// history, so deterministic, independent of the thread count, and the same for a resumed run.
+[[nodiscard]] bool swarm_stagnated(const Swarm& swarm, int window, double rel,
+                                   int min_iterations = 0);
 
 // Throws std::invalid_argument naming the setting.
 void validate(const MethodSettings& settings);
@@ -54,6 +72,8 @@ struct MethodState {
   int polish_round_target = 0;        // each polish steps until converged or this many rounds
   int polished_at =
       -1;  // pso+polish: the swarm iteration the candidates were taken at (−1: not yet)
+  // pso+polish: when the stagnation hand-over fires, pso_target becomes that iteration, so the
+  // stored state says the PSO phase ended there.
 
   [[nodiscard]] bool empty() const { return swarm.empty() && polishes.empty(); }
   bool operator==(const MethodState&) const = default;

@@ -48,6 +48,10 @@ struct OptimizerConfig {
   // pso+polish: how many starts are polished and how far apart they lie (MethodSettings).
   int candidates = MethodSettings{}.candidates;
   double distinct_distance = MethodSettings{}.distinct_distance;
+  // pso+polish: the stagnation hand-over from the PSO to the polish (swarm_stagnated).
+  int handover_window = MethodSettings{}.handover_window;
+  double handover_rel = MethodSettings{}.handover_rel;
+  int handover_min = MethodSettings{}.handover_min;
 };
 
 // The polish part of a stored run (MethodState without the swarm), so that polish and pso+polish
