@@ -561,7 +561,7 @@ const std::vector<BadInput>& cases() {
       {"handover-rel-not-a-number",
        good_file(),
        {"optimize", "bad.json", "--set", "optimizer.polish.handover_rel=fast", "-o", "out.json"},
-       "felis: error: --set optimizer.polish.handover_rel: expected a number in [0, inf), got "
+       "felis: error: --set optimizer.polish.handover_rel: expected a number in [0, ∞), got "
        "\"fast\""},
       {"handover-min-in-file",
        file(edited([](Json& d) { d["optimizer"]["polish"]["handover_min"] = 2.5; })),

@@ -385,7 +385,8 @@ TEST_F(OptimizeRunTest, DivergingSettingsWriteASessionThatLoadsAndContinues) {
   const std::vector<std::vector<std::string>> runs = {
       {"--set", "optimizer.pso.inertia=1.1", "--iterations", "10000"},
       {"--set", "optimizer.pso.cognitive=10", "--set", "optimizer.pso.social=10", "--iterations",
-       "3000", "--method", "pso+polish"}};
+       "3000", "--method", "pso+polish", "--set",
+       "optimizer.polish.handover_window=0"}};  // all 3000 iterations, not a hand-over at 50
   for (const std::vector<std::string>& settings : runs) {
     const auto run =
         run_program(FELIS_BINARY, joined({"optimize", "paper.json", "-o", "d.json"}, settings),

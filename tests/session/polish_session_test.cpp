@@ -47,8 +47,19 @@ TEST(PolishSession, SettingsDefaultAndRead) {
   EXPECT_EQ(s.polish.constraint_tol, 1e-9);
   // Written in full, read back the same.
   const Json written = session_to_json(session);
-  EXPECT_EQ(written["optimizer"]["polish"].size(), 10U);
+  EXPECT_EQ(written["optimizer"]["polish"].size(), 13U);  // with the three handover_* keys
   EXPECT_EQ(method_settings(parse_session(written.dump(), "round trip")), s);
+  // The stagnation hand-over's settings read and round-trip like the others.
+  doc["optimizer"]["polish"] =
+      Json::parse(R"({"handover_window": 0, "handover_rel": 0.25, "handover_min": 7})");
+  s = method_settings(parse_session(doc.dump(), "test"));
+  EXPECT_EQ(s.handover_window, 0);
+  EXPECT_EQ(s.handover_rel, 0.25);
+  EXPECT_EQ(s.handover_min, 7);
+  EXPECT_EQ(s.candidates, MethodSettings{}.candidates);
+  EXPECT_EQ(method_settings(parse_session(session_to_json(parse_session(doc.dump(), "test")).dump(),
+                                          "round trip")),
+            s);
 }
 
 TEST(PolishSession, BadSettingsNameTheirPath) {
