@@ -1,6 +1,7 @@
 // Forward sensitivities of the RK4 discretisation: each stage's slope k_i = f(x_i, u_i) is
 // differentiated (hand-written Jacobians of f, checked against AD in the tests), and ∂x/∂c is
-// carried through the same RK4 combination as the state itself.
+// carried through the same RK4 combination as the state itself; and the adjoint (reverse) pass
+// of the same steps for ∂J/∂c alone, which sweeps a 9-vector back through the transposed Jacobians.
 #include "felis/polish/gradient.hpp"
 
 #include <Eigen/Core>

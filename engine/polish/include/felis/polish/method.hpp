@@ -1,8 +1,9 @@
 // The optimisation methods behind one small driver that the CLI and the workbench both call:
 // "pso" (paper Sec. IV), "polish" (gradient-based, from the current controls) and "pso+polish"
-// (PSO, then the polish of the swarm's global best and of further distinct personal bests, keeping
-// the best). The whole run is plain data (MethodState) advanced one unit of work at a time, so a
-// saved state continues exactly and the thread count never changes a result.
+// (PSO until its iterations end or the swarm stagnates, then the polish of the swarm's global best
+// and of further distinct personal bests, keeping the best). The whole run is plain data
+// (MethodState) advanced one unit of work at a time, so a saved state continues exactly and the
+// thread count never changes a result.
 #pragma once
 
 #include <Eigen/Core>
