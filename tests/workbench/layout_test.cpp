@@ -123,13 +123,16 @@ TEST_P(LayoutTest, ThePolishSettingsShowForAMethodThatPolishes) {
   EXPECT_TRUE(shown("max_rounds"));
   EXPECT_TRUE(shown("memory"));
   EXPECT_TRUE(shown("candidates"));
+  EXPECT_TRUE(shown("handover_window"));  // the stagnation hand-over: pso+polish only
+  EXPECT_TRUE(shown("handover_min"));
   EXPECT_FALSE(shown("constraint_tol"));
   ASSERT_TRUE(
       bench->set_parameter(*find_parameter("optimizer.polish.algorithm"), std::string("slsqp")));
   EXPECT_TRUE(shown("constraint_tol"));
   EXPECT_FALSE(shown("memory"));
   ASSERT_TRUE(bench->set_parameter(*find_parameter("optimizer.method"), std::string("polish")));
-  EXPECT_FALSE(shown("candidates"));  // one start: the controls
+  EXPECT_FALSE(shown("candidates"));    // one start: the controls
+  EXPECT_FALSE(shown("handover_rel"));  // no PSO phase to end
   EXPECT_TRUE(shown("max_evaluations"));
   for (int k = 0; k < 12; ++k) {
     expect_frame_fits(
