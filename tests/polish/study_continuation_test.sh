@@ -4,7 +4,7 @@
 #   iterations ends far from the optimum: with the continuation J and the energy grow with tau (as
 #   they must for optima), no point is worse than its own run, the own run's column equals the
 #   study without continuation, and at least one point's best came from a neighbouring tau;
-# - duration, 4 flip times with one weak start each: with the continuation every point reaches
+# - duration, 4 flip times with two weak starts each (60 PSO iterations): with the continuation every point reaches
 #   x(T) = x_f within 1e-3 of the law E(T) = E(T_a)(T_a/T)^3, each continued best came from a
 #   neighbouring T, and without it fewer points are on the law;
 # - both: the CSV does not depend on the thread count (the waves apply their winners together).
@@ -50,8 +50,8 @@ grep -q "as tau grows: J never falls, energy never falls" "$dir/pen2.txt" ||
 duration() {  # out threads extra...
   out=$1 threads=$2
   shift 2
-  "$felis" study duration "$sessions/paper.json" --T 2.5..4 --steps 4 --starts 1 \
-    --iterations 30 --threads "$threads" --out "$dir/$out" "$@" >"$dir/$out.txt" 2>&1 ||
+  "$felis" study duration "$sessions/paper.json" --T 2.5..4 --steps 4 --starts 2 \
+    --iterations 60 --threads "$threads" --out "$dir/$out" "$@" >"$dir/$out.txt" 2>&1 ||
     fail "duration $out: $(cat "$dir/$out.txt")"
 }
 duration dur2 2
