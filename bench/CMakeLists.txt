@@ -21,6 +21,16 @@ endif()
 felis_benchmark(polish_bench polish_bench.cpp)
 target_link_libraries(polish_bench PRIVATE felis_polish)
 
+# NLopt's global algorithms on the paper preset: the measurement behind the mlsl method.
+find_package(NLopt 2.7 REQUIRED CONFIG)
+add_executable(global_bench global_bench.cpp)
+if(TARGET NLopt::nlopt)
+  target_link_libraries(global_bench PRIVATE felis_polish NLopt::nlopt)
+else()
+  target_link_libraries(global_bench PRIVATE felis_polish NLopt::nlopt_cxx)
+endif()
+target_compile_options(global_bench PRIVATE ${FELIS_WARNINGS})
+
 if(TARGET felis_workbench)
   felis_benchmark(workbench_bench workbench_bench.cpp)
   target_link_libraries(workbench_bench PRIVATE felis_workbench)

@@ -124,8 +124,10 @@ void run_optimize(const OptimizeOptions& options, Context& context) {
     }
   }
   if (!options.method.empty()) apply_setting(session, "optimizer.method=" + options.method);
-  const int iterations =
-      options.iterations_option->count() > 0 ? options.iterations : session.optimizer.iterations;
+  // mlsl's units default to optimizer.mlsl.units (optimizer.iterations counts PSO iterations).
+  const int iterations = options.iterations_option->count() > 0 ? options.iterations
+                         : session.optimizer.method == "mlsl"   ? session.optimizer.mlsl.units
+                                                                : session.optimizer.iterations;
   // What is written must load: a session keeps at most kMaxIterations iterations, and within what
   // a load reads: a swarm stores three D × M matrices and the history two numbers an iteration,
   // each at most 26 bytes as written. Refused now, not after a long run whose save would have to

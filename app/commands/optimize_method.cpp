@@ -33,7 +33,8 @@ std::optional<OptimizeRun> run_method_optimize(Session& session, const std::stri
   } else if ((fresh && state.swarm.empty()) && session.optimizer.warm_start) {
     start = decision_vector(session);
   }
-  const int pso_iterations = uses_pso(settings.method) ? iterations : 0;
+  const bool mlsl = settings.method == Method::kMlsl;
+  const int pso_iterations = uses_pso(settings.method) || mlsl ? iterations : 0;
   const bool resume = !state.swarm.empty();
   const int first_iteration = state.swarm.iteration;
   // The plan is checked before anything is printed, so that a refusal stays the only line: a
@@ -54,7 +55,9 @@ std::optional<OptimizeRun> run_method_optimize(Session& session, const std::stri
     throw refuse(e);
   }
   if (uses_pso(settings.method)) *context.err << pso_stability_warning(settings.pso);
-  const std::string plan = !uses_pso(settings.method) || pso_iterations == 0 ? std::string()
+  const std::string plan = mlsl ? format(", %d unit%s of %d evaluations", iterations,
+                                         iterations == 1 ? "" : "s", settings.mlsl.max_evaluations)
+                           : !uses_pso(settings.method) || pso_iterations == 0 ? std::string()
                            : resume
                                ? format(" from iteration %d", first_iteration)
                                : format(" after initialising %d particles", settings.pso.particles);
@@ -62,7 +65,9 @@ std::optional<OptimizeRun> run_method_optimize(Session& session, const std::stri
                << (uses_pso(settings.method) ? format(", %d iteration%s%s", pso_iterations,
                                                       pso_iterations == 1 ? "" : "s", plan.c_str())
                                              : std::string())
-               << " (Ctrl-C stops and saves the last whole iteration"
+               << (mlsl ? plan : std::string())
+               << (mlsl ? " (Ctrl-C stops and saves the last whole unit"
+                        : " (Ctrl-C stops and saves the last whole iteration")
                << (uses_polish(settings.method) ? " or polish round" : "") << ")\n"
                << std::flush;
   const auto begin = std::chrono::steady_clock::now();
@@ -75,19 +80,25 @@ std::optional<OptimizeRun> run_method_optimize(Session& session, const std::stri
   }
   // The progress line counts from the swarm's first iteration of this run (a new swarm's
   // initialisation is iteration 0).
-  const int progress_from = resume ? first_iteration : 0;
-  const std::int64_t first_evaluations = resume ? state.swarm.evaluations : 0;
-  Progress progress(context, std::max(0, state.pso_target - progress_from));
+  const int progress_from = mlsl ? state.mlsl.units : resume ? first_iteration : 0;
+  const std::int64_t first_evaluations = mlsl     ? state.mlsl.evaluations
+                                         : resume ? state.swarm.evaluations
+                                                  : 0;
+  Progress progress(context, std::max(0, mlsl ? state.mlsl.unit_target - progress_from
+                                              : state.pso_target - progress_from));
   const MethodDriver driver(settings);
   while (driver.advance(problem, state, interrupt.stop_flag())) {
     if (uses_pso(settings.method) && state.polished_at < 0) {
       progress.update(state.swarm.iteration - progress_from, state.swarm.global_best_cost,
                       state.swarm.evaluations - first_evaluations);
+    } else if (mlsl) {
+      progress.update(state.mlsl.units - progress_from, state.mlsl.cost,
+                      state.mlsl.evaluations - first_evaluations);
     }
   }
   progress.finish();
   OptimizeRun run;
-  run.iterations = state.swarm.iteration - progress_from;
+  run.iterations = (mlsl ? state.mlsl.units : state.swarm.iteration) - progress_from;
   if (interrupt.requested() && has_work_left(state)) {
     if (settings.method == Method::kPso) {
       *context.err << format(
@@ -114,6 +125,14 @@ std::string report_text(const MethodReport& report) {
   if (report.pso_cost) {
     text += format("  PSO alone   J = %.4f after %d iterations\n", *report.pso_cost,
                    report.pso_iterations);
+  }
+  if (report.mlsl) {
+    const MethodReport::Mlsl& m = *report.mlsl;
+    text +=
+        format("  mlsl: J %.4f -> %.4f, %d unit%s, %lld evaluations (%lld with the gradient), %s\n",
+               m.start_cost, m.cost, m.units, m.units == 1 ? "" : "s",
+               static_cast<long long>(m.evaluations),
+               static_cast<long long>(m.gradient_evaluations), m.status.c_str());
   }
   for (std::size_t k = 0; k < report.starts.size(); ++k) {
     const MethodReport::Start& s = report.starts[k];
@@ -148,6 +167,17 @@ Json report_json(const MethodReport& report) {
     runs.push_back(run);
   }
   out["polish"] = runs;
+  if (report.mlsl) {
+    const MethodReport::Mlsl& m = *report.mlsl;
+    Json mlsl = Json::object();
+    mlsl["units"] = m.units;
+    mlsl["start_J"] = m.start_cost;
+    mlsl["J"] = m.cost;
+    mlsl["evaluations"] = m.evaluations;
+    mlsl["gradient_evaluations"] = m.gradient_evaluations;
+    mlsl["status"] = m.status;
+    out["mlsl"] = mlsl;
+  }
   return out;
 }
 

@@ -11,6 +11,7 @@ add_library(felis_polish
   src/gradient.cpp
   src/polish.cpp
   src/method.cpp
+  src/mlsl.cpp
   src/report.cpp
 )
 target_include_directories(felis_polish PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -6,11 +6,13 @@ add_library(felis_session
   src/session.cpp
   src/parameters.cpp
   src/parameter_rows.cpp
+  src/parameter_rows_mlsl.cpp
   src/parameter_text.cpp
   src/validate.cpp
   src/parse_json.cpp
   src/format_read.cpp
   src/format_method.cpp
+  src/format_mlsl.cpp
   src/format_write.cpp
   src/files.cpp
 )

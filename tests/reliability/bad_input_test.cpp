@@ -557,6 +557,23 @@ const std::vector<BadInput>& cases() {
        {"optimize", "bad.json", "--set", "optimizer.polish.max_round=3", "-o", "out.json"},
        "felis: error: --set optimizer.polish.max_round: unknown parameter (did you mean "
        "\"optimizer.polish.max_rounds\"?)"},
+      // mlsl's settings are parameters too (issue 15).
+      {"mlsl-setting-out-of-range",
+       good_file(),
+       {"optimize", "bad.json", "--method", "mlsl", "--set", "optimizer.mlsl.max_evaluations=0",
+        "-o", "out.json"},
+       "felis: error: --set optimizer.mlsl.max_evaluations: expected an integer in [1, 10000000], "
+       "got \"0\""},
+      {"mlsl-tolerance-negative",
+       good_file(),
+       {"optimize", "bad.json", "--method", "mlsl", "--set", "optimizer.mlsl.local_ftol_rel=-1",
+        "-o", "out.json"},
+       "felis: error: --set optimizer.mlsl.local_ftol_rel: expected a number in [0, ∞), got "
+       "\"-1\""},
+      {"mlsl-setting-in-file",
+       file(edited([](Json& d) { d["optimizer"]["mlsl"] = Json{{"memory", 0}}; })),
+       {"optimize", "bad.json", "--method", "mlsl", "-o", "out.json"},
+       "felis: error: bad.json: /optimizer/mlsl/memory: expected an integer in [1, 1000], got 0"},
       // [SECTION] round two: memory and time
       // dopri5 at rtol = atol = 1e-14 over T = 1000 s stored samples past 3.7 GB with 1e9 steps.
       {"dopri5-max-steps",

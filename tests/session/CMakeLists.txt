@@ -6,3 +6,6 @@ target_compile_definitions(session_tests PRIVATE FELIS_SESSIONS_DIR="${PROJECT_S
 felis_test(polish_session_tests polish_session_test.cpp)
 target_link_libraries(polish_session_tests PRIVATE felis_session)
 target_compile_definitions(polish_session_tests PRIVATE FELIS_SESSIONS_DIR="${PROJECT_SOURCE_DIR}/sessions")
+felis_test(mlsl_session_tests mlsl_session_test.cpp)
+target_link_libraries(mlsl_session_tests PRIVATE felis_session)
+target_compile_definitions(mlsl_session_tests PRIVATE FELIS_SESSIONS_DIR="${PROJECT_SOURCE_DIR}/sessions")

@@ -26,6 +26,9 @@ bool pending(const MethodState& state) {
   if (state.method == Method::kPsoPolish && !state.swarm.empty() && state.polished_at < 0) {
     return true;
   }
+  if (state.method == Method::kMlsl) {
+    return !state.mlsl.empty() && state.mlsl.units < state.mlsl.unit_target;
+  }
   return std::any_of(state.polishes.begin(), state.polishes.end(), [&](const PolishState& p) {
     return unfinished(p, state.polish_round_target);
   });
@@ -49,21 +52,27 @@ Method parse_method(const std::string& name) {
   for (std::size_t i = 0; i < kMethodNames.size(); ++i) {
     if (name == kMethodNames[i]) return static_cast<Method>(i);
   }
-  throw std::invalid_argument("unknown method '" + name + "': use pso, polish or pso+polish");
+  throw std::invalid_argument("unknown method '" + name + "': use pso, polish, pso+polish or mlsl");
 }
 
 void validate(const MethodSettings& s) {
   validate(s.pso);
   validate(s.polish);
+  validate(s.mlsl);
   require(s.candidates >= 1 && s.candidates <= 10000,
           "candidates must be in [1, 10000], got " + std::to_string(s.candidates));
   require(std::isfinite(s.distinct_distance) && s.distinct_distance >= 0.0,
           "distinct_distance must be a finite number >= 0");
 }
 
+MlslBox mlsl_box(const PsoSettings& pso) {
+  return {pso.bound_low.value_or(pso.init_low), pso.bound_high.value_or(pso.init_high)};
+}
+
 MethodBest best_of(const MethodState& state) {
   require(!state.empty(), "the run holds no point yet");
   MethodBest best;
+  if (!state.mlsl.empty()) return {state.mlsl.point, state.mlsl.cost, -1};
   if (!state.swarm.empty()) {
     best.decision = state.swarm.global_best;
     best.cost = state.swarm.global_best_cost;
@@ -114,6 +123,29 @@ bool begin_run(const FlipProblem& problem, const MethodSettings& settings, Metho
   if (iterations == 0 && !start && !state.empty() && state.method == settings.method &&
       pending(state)) {
     return true;  // an interrupted run: finish its plan exactly, as if it had never stopped
+  }
+  if (settings.method == Method::kMlsl) {
+    const MlslBox box = mlsl_box(settings.pso);
+    require(box.low < box.high, "the mlsl search box [" + format_number(box.low) + ", " +
+                                    format_number(box.high) +
+                                    "] (optimizer.pso bound_low/high or init_low/high) is empty");
+    if (start || state.method != Method::kMlsl || state.mlsl.empty()) {
+      // A new run: from the given start, else the box's centre; units drawn from the PSO's seed.
+      MlslState mlsl = mlsl_initialize(
+          problem,
+          start ? *start
+                : Eigen::VectorXd::Constant(problem.dimension(), 0.5 * (box.low + box.high)),
+          settings.pso.seed);
+      state = MethodState{};
+      state.mlsl = std::move(mlsl);
+    }
+    mlsl_check_compatible(problem, state.mlsl);
+    state.method = Method::kMlsl;
+    require(
+        static_cast<long long>(state.mlsl.units) + iterations <= kMaxIterations,
+        "the mlsl run would pass the " + std::to_string(kMaxIterations) + " units a session keeps");
+    state.mlsl.unit_target = state.mlsl.units + iterations;
+    return true;
   }
   const Pso pso(settings.pso);
   // A new swarm is initialised before the state changes, so that a stop during it changes nothing.
@@ -180,6 +212,10 @@ MethodDriver::MethodDriver(const MethodSettings& settings)
 
 bool MethodDriver::advance(const FlipProblem& problem, MethodState& state,
                            const std::atomic<bool>* stop) const {
+  if (state.method == Method::kMlsl) {
+    if (!pending(state)) return false;
+    return mlsl_step(problem, settings_.mlsl, mlsl_box(settings_.pso), state.mlsl, stop);
+  }
   if (uses_pso(state.method) && state.swarm.iteration < state.pso_target) {
     return pso_.step(problem, state.swarm, stop);
   }

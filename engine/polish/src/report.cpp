@@ -12,6 +12,11 @@ MethodReport method_report(const MethodState& state, const MethodSettings& setti
     report.pso_iterations = state.swarm.iteration;
   }
   if (state.empty()) return report;
+  if (!state.mlsl.empty()) {
+    const MlslState& m = state.mlsl;
+    report.mlsl = MethodReport::Mlsl{m.units,       m.history.front(),      m.cost,
+                                     m.evaluations, m.gradient_evaluations, m.status};
+  }
   const int best = best_of(state).source;
   for (std::size_t k = 0; k < state.polishes.size(); ++k) {
     const PolishState& p = state.polishes[k];

@@ -15,5 +15,7 @@ inline Json vector_json(const Eigen::VectorXd& v) {
 
 Json polish_record_json(const PolishRecord& record);
 PolishRecord read_polish_record(const Json& node, const std::string& path, const Reader& reader);
+Json mlsl_state_json(const MlslState& state);  // "result.mlsl" (format_mlsl.cpp)
+MlslState read_mlsl_state(const Json& node, const std::string& path, const Reader& reader);
 
 }  // namespace felis::detail

@@ -204,7 +204,7 @@ RunResult read_result(const Json& node, const Reader& reader) {
   reader.object(node, path);
   reader.only_keys(node, path,
                    {"J", "energy", "terminal_error", "xT", "feasible", "history", "iterations",
-                    "evaluations", "seconds", "swarm", "polish"});
+                    "evaluations", "seconds", "swarm", "polish", "mlsl"});
   reader.require_keys(node, path, {"J", "energy", "terminal_error", "xT"});
   RunResult result;
   result.cost = reader.number(node["J"], path + "/J");
@@ -236,6 +236,9 @@ RunResult read_result(const Json& node, const Reader& reader) {
   }
   if (node.contains("polish") && !node["polish"].is_null()) {
     result.polish = read_polish_record(node["polish"], path + "/polish", reader);
+  }
+  if (node.contains("mlsl") && !node["mlsl"].is_null()) {
+    result.mlsl = detail::read_mlsl_state(node["mlsl"], path + "/mlsl", reader);
   }
   return result;
 }

@@ -59,6 +59,7 @@ Json result_json(const RunResult& r) {
   out["history"] = r.history;
   if (r.swarm) out["swarm"] = swarm_json(*r.swarm);
   if (r.polish) out["polish"] = detail::polish_record_json(*r.polish);
+  if (r.mlsl) out["mlsl"] = detail::mlsl_state_json(*r.mlsl);
   return out;
 }
 

@@ -307,6 +307,7 @@ void add_optimizer_rows(std::vector<Parameter>& rows) {
       .set = [](Session& s,
                 const ParameterValue& v) { s.optimizer.distinct_distance = as_real(v); },
   });
+  add_mlsl_rows(rows);
 }
 
 }  // namespace felis::parameter_rows

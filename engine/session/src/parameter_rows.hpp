@@ -36,5 +36,7 @@ inline ParameterValue integer(int v) {
 
 // The optimiser's rows (paper Sec. IV, Table I, and the polish), appended to rows.
 void add_optimizer_rows(std::vector<Parameter>& rows);
+// mlsl's rows, optimizer.mlsl.* (parameter_rows_mlsl.cpp), appended to rows.
+void add_mlsl_rows(std::vector<Parameter>& rows);
 
 }  // namespace felis::parameter_rows

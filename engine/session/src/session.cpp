@@ -165,6 +165,12 @@ MethodSettings method_settings(const Session& session, const std::string& source
   s.polish = o.polish;
   s.candidates = o.candidates;
   s.distinct_distance = o.distinct_distance;
+  s.mlsl = o.mlsl;
+  try {
+    validate(s.mlsl);
+  } catch (const std::invalid_argument& e) {
+    throw SessionError(source_name, "/optimizer/mlsl", e.what());
+  }
   try {
     validate(s);
   } catch (const std::invalid_argument& e) {
@@ -181,6 +187,11 @@ MethodState method_state(const Session& session, const std::string& source_name)
     state.swarm = *r.swarm;
     state.pso_target = r.swarm->iteration;
     state.method = Method::kPso;
+  }
+  if (r.mlsl) {
+    state.method = Method::kMlsl;
+    state.mlsl = *r.mlsl;
+    return state;
   }
   if (!r.polish) return state;
   const PolishRecord& p = *r.polish;
@@ -215,6 +226,12 @@ void store_method_state(Session& session, const FlipProblem& problem, const Meth
     r.iterations = state.swarm.iteration;
     r.evaluations = state.swarm.evaluations;
     r.swarm = state.swarm;
+  }
+  if (!state.mlsl.empty()) {
+    r.history = state.mlsl.history;
+    r.iterations = state.mlsl.units;
+    r.evaluations = state.mlsl.evaluations;
+    r.mlsl = state.mlsl;
   }
   if (uses_polish(state.method)) {
     double polished = std::numeric_limits<double>::infinity();

@@ -154,6 +154,11 @@ void validate_session(const Session& session, const std::string& source_name) {
                        std::to_string(size));
     }
   }
+  if (!state.mlsl.empty() && state.mlsl.point.size() != dimension) {
+    invalid.fail("/result/mlsl/point", "expected " + std::to_string(dimension) +
+                                           " values (the free coefficients of the controls), got " +
+                                           std::to_string(state.mlsl.point.size()));
+  }
   // What only the engine knows (e.g. the input table's size limit), so that a session that loads
   // is one every command can use.
   try {

@@ -27,7 +27,7 @@ double seconds_since(Clock::time_point start) {
 std::int64_t total_evaluations(const MethodState& state) {
   std::int64_t n = state.swarm.evaluations;
   for (const PolishState& p : state.polishes) n += p.evaluations;
-  return n;
+  return n + state.mlsl.evaluations;
 }
 
 // Why the swarm cannot go on with these settings, or "" when it can.
@@ -178,13 +178,16 @@ void OptimiserRunner::begin(int iterations, bool fresh) {
     start = decision_vector(*used_session_);
   }
   // A step sent while iterations are still due adds to them (begin_run counts from now).
-  const int pending = active_ && uses_pso(state_.method) && !state_.swarm.empty()
+  const bool mlsl = method_.method == Method::kMlsl;
+  const int pending = active_ && mlsl && state_.method == Method::kMlsl && !state_.mlsl.empty()
+                          ? std::max(0, state_.mlsl.unit_target - state_.mlsl.units)
+                      : active_ && uses_pso(state_.method) && !state_.swarm.empty()
                           ? std::max(0, state_.pso_target - state_.swarm.iteration)
                           : 0;
   // A session keeps at most kMaxIterations iterations (what is saved must load): a run stops there.
-  if (uses_pso(method_.method)) {
-    const long long room =
-        static_cast<long long>(kMaxIterations) - state_.swarm.iteration - pending;
+  if (uses_pso(method_.method) || mlsl) {
+    const long long room = static_cast<long long>(kMaxIterations) -
+                           (mlsl ? state_.mlsl.units : state_.swarm.iteration) - pending;
     iterations = static_cast<int>(std::clamp<long long>(iterations, 0, std::max(0LL, room)));
   }
   try {
@@ -212,7 +215,7 @@ void OptimiserRunner::begin(int iterations, bool fresh) {
     rate_ = 0.0;
   }
   stopped_ = false;
-  goal_ += uses_pso(method_.method) ? iterations : 0;
+  goal_ += uses_pso(method_.method) || mlsl ? iterations : 0;
   active_ = true;
   refresh_best(true);
 }
@@ -317,7 +320,8 @@ void OptimiserRunner::iterate() {
   }
   const auto start = Clock::now();
   bool more = true;
-  const bool pso_phase = uses_pso(state_.method) && state_.swarm.iteration < state_.pso_target;
+  const bool pso_phase = (uses_pso(state_.method) && state_.swarm.iteration < state_.pso_target) ||
+                         state_.method == Method::kMlsl;  // every mlsl unit counts
   try {
     more = driver_->advance(*problem_, state_, &interrupt_);
   } catch (const std::exception& e) {

@@ -276,7 +276,10 @@ void Workbench::rebuild_view() {
   view_dirty_ = false;
   const FlipProblem problem = make_problem(document_.session());
   std::vector<double> history =
-      snapshot_ && snapshot_->swarm() ? snapshot_->swarm()->history : loaded_history_;
+      snapshot_ && snapshot_->swarm() ? snapshot_->swarm()->history
+      : snapshot_ && snapshot_->state && !snapshot_->state->mlsl.empty()
+          ? snapshot_->state->mlsl.history  // mlsl: the best J after each unit
+          : loaded_history_;
   std::string title =
       document_.path().empty() ? "unsaved session" : document_.path().filename().string();
   view_ = std::make_unique<ui::ViewModel>(

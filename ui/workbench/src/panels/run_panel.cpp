@@ -43,7 +43,9 @@ void next_in_row(int index, int per_row) {
 
 void RunPanel::draw(Workbench& wb, Fields& fields) {
   const RunSnapshot& run = wb.run();
-  const int iterations = wb.session().optimizer.iterations;
+  const bool mlsl = wb.session().optimizer.method == "mlsl";  // counts units, not iterations
+  const int iterations =
+      mlsl ? wb.session().optimizer.mlsl.units : wb.session().optimizer.iterations;
   ImGui::PushStyleColor(ImGuiCol_Button, IM_COL32(40, 130, 70, 255));
   ImGui::PushStyleColor(ImGuiCol_ButtonHovered, IM_COL32(50, 155, 85, 255));
   ImGui::PushStyleColor(ImGuiCol_ButtonActive, IM_COL32(30, 105, 55, 255));
@@ -95,9 +97,11 @@ void RunPanel::draw(Workbench& wb, Fields& fields) {
   const float status_top = ImGui::GetCursorPosY();
   ImGui::PushTextWrapPos(0.0f);  // a narrow panel wraps the statistics
   if (run.has_run()) {
-    ImGui::Text("iteration %d   best J = %.5g", run.iteration(), run.best_cost());
+    ImGui::Text("%s %d   best J = %.5g", mlsl ? "unit" : "iteration", run.iteration(),
+                run.best_cost());
     std::int64_t evaluations = run.swarm() ? run.swarm()->evaluations : 0;
     for (const PolishState& p : run.state->polishes) evaluations += p.evaluations;
+    evaluations += run.state->mlsl.evaluations;
     // This run's rate over its whole time (evaluations ÷ seconds of this run); the totals below
     // include earlier runs of the session.
     ImGui::TextColored(kMuted, "this run: %lld evaluations in %.3g s, %.0f/s",
@@ -110,6 +114,12 @@ void RunPanel::draw(Workbench& wb, Fields& fields) {
     settings.method = run.state->method;
     settings.polish.algorithm = wb.session().optimizer.polish.algorithm;
     const MethodReport report = method_report(*run.state, settings);
+    if (report.mlsl) {
+      ImGui::TextColored(kMuted, "mlsl: %d units, %lld evaluations (%lld with the gradient), %s",
+                         report.mlsl->units, static_cast<long long>(report.mlsl->evaluations),
+                         static_cast<long long>(report.mlsl->gradient_evaluations),
+                         report.mlsl->status.c_str());
+    }
     for (std::size_t k = 0; k < report.starts.size(); ++k) {
       const MethodReport::Start& p = report.starts[k];
       ImGui::TextColored(kMuted, "polish %zu from %s: J = %.5g after %d rounds%s%s%s", k + 1,

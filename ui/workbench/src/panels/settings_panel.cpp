@@ -167,7 +167,7 @@ namespace {
 
 bool polish_setting_applies(const Session& session, const std::string& key) {
   const std::string& method = session.optimizer.method;
-  if (method == "pso") return false;
+  if (method == "pso" || method == "mlsl") return false;
   const PolishAlgorithm algorithm = session.optimizer.polish.algorithm;
   if (key == "optimizer.polish.memory") return algorithm == PolishAlgorithm::kLbfgs;
   if (key == "optimizer.polish.constraint_tol") return algorithm == PolishAlgorithm::kConstrained;
@@ -200,6 +200,7 @@ void Fields::rows(Workbench& wb, const std::string& prefix, const std::vector<st
     if (p.key.starts_with("optimizer.polish.") && !polish_setting_applies(wb.session(), p.key)) {
       continue;
     }
+    if (p.key.starts_with("optimizer.mlsl.") && wb.session().optimizer.method != "mlsl") continue;
     if ((p.key == "controls.intervals" || p.key == "controls.zero_ends") &&
         wb.session().controls.basis != BasisKind::kSpline) {
       continue;

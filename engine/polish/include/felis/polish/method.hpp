@@ -1,8 +1,9 @@
 // The optimisation methods behind one small driver that the CLI and the workbench both call:
 // "pso" (paper Sec. IV), "polish" (gradient-based, from the current controls) and "pso+polish"
 // (PSO, then the polish of the swarm's global best and of further distinct personal bests, keeping
-// the best). The whole run is plain data (MethodState) advanced one unit of work at a time, so a
-// saved state continues exactly and the thread count never changes a result.
+// the best); "mlsl" (NLopt's MLSL with the exact-gradient L-BFGS, mlsl.hpp). The whole run is plain
+// data (MethodState) advanced one unit of work at a time, so a saved state continues exactly and
+// the thread count never changes a result.
 #pragma once
 
 #include <Eigen/Core>
@@ -13,22 +14,23 @@
 #include <string>
 #include <vector>
 
+#include "felis/polish/mlsl.hpp"
 #include "felis/polish/polish.hpp"
 #include "felis/problem.hpp"
 #include "felis/pso.hpp"
 
 namespace felis {
 
-enum class Method { kPso, kPolish, kPsoPolish };
-inline constexpr std::array<const char*, 3> kMethodNames = {"pso", "polish", "pso+polish"};
+enum class Method { kPso, kPolish, kPsoPolish, kMlsl };
+inline constexpr std::array<const char*, 4> kMethodNames = {"pso", "polish", "pso+polish", "mlsl"};
 const char* to_string(Method method);
 // One of kMethodNames; throws std::invalid_argument listing them otherwise.
 Method parse_method(const std::string& name);
 [[nodiscard]] inline bool uses_pso(Method m) {
-  return m != Method::kPolish;
+  return m == Method::kPso || m == Method::kPsoPolish;
 }
 [[nodiscard]] inline bool uses_polish(Method m) {
-  return m != Method::kPso;
+  return m == Method::kPolish || m == Method::kPsoPolish;
 }
 
 struct MethodSettings {
@@ -39,11 +41,15 @@ struct MethodSettings {
   // least distinct_distance (Euclidean, in decision space) from every start already chosen.
   int candidates = 2;
   double distinct_distance = 0.5;
+  MlslSettings mlsl;  // mlsl; its box is mlsl_box(pso)
   bool operator==(const MethodSettings&) const = default;
 };
 
 // Throws std::invalid_argument naming the setting.
 void validate(const MethodSettings& settings);
+
+// mlsl's search box: the PSO's bound_low/bound_high where set, else its init box.
+MlslBox mlsl_box(const PsoSettings& pso);
 
 // The whole state of a run, plain data.
 struct MethodState {
@@ -53,9 +59,10 @@ struct MethodState {
   std::vector<PolishState> polishes;  // polish: one; pso+polish: one per candidate start
   int polish_round_target = 0;        // each polish steps until converged or this many rounds
   int polished_at =
-      -1;  // pso+polish: the swarm iteration the candidates were taken at (−1: not yet)
+      -1;          // pso+polish: the swarm iteration the candidates were taken at (−1: not yet)
+  MlslState mlsl;  // mlsl; empty for the others
 
-  [[nodiscard]] bool empty() const { return swarm.empty() && polishes.empty(); }
+  [[nodiscard]] bool empty() const { return swarm.empty() && polishes.empty() && mlsl.empty(); }
   bool operator==(const MethodState&) const = default;
 };
 

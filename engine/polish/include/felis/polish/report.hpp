@@ -31,6 +31,15 @@ struct MethodReport {
   std::optional<double> pso_cost;  // the swarm's global best J, when the run has a swarm
   int pso_iterations = 0;
   std::vector<Start> starts;
+  struct Mlsl {
+    int units = 0;
+    double start_cost = 0.0;  // J at the run's start
+    double cost = 0.0;        // the best J found
+    std::int64_t evaluations = 0;
+    std::int64_t gradient_evaluations = 0;
+    std::string status;  // NLopt's result of the last unit
+  };
+  std::optional<Mlsl> mlsl;  // mlsl's run
 };
 
 // The report of a run made with these settings (an empty state gives an empty report).

@@ -48,6 +48,7 @@ struct OptimizerConfig {
   // pso+polish: how many starts are polished and how far apart they lie (MethodSettings).
   int candidates = MethodSettings{}.candidates;
   double distinct_distance = MethodSettings{}.distinct_distance;
+  MlslSettings mlsl;  // mlsl (felis/polish/mlsl.hpp)
 };
 
 // The polish part of a stored run (MethodState without the swarm), so that polish and pso+polish
@@ -74,6 +75,7 @@ struct RunResult {
   double seconds = 0.0;                // wall time of all runs that led here [s]
   std::optional<Swarm> swarm;          // the PSO's state, to continue the run exactly
   std::optional<PolishRecord> polish;  // the polish runs' state, to continue them exactly
+  std::optional<MlslState> mlsl;       // the mlsl run's state, to continue it exactly
 
   // J, energy, x(T), the terminal error and feasibility from an evaluation of the best controls;
   // the run's history, counts, time and state are left for the caller.

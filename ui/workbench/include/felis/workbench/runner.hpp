@@ -68,7 +68,11 @@ struct RunSnapshot {
     return state != nullptr && !state->swarm.empty() ? &state->swarm : nullptr;
   }
   [[nodiscard]] bool has_swarm() const { return swarm() != nullptr; }
-  [[nodiscard]] int iteration() const { return swarm() ? swarm()->iteration : 0; }
+  // The swarm's iteration, or mlsl's units.
+  [[nodiscard]] int iteration() const {
+    if (state != nullptr && !state->mlsl.empty()) return state->mlsl.units;
+    return swarm() ? swarm()->iteration : 0;
+  }
   [[nodiscard]] double best_cost() const { return has_run() ? best.cost : 0.0; }
 };
 
