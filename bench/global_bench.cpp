@@ -42,6 +42,14 @@ struct Outcome {
   double seconds = 0.0;
 };
 
+Eigen::VectorXd random_start(const FlipProblem& problem, unsigned seed) {
+  Eigen::VectorXd x(problem.dimension());
+  for (Eigen::Index j = 0; j < x.size(); ++j) {
+    x[j] = -8.0 + 16.0 * counter_uniform(seed, 7, static_cast<std::uint64_t>(j), 0, 0);
+  }
+  return x;
+}
+
 struct Plain {
   const FlipProblem* problem = nullptr;
   FlipProblem::Workspace plain;
@@ -93,13 +101,6 @@ Outcome global_then_polish(const FlipProblem& problem, nlopt_algorithm algorithm
   return {p.cost, c.evaluations + p.evaluations, cpu_seconds() - begin};
 }
 
-Eigen::VectorXd random_start(const FlipProblem& problem, unsigned seed) {
-  Eigen::VectorXd x(problem.dimension());
-  for (Eigen::Index j = 0; j < x.size(); ++j) {
-    x[j] = -8.0 + 16.0 * counter_uniform(seed, 7, static_cast<std::uint64_t>(j), 0, 0);
-  }
-  return x;
-}
 
 Outcome polish_alone(const FlipProblem& problem, unsigned seed) {
   const double begin = cpu_seconds();

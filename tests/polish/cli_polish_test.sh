@@ -36,7 +36,7 @@ awk -v v="$v" 'BEGIN { exit !(v < 1e-8) }' || fail "constraint violation $v, exp
 "$felis" study seeds "$sessions/paper.json" --seeds 3..4 --iterations 100 --method pso+polish \
   --out "$dir/study" >"$dir/study.txt" || fail "study seeds"
 [ "$(wc -l <"$dir/study/seeds.csv")" -eq 3 ] || fail "seeds.csv should have a header and 2 rows"
-awk -F, 'NR > 1 && !($2 > 34.47 && $2 <= 34.50) { bad = 1 } END { exit bad }' \
+awk -F, 'NR > 1 && !($3 > 34.47 && $3 <= 34.50) { bad = 1 } END { exit bad }' \
   "$dir/study/seeds.csv" || fail "a seed missed the optimum: $(cat "$dir/study/seeds.csv")"
 if grep -q seeds.png "$dir/study.txt"; then
   [ -s "$dir/study/seeds.png" ] || fail "seeds.png announced but not written"

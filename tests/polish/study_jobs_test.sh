@@ -37,9 +37,15 @@ round_trip() {  # name csv kept-columns study-args...
   [ -s "$dir/$name.jobs.d/${csv%.csv}.png" ] || fail "$name: no plot from collect"
 }
 
-round_trip seeds seeds.csv 1-7 seeds "$sessions/paper.json" --seeds 1..3 --iterations 100 \
+round_trip seeds seeds.csv 1-8 seeds "$sessions/paper.json" --seeds 1..3 --iterations 100 \
   --method pso+polish
 [ "$(wc -l <"$dir/seeds.jobs")" -eq 3 ] || fail "seeds: expected 3 jobs"
+# Methods side by side: one job per method and seed, the CSV's method column in that order.
+round_trip methods seeds.csv 1-8 seeds "$sessions/paper.json" --seeds 1..2 --iterations 60 \
+  --method pso+polish,mlsl
+[ "$(wc -l <"$dir/methods.jobs")" -eq 4 ] || fail "methods: expected 2 methods x 2 seeds"
+[ "$(cut -d, -f1 "$dir/methods.jobs.d/seeds.csv" | tr '\n' ' ')" = \
+  "method pso+polish pso+polish mlsl mlsl " ] || fail "methods: method column"
 round_trip penalty penalty.csv 1-5 penalty "$sessions/paper.json" --tau 100..1000 --steps 2 \
   --iterations 60
 round_trip duration duration.csv 1-10 duration "$sessions/paper.json" --T 2.5 --steps 1 \

@@ -1,6 +1,8 @@
 // `felis study seeds`: the same session optimised from many seeds (in parallel on all cores): J,
-// energy, terminal error and time per seed, with min / median / max, as a table, a CSV and a plot.
+// energy, terminal error and time per seed, with min / median / max, as a table, a CSV and a plot;
+// with a list of methods (--method pso,pso+polish,mlsl) every seed runs with each, side by side.
 #include <algorithm>
+#include <array>
 #include <memory>
 #include <sstream>
 
@@ -19,6 +21,7 @@ struct StudyOptions : CommonStudyOptions {
 };
 
 struct SeedResult {
+  std::string method;
   std::uint64_t seed = 0;
   double cost = 0.0;      // J of the method
   double pso_cost = 0.0;  // J of the PSO phase alone (pso, pso+polish)
@@ -51,24 +54,73 @@ std::vector<std::uint64_t> parse_seed_range(const std::string& text) {
   return seeds;
 }
 
-// J per seed, log scale: the method, the PSO alone before it, and the paper's J for Table I.
-ui::PlotSpec seeds_plot(const std::vector<SeedResult>& results, const std::string& method,
-                        bool with_pso, const Session& base) {
+// --method's list ("pso,pso+polish,mlsl"): each a method name, none twice.
+std::vector<std::string> parse_method_list(const std::string& text) {
+  std::vector<std::string> methods;
+  std::size_t from = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', from);
+    const std::string name = text.substr(from, comma == std::string::npos ? comma : comma - from);
+    try {
+      (void)parse_method(name);
+    } catch (const std::invalid_argument& e) {
+      throw SessionError("", "--method", e.what());
+    }
+    if (std::find(methods.begin(), methods.end(), name) != methods.end()) {
+      throw SessionError("", "--method", "method '" + name + "' is listed twice");
+    }
+    methods.push_back(name);
+    if (comma == std::string::npos) break;
+    from = comma + 1;
+  }
+  return methods;
+}
+
+// The methods of the rows, in their order of first appearance.
+std::vector<std::string> methods_of(const std::vector<SeedResult>& results) {
+  std::vector<std::string> methods;
+  for (const SeedResult& r : results) {
+    if (std::find(methods.begin(), methods.end(), r.method) == methods.end()) {
+      methods.push_back(r.method);
+    }
+  }
+  return methods;
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string text;
+  for (const std::string& n : names) text += (text.empty() ? "" : ", ") + n;
+  return text;
+}
+
+// J per seed, log scale: each method, the PSO alone before a single method, and the paper's J
+// for Table I.
+ui::PlotSpec seeds_plot(const std::vector<SeedResult>& results, bool with_pso,
+                        const Session& base) {
+  const std::vector<std::string> methods = methods_of(results);
   ui::PlotSpec spec;
-  spec.title = "J per seed: " + method;
+  spec.title = "J per seed: " + joined(methods);
   spec.x_label = "seed";
   spec.y_label = "J";
   spec.y_scale = ui::AxisScale::kLog;
-  ui::PlotSeries best{method, {}, {}, ui::rgba(200, 60, 40, 255), 2.0f, false, true, true};
+  const std::array<ui::Colour, 4> colours = {ui::rgba(200, 60, 40, 255), ui::rgba(40, 150, 80, 255),
+                                             ui::rgba(150, 80, 180, 255),
+                                             ui::rgba(200, 150, 30, 255)};
   ui::PlotSeries pso{"PSO alone", {}, {}, ui::rgba(60, 90, 200, 255), 2.0f, false, true, true};
   for (const SeedResult& r : results) {
-    best.x.push_back(static_cast<double>(r.seed));
-    best.y.push_back(r.cost);
     pso.x.push_back(static_cast<double>(r.seed));
     pso.y.push_back(r.pso_cost);
   }
-  if (with_pso && method != "pso") spec.series.push_back(pso);
-  spec.series.push_back(best);
+  if (with_pso && methods.size() == 1 && methods.front() != "pso") spec.series.push_back(pso);
+  for (std::size_t m = 0; m < methods.size(); ++m) {
+    ui::PlotSeries best{methods[m], {}, {}, colours[m % colours.size()], 2.0f, false, true, true};
+    for (const SeedResult& r : results) {
+      if (r.method != methods[m]) continue;
+      best.x.push_back(static_cast<double>(r.seed));
+      best.y.push_back(r.cost);
+    }
+    spec.series.push_back(best);
+  }
   if (is_table_one(base)) {
     spec.targets.push_back({kPaperCost, "paper 64.81", ui::rgba(90, 90, 90, 255)});
   }
@@ -80,6 +132,7 @@ SeedResult seed_row(const Session& point, const MethodState& state, double secon
   const MethodBest best = best_of(state);
   const Evaluation e = problem.evaluate(best.decision);
   SeedResult r;
+  r.method = point.optimizer.method;
   r.seconds = seconds;
   r.seed = point.optimizer.pso.seed;
   r.cost = e.cost;
@@ -89,59 +142,108 @@ SeedResult seed_row(const Session& point, const MethodState& state, double secon
   r.max_error = e.terminal_error.cwiseAbs().maxCoeff();
   r.evaluations = state.swarm.evaluations;
   for (const PolishState& p : state.polishes) r.evaluations += p.evaluations;
+  r.evaluations += state.mlsl.evaluations;
   return r;
 }
 
 void report_seeds(const std::vector<SeedResult>& results, const Session& base,
                   const std::string& headline, const std::filesystem::path& dir, Context& context) {
-  const Method method = parse_method(base.optimizer.method);
+  const std::vector<std::string> methods = methods_of(results);
   std::ostringstream csv;
-  csv << "seed,J,J_pso,energy,terminal_penalty,max_terminal_error,evaluations,seconds\n";
+  csv << "method,seed,J,J_pso,energy,terminal_penalty,max_terminal_error,evaluations,seconds\n";
   csv.precision(17);
   for (const SeedResult& r : results) {
-    csv << r.seed << ',' << r.cost << ',' << r.pso_cost << ',' << r.energy << ',' << r.terminal
-        << ',' << r.max_error << ',' << r.evaluations << ',' << r.seconds << '\n';
+    csv << r.method << ',' << r.seed << ',' << r.cost << ',' << r.pso_cost << ',' << r.energy << ','
+        << r.terminal << ',' << r.max_error << ',' << r.evaluations << ',' << r.seconds << '\n';
   }
   // Committed after the plot: a plot that cannot be written (a full disk) leaves no new CSV.
   io::AtomicFile csv_file(dir / "seeds.csv");
   csv_file.write(csv.str());
 
   std::ostream& out = *context.out;
-  const bool with_pso = method != Method::kPolish;
   out << headline;
-  out << "  seed          J    J (PSO alone)     energy   max|x(T)-x_f|   time [s]\n";
-  for (const SeedResult& r : results) {
-    out << format("  %4llu %10.4f %16.4f %10.4f %15.3g %10.3f\n",
-                  static_cast<unsigned long long>(r.seed), r.cost, r.pso_cost, r.energy,
-                  r.max_error, r.seconds);
+  bool with_pso = false;
+  for (const std::string& name : methods) {
+    const Method method = parse_method(name);
+    with_pso = with_pso || uses_pso(method);
+    std::vector<SeedResult> rows;
+    for (const SeedResult& r : results) {
+      if (r.method == name) rows.push_back(r);
+    }
+    if (methods.size() > 1) out << name << ":\n";
+    out << "  seed          J    J (PSO alone)     energy   max|x(T)-x_f|  evaluations   time "
+           "[s]\n";
+    for (const SeedResult& r : rows) {
+      out << format("  %4llu %10.4f %16.4f %10.4f %15.3g %12lld %10.3f\n",
+                    static_cast<unsigned long long>(r.seed), r.cost, r.pso_cost, r.energy,
+                    r.max_error, static_cast<long long>(r.evaluations), r.seconds);
+    }
+    const auto stats = [&](const char* label, const auto& field, const char* number) {
+      std::vector<double> v;
+      for (const SeedResult& r : rows) v.push_back(field(r));
+      const std::string f =
+          std::string("  %-14s min ") + number + "  median " + number + "  max " + number + "\n";
+      out << format(f.c_str(), label, *std::min_element(v.begin(), v.end()), median(v),
+                    *std::max_element(v.begin(), v.end()));
+    };
+    stats(
+        "J", [](const SeedResult& r) { return r.cost; }, "%.4f");
+    if (uses_pso(method) && method != Method::kPso) {
+      stats(
+          "J, PSO alone", [](const SeedResult& r) { return r.pso_cost; }, "%.4f");
+    }
+    stats(
+        "energy", [](const SeedResult& r) { return r.energy; }, "%.4f");
+    stats(
+        "evaluations", [](const SeedResult& r) { return static_cast<double>(r.evaluations); },
+        "%.0f");
+    stats(
+        "time [s]", [](const SeedResult& r) { return r.seconds; }, "%.4f");
   }
-  const auto stats = [&](const char* name, double SeedResult::*field) {
-    std::vector<double> v;
-    for (const SeedResult& r : results) v.push_back(r.*field);
-    out << format("  %-14s min %.4f  median %.4f  max %.4f\n", name,
-                  *std::min_element(v.begin(), v.end()), median(v),
-                  *std::max_element(v.begin(), v.end()));
-  };
-  stats("J", &SeedResult::cost);
-  if (with_pso && method != Method::kPso) stats("J, PSO alone", &SeedResult::pso_cost);
-  stats("energy", &SeedResult::energy);
-  stats("time [s]", &SeedResult::seconds);
+  if (methods.size() > 1) {
+    out << "  method        J: min      median         max   evaluations: median   time [s]: "
+           "median\n";
+    for (const std::string& name : methods) {
+      std::vector<double> j, evaluations, seconds;
+      for (const SeedResult& r : results) {
+        if (r.method != name) continue;
+        j.push_back(r.cost);
+        evaluations.push_back(static_cast<double>(r.evaluations));
+        seconds.push_back(r.seconds);
+      }
+      out << format("  %-12s %9.4f %11.4f %11.4f %21.0f %18.4f\n", name.c_str(),
+                    *std::min_element(j.begin(), j.end()), median(j),
+                    *std::max_element(j.begin(), j.end()), median(evaluations), median(seconds));
+    }
+  }
   if (is_table_one(base)) out << format("  (paper: J = %.2f from one run)\n", kPaperCost);
-  write_figure(seeds_plot(results, to_string(method), with_pso, base), dir / "seeds.png", base,
-               context);
+  write_figure(seeds_plot(results, with_pso, base), dir / "seeds.png", base, context);
   csv_file.commit();
   out << "wrote " << (dir / "seeds.csv").string() << '\n';
 }
 
 void run_seeds_study(const StudyOptions& options, Context& context) {
   Session session = load_session(options.session_path);
-  if (!options.method.empty()) apply_setting(session, "optimizer.method=" + options.method);
+  const std::vector<std::string> methods = options.method.empty()
+                                               ? std::vector<std::string>{session.optimizer.method}
+                                               : parse_method_list(options.method);
+  apply_setting(session, "optimizer.method=" + methods.front());
   session.result.reset();
   if (options.iterations_option->count() > 0) session.optimizer.iterations = options.iterations;
   const std::vector<std::uint64_t> seeds = parse_seed_range(options.seeds);
-  const MethodSettings base = method_settings(session, options.session_path);
-  std::vector<Session> points(seeds.size(), session);
-  for (std::size_t i = 0; i < seeds.size(); ++i) points[i].optimizer.pso.seed = seeds[i];
+  (void)method_settings(session, options.session_path);
+  // One point per method and seed, method by method. An mlsl point runs optimizer.mlsl.units
+  // units, as `felis optimize` does (its runs are given optimizer.iterations).
+  std::vector<Session> points;
+  for (const std::string& method : methods) {
+    for (const std::uint64_t seed : seeds) {
+      Session point = session;
+      point.optimizer.method = method;
+      point.optimizer.pso.seed = seed;
+      if (method == "mlsl") point.optimizer.iterations = point.optimizer.mlsl.units;
+      points.push_back(std::move(point));
+    }
+  }
   validate_points(points, options.session_path);
   if (!options.emit_jobs.empty()) {
     emit_jobs(options.emit_jobs, "seeds", session, points, Json::object(),
@@ -151,10 +253,10 @@ void run_seeds_study(const StudyOptions& options, Context& context) {
   check_figure_writer();
   const OutFolder dir(options.out_dir, "seeds.csv", inputs_of({options.session_path}));
   const InterruptGuard interrupt;
-  announce_points("seeds", seeds.size(), options.threads, context);
-  std::vector<SeedResult> results(seeds.size());
+  announce_points("seeds", points.size(), options.threads, context);
+  std::vector<SeedResult> results(points.size());
   const PointsRun run = run_points(
-      seeds.size(), options.threads, interrupt.stop_flag(),
+      points.size(), options.threads, interrupt.stop_flag(),
       [&](std::size_t i) {
         const std::optional<PointRun> point =
             run_point(points[i], options.session_path, interrupt.stop_flag());
@@ -162,18 +264,18 @@ void run_seeds_study(const StudyOptions& options, Context& context) {
         return point.has_value();
       },
       [&](std::size_t i, std::size_t finished) {
-        *context.err << format("study seeds: %zu of %zu points done (seed %llu: J = %.4f)\n",
-                               finished, seeds.size(), static_cast<unsigned long long>(seeds[i]),
-                               results[i].cost);
+        *context.err << format("study seeds: %zu of %zu points done (%s, seed %llu: J = %.4f)\n",
+                               finished, points.size(), results[i].method.c_str(),
+                               static_cast<unsigned long long>(results[i].seed), results[i].cost);
       });
   const std::vector<SeedResult> finished = run.kept(results);
-  if (!report_interruption("seeds", run, finished.size(), seeds.size(), interrupt, context)) {
+  if (!report_interruption("seeds", run, finished.size(), points.size(), interrupt, context)) {
     return;
   }
   report_seeds(finished, session,
                format("study seeds %s: %s, %zu seeds, %d PSO iterations each, %d threads\n",
-                      options.session_path.c_str(), to_string(base.method), finished.size(),
-                      uses_pso(base.method) ? session.optimizer.iterations : 0, run.threads),
+                      options.session_path.c_str(), joined(methods).c_str(), seeds.size(),
+                      session.optimizer.iterations, run.threads),
                dir.path(), context);
 }
 
@@ -185,12 +287,12 @@ void collect_seeds(const CollectedStudy& study, Context& context) {
   for (const CollectedPoint& p : study.points) {
     results.push_back(seed_row(p.session, p.state, p.seconds));
   }
-  const Method method = parse_method(study.base.optimizer.method);
-  report_seeds(results, study.base,
-               format("study seeds, %s: %s, %zu seeds, %d PSO iterations each\n",
-                      study.source.c_str(), to_string(method), results.size(),
-                      uses_pso(method) ? study.base.optimizer.iterations : 0),
-               out.path(), context);
+  const std::vector<std::string> methods = methods_of(results);
+  report_seeds(
+      results, study.base,
+      format("study seeds, %s: %s, %zu points, %d PSO iterations each\n", study.source.c_str(),
+             joined(methods).c_str(), results.size(), study.base.optimizer.iterations),
+      out.path(), context);
 }
 
 void add_seeds_command(CLI::App& study, Context& context) {
@@ -200,10 +302,9 @@ void add_seeds_command(CLI::App& study, Context& context) {
       "Optimise the session from each seed (in parallel): J, energy, terminal error, time");
   add_common_study_options(seeds, *options, "seed", "seeds");
   seeds->add_option("--seeds", options->seeds, "Seeds a..b (default 1..10)");
-  seeds
-      ->add_option("--method", options->method,
-                   "pso, polish or pso+polish (default: the session's)")
-      ->check(CLI::IsMember(optimizer_methods()));
+  seeds->add_option("--method", options->method,
+                    "pso, polish, pso+polish or mlsl, or a list of them side by side "
+                    "(pso,pso+polish,mlsl; default: the session's)");
   seeds->callback([options, &context] { run_seeds_study(*options, context); });
 }
 
