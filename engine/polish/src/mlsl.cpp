@@ -47,7 +47,7 @@ const char* result_name(nlopt_result result) {
     case NLOPT_FORCED_STOP:
       return "forced stop";
     case NLOPT_FAILURE:
-      return "a local search failed (line search in round-off): the unit ended there";
+      return "a local search failed";
     case NLOPT_INVALID_ARGS:
       return "invalid arguments";
     case NLOPT_OUT_OF_MEMORY:
@@ -178,49 +178,64 @@ bool mlsl_step(const FlipProblem& problem, const MlslSettings& settings, const M
   ctx.jacobian.resize(kStateDim, problem.dimension());
   ctx.x.resize(problem.dimension());
   ctx.gradient.resize(problem.dimension());
-  // The unit's map: a permutation (Fisher–Yates) and reflections, a pure function of (seed, unit).
+  // NLopt's MLSL ends its whole run when one local search fails (L-BFGS's line search finding no
+  // lower point, e.g. from a start whose neighbourhood leaves the domain, where J has no
+  // gradient). The unit then starts MLSL again, in a new frame, from the best point so far, with
+  // the evaluations left, until the budget is spent or a run ends otherwise.
   const auto unit = static_cast<std::uint64_t>(state.units);
-  ctx.perm.resize(n);
-  std::iota(ctx.perm.begin(), ctx.perm.end(), 0);
-  ctx.flip.assign(n, 0);
-  for (unsigned j = 0; j < n; ++j) {
-    const unsigned left = n - j;
-    const auto pick = std::min(
-        left - 1, static_cast<unsigned>(counter_uniform(state.seed, unit, 1, j, 0) * left));
-    std::swap(ctx.perm[j], ctx.perm[j + pick]);
-    ctx.flip[j] = counter_uniform(state.seed, unit, 2, j, 0) < 0.5 ? 1 : 0;
-  }
-
-  OptHandle opt(nlopt_create(NLOPT_G_MLSL_LDS, n));
-  OptHandle local(nlopt_create(NLOPT_LD_LBFGS, n));
-  if (!opt || !local) throw std::runtime_error("NLopt could not create the optimiser");
-  ctx.opt = opt.get();
-  nlopt_set_ftol_rel(local.get(), settings.local_ftol_rel);
-  nlopt_set_xtol_rel(local.get(), settings.local_xtol_rel);
-  nlopt_set_maxeval(local.get(), settings.local_max_evaluations);
-  nlopt_set_vector_storage(local.get(), static_cast<unsigned>(settings.memory));
-  nlopt_set_local_optimizer(opt.get(), local.get());
-  nlopt_set_lower_bounds1(opt.get(), box.low);
-  nlopt_set_upper_bounds1(opt.get(), box.high);
-  nlopt_set_maxeval(opt.get(), settings.max_evaluations);
-  if (settings.samples > 0)
-    nlopt_set_population(opt.get(), static_cast<unsigned>(settings.samples));
-  nlopt_set_min_objective(opt.get(), objective, &ctx);
-
-  std::vector<double> y(n);
-  ctx.to_y(state.point, y.data());
-  double final_value = 0.0;
-  const nlopt_result result = nlopt_optimize(opt.get(), y.data(), &final_value);
-  if (ctx.stopped) return false;
-  // NLopt's MLSL ends its run when a local search fails (L-BFGS's line search finding no lower
-  // point in round-off); the unit then ends there, keeping the best point it saw.
-  if (result == NLOPT_INVALID_ARGS || result == NLOPT_OUT_OF_MEMORY) {
-    throw std::runtime_error(std::string("NLopt's MLSL failed: ") + result_name(result));
+  nlopt_result result = NLOPT_SUCCESS;
+  int restarts = 0;
+  for (std::uint64_t run = 0;; ++run) {
+    const std::int64_t left = settings.max_evaluations - ctx.evaluations;
+    if (left < 2) break;
+    // The run's frame: a permutation (Fisher–Yates) and reflections, a pure function of
+    // (seed, unit, run).
+    const Eigen::VectorXd from = ctx.have_best ? ctx.best_point : state.point;
+    ctx.perm.resize(n);
+    std::iota(ctx.perm.begin(), ctx.perm.end(), 0);
+    ctx.flip.assign(n, 0);
+    for (unsigned j = 0; j < n; ++j) {
+      const unsigned rest = n - j;
+      const auto pick = std::min(
+          rest - 1, static_cast<unsigned>(counter_uniform(state.seed, unit, 1, j, run) * rest));
+      std::swap(ctx.perm[j], ctx.perm[j + pick]);
+      ctx.flip[j] = counter_uniform(state.seed, unit, 2, j, run) < 0.5 ? 1 : 0;
+    }
+    OptHandle opt(nlopt_create(NLOPT_G_MLSL_LDS, n));
+    OptHandle local(nlopt_create(NLOPT_LD_LBFGS, n));
+    if (!opt || !local) throw std::runtime_error("NLopt could not create the optimiser");
+    ctx.opt = opt.get();
+    nlopt_set_ftol_rel(local.get(), settings.local_ftol_rel);
+    nlopt_set_xtol_rel(local.get(), settings.local_xtol_rel);
+    nlopt_set_maxeval(local.get(), settings.local_max_evaluations);
+    nlopt_set_vector_storage(local.get(), static_cast<unsigned>(settings.memory));
+    nlopt_set_local_optimizer(opt.get(), local.get());
+    nlopt_set_lower_bounds1(opt.get(), box.low);
+    nlopt_set_upper_bounds1(opt.get(), box.high);
+    nlopt_set_maxeval(opt.get(), static_cast<int>(left));
+    if (settings.samples > 0) {
+      nlopt_set_population(opt.get(), static_cast<unsigned>(settings.samples));
+    }
+    nlopt_set_min_objective(opt.get(), objective, &ctx);
+    std::vector<double> y(n);
+    ctx.to_y(from, y.data());
+    double final_value = 0.0;
+    result = nlopt_optimize(opt.get(), y.data(), &final_value);
+    if (ctx.stopped) return false;
+    if (result == NLOPT_INVALID_ARGS || result == NLOPT_OUT_OF_MEMORY) {
+      throw std::runtime_error(std::string("NLopt's MLSL failed: ") + result_name(result));
+    }
+    if (result != NLOPT_FAILURE) break;
+    ++restarts;
   }
   state.units += 1;
   state.evaluations += ctx.evaluations;
   state.gradient_evaluations += ctx.gradient_evaluations;
   state.status = result_name(result);
+  if (restarts > 0) {
+    state.status += ", after " + std::to_string(restarts) + " restart" + (restarts > 1 ? "s" : "") +
+                    " (a local search failed)";
+  }
   if (ctx.have_best && (!state.feasible || ctx.best_cost < state.cost)) {
     state.point = ctx.best_point;
     state.cost = ctx.best_cost;

@@ -4,7 +4,8 @@
 // by bench/global_bench (README). Like the PSO and the polish it advances plain data (MlslState)
 // one unit at a time: a unit is one whole NLopt MLSL run of max_evaluations evaluations, in
 // coordinates permuted and reflected by a map drawn from (seed, unit), so each unit samples the
-// box anew; it starts from the best point so far. A unit runs on one thread and is deterministic,
+// box anew; it starts from the best point so far (and runs MLSL again, in a new frame, when a
+// local search failed and ended NLopt's run early). A unit runs on one thread and is deterministic,
 // so a saved state continues exactly and the thread count never changes a result.
 #pragma once
 
