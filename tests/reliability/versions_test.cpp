@@ -139,4 +139,38 @@ TEST(SessionVersions, Version1PolishSettingsAndRunKeepTheirValues) {
   EXPECT_TRUE(felis::method_state(again) == state);
 }
 
+// A version-1 session with an mlsl run (result.mlsl as the method's first format wrote it): every
+// field of the stored state as the file holds it, the run complete, and written again the same.
+TEST(SessionVersions, Version1MlslRunKeepsItsValues) {
+  const fs::path path = kVersionsDir / "v1-mlsl.json";
+  const felis::Session s = felis::load_session(path);
+  std::ifstream in(path);
+  const nlohmann::json doc = nlohmann::json::parse(in);
+  EXPECT_EQ(s.optimizer.method, "mlsl");
+  EXPECT_EQ(s.optimizer.mlsl.max_evaluations,
+            doc["optimizer"]["mlsl"]["max_evaluations"].get<int>());
+  EXPECT_EQ(s.optimizer.mlsl.max_evaluations, 300);
+  EXPECT_EQ(s.optimizer.mlsl.units, doc["optimizer"]["mlsl"]["units"].get<int>());
+  const nlohmann::json& stored = doc["result"]["mlsl"];
+  const felis::MethodState state = felis::method_state(s);
+  EXPECT_EQ(state.method, felis::Method::kMlsl);
+  const felis::MlslState& m = state.mlsl;
+  EXPECT_EQ(m.seed, stored["seed"].get<std::uint64_t>());
+  EXPECT_EQ(m.seed, 3u);
+  EXPECT_EQ(m.units, stored["units"].get<int>());
+  EXPECT_EQ(m.unit_target, stored["unit_target"].get<int>());
+  EXPECT_EQ(std::vector<double>(m.point.begin(), m.point.end()),
+            stored["point"].get<std::vector<double>>());
+  EXPECT_EQ(m.cost, stored["J"].get<double>());
+  EXPECT_LE(m.cost, 34.478);
+  EXPECT_EQ(m.feasible, stored["feasible"].get<bool>());
+  EXPECT_EQ(m.evaluations, stored["evaluations"].get<std::int64_t>());
+  EXPECT_EQ(m.gradient_evaluations, stored["gradient_evaluations"].get<std::int64_t>());
+  EXPECT_EQ(m.status, stored["status"].get<std::string>());
+  EXPECT_EQ(m.history, stored["history"].get<std::vector<double>>());
+  EXPECT_FALSE(felis::has_work_left(state));
+  const felis::Session again = felis::parse_session(felis::dump_session(s), "again");
+  EXPECT_TRUE(felis::method_state(again) == state);
+}
+
 }  // namespace

@@ -321,7 +321,8 @@ void OptimiserRunner::iterate() {
   const auto start = Clock::now();
   bool more = true;
   const bool pso_phase = (uses_pso(state_.method) && state_.swarm.iteration < state_.pso_target) ||
-                         state_.method == Method::kMlsl;  // every mlsl unit counts
+                         (state_.method == Method::kMlsl &&
+                          state_.mlsl.units < state_.mlsl.unit_target);  // every mlsl unit counts
   try {
     more = driver_->advance(*problem_, state_, &interrupt_);
   } catch (const std::exception& e) {

@@ -148,6 +148,10 @@ void ScriptPlayer::play_set(const ScriptAction& action) {
       break;
     case ParameterType::kChoice:
       click(action, widget + "=" + std::get<std::string>(action.value));
+      // A choice can show or hide rows (the method's settings), and the panel's scroll bar comes
+      // or goes a frame later, re-wrapping the rows: the layout settles before the next action.
+      step();
+      step();
       break;
     default:
       click(action, widget);  // the field selects all its text when clicked
