@@ -342,6 +342,7 @@ void add_optimizer_rows(std::vector<Parameter>& rows) {
       .get = [](const Session& s) -> ParameterValue { return integer(s.optimizer.handover_min); },
       .set = [](Session& s, const ParameterValue& v) { s.optimizer.handover_min = as_int(v); },
   });
+  add_mlsl_rows(rows);
 }
 
 }  // namespace felis::parameter_rows

@@ -168,6 +168,12 @@ MethodSettings method_settings(const Session& session, const std::string& source
   s.handover_window = o.handover_window;
   s.handover_rel = o.handover_rel;
   s.handover_min = o.handover_min;
+  s.mlsl = o.mlsl;
+  try {
+    validate(s.mlsl);
+  } catch (const std::invalid_argument& e) {
+    throw SessionError(source_name, "/optimizer/mlsl", e.what());
+  }
   try {
     validate(s);
   } catch (const std::invalid_argument& e) {
@@ -184,6 +190,11 @@ MethodState method_state(const Session& session, const std::string& source_name)
     state.swarm = *r.swarm;
     state.pso_target = r.swarm->iteration;
     state.method = Method::kPso;
+  }
+  if (r.mlsl) {
+    state.method = Method::kMlsl;
+    state.mlsl = *r.mlsl;
+    return state;
   }
   if (!r.polish) return state;
   const PolishRecord& p = *r.polish;
@@ -218,6 +229,12 @@ void store_method_state(Session& session, const FlipProblem& problem, const Meth
     r.iterations = state.swarm.iteration;
     r.evaluations = state.swarm.evaluations;
     r.swarm = state.swarm;
+  }
+  if (!state.mlsl.empty()) {
+    r.history = state.mlsl.history;
+    r.iterations = state.mlsl.units;
+    r.evaluations = state.mlsl.evaluations;
+    r.mlsl = state.mlsl;
   }
   if (uses_polish(state.method)) {
     double polished = std::numeric_limits<double>::infinity();

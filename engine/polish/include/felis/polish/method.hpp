@@ -1,9 +1,9 @@
 // The optimisation methods behind one small driver that the CLI and the workbench both call:
 // "pso" (paper Sec. IV), "polish" (gradient-based, from the current controls) and "pso+polish"
 // (PSO until its iterations end or the swarm stagnates, then the polish of the swarm's global best
-// and of further distinct personal bests, keeping the best). The whole run is plain data
-// (MethodState) advanced one unit of work at a time, so a saved state continues exactly and the
-// thread count never changes a result.
+// and of further distinct personal bests, keeping the best); "mlsl" (NLopt's MLSL with the
+// exact-gradient L-BFGS, mlsl.hpp). The whole run is plain data (MethodState) advanced one unit of
+// work at a time, so a saved state continues exactly and the thread count never changes a result.
 #pragma once
 
 #include <Eigen/Core>
@@ -14,22 +14,23 @@
 #include <string>
 #include <vector>
 
+#include "felis/polish/mlsl.hpp"
 #include "felis/polish/polish.hpp"
 #include "felis/problem.hpp"
 #include "felis/pso.hpp"
 
 namespace felis {
 
-enum class Method { kPso, kPolish, kPsoPolish };
-inline constexpr std::array<const char*, 3> kMethodNames = {"pso", "polish", "pso+polish"};
+enum class Method { kPso, kPolish, kPsoPolish, kMlsl };
+inline constexpr std::array<const char*, 4> kMethodNames = {"pso", "polish", "pso+polish", "mlsl"};
 const char* to_string(Method method);
 // One of kMethodNames; throws std::invalid_argument listing them otherwise.
 Method parse_method(const std::string& name);
 [[nodiscard]] inline bool uses_pso(Method m) {
-  return m != Method::kPolish;
+  return m == Method::kPso || m == Method::kPsoPolish;
 }
 [[nodiscard]] inline bool uses_polish(Method m) {
-  return m != Method::kPso;
+  return m == Method::kPolish || m == Method::kPsoPolish;
 }
 
 // The stagnation hand-over's defaults (MethodSettings, swarm_stagnated), chosen by measurement on
@@ -50,6 +51,7 @@ struct MethodSettings {
   int handover_window = kDefaultHandoverWindow;
   double handover_rel = kDefaultHandoverRel;
   int handover_min = kDefaultHandoverMin;
+  MlslSettings mlsl;  // mlsl; its box is mlsl_box(pso)
   bool operator==(const MethodSettings&) const = default;
 };
 
@@ -64,6 +66,9 @@ struct MethodSettings {
 // Throws std::invalid_argument naming the setting.
 void validate(const MethodSettings& settings);
 
+// mlsl's search box: the PSO's bound_low/bound_high where set, else its init box.
+MlslBox mlsl_box(const PsoSettings& pso);
+
 // The whole state of a run, plain data.
 struct MethodState {
   Method method = Method::kPso;
@@ -75,8 +80,9 @@ struct MethodState {
       -1;  // pso+polish: the swarm iteration the candidates were taken at (−1: not yet)
   // pso+polish: when the stagnation hand-over fires, pso_target becomes that iteration, so the
   // stored state says the PSO phase ended there.
+  MlslState mlsl;  // mlsl; empty for the others
 
-  [[nodiscard]] bool empty() const { return swarm.empty() && polishes.empty(); }
+  [[nodiscard]] bool empty() const { return swarm.empty() && polishes.empty() && mlsl.empty(); }
   bool operator==(const MethodState&) const = default;
 };
 
