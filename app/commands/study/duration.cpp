@@ -14,7 +14,6 @@
 #include "commands/study/study.hpp"
 #include "felis/session/files.hpp"
 #include "felis/session/format.hpp"
-#include "felis/session/parameters.hpp"
 
 namespace felis::app::study {
 
@@ -45,8 +44,9 @@ struct DurationPoint {
   bool reachable = false;    // violation ≤ 1e-6 inside the domain (and within the torque limit)
   int reached = 0;           // starts (of `starts`) that reached x_f
   int starts = 1;
-  Eigen::VectorXd hard_point;  // the x(T) = x_f optimum's decision vector
-  double from_duration = 0.0;  // > 0: the neighbouring T whose optimum, rescaled, led here
+  std::int64_t evaluations = 0;  // this candidate's: its start's method (or polish) and SLSQP
+  Eigen::VectorXd hard_point;    // the x(T) = x_f optimum's decision vector
+  double from_duration = 0.0;    // > 0: the neighbouring T whose optimum, rescaled, led here
   // Filled in once the point's search is over (finish_duration_points):
   int starts_at_best = 0;     // independent starts that reached this row's optimum
   int continued = 0;          // continuation candidates tried here
@@ -78,6 +78,7 @@ DurationPoint duration_row_from(const Session& point, const Eigen::VectorXd& sof
   p.hard_energy = constrained.energy;
   p.violation = constrained.constraint_violation;
   p.hard_point = constrained.point;
+  p.evaluations = constrained.evaluations;
   const Eigen::Map<const Eigen::MatrixXd> c(constrained.point.data(),
                                             problem.basis().coefficients_per_input(), kInputDim);
   p.max_torque = (c.transpose() * problem.stage_weights()).cwiseAbs().maxCoeff();
@@ -91,7 +92,9 @@ DurationPoint duration_row_from(const Session& point, const Eigen::VectorXd& sof
 DurationPoint duration_row(const Session& point, const MethodState& state,
                            std::optional<double> torque_limit) {
   const MethodBest best = best_of(state);
-  return duration_row_from(point, best.decision, best.cost, torque_limit);
+  DurationPoint row = duration_row_from(point, best.decision, best.cost, torque_limit);
+  row.evaluations += total_evaluations(state);
+  return row;
 }
 
 // a beats b: a flip that reaches x_f beats one that does not; of two that do, the lower energy;
@@ -153,6 +156,7 @@ ContinuationStats continue_durations(std::vector<DurationPoint>& best,
         DurationPoint row = duration_row_from(point, polished.point, polished.cost, torque_limit);
         row.seed = from.seed;
         row.from_duration = from.duration;
+        row.evaluations += polished.evaluations;
         return row;
       },
       [](const DurationPoint& a, const DurationPoint& b) {
@@ -371,10 +375,19 @@ void finish_duration_study(const std::vector<DurationPoint>& rows, int starts,
         torque_limit, threads, stop, tried);
   }
   finish_duration_points(best, rows, starts, tried);
+  std::int64_t by_starts = 0;
+  std::int64_t by_continuation = 0;
+  for (const DurationPoint& r : rows) by_starts += r.evaluations;
+  for (const auto& candidates : tried) {
+    for (const DurationPoint& c : candidates) by_continuation += c.evaluations;
+  }
   report_duration(
       best, base,
-      duration_headline(source, base, best.size() / 2, starts, torque_limit, threads, stats), dir,
-      context);
+      duration_headline(source, base, best.size() / 2, starts, torque_limit, threads, stats) +
+          format("  evaluations: %lld by the independent starts (their method and "
+                 "SLSQP), %lld by the continuation\n",
+                 static_cast<long long>(by_starts), static_cast<long long>(by_continuation)),
+      dir, context);
 }
 
 // The lowest energy of the flip, and whether x(T) = x_f is reachable, as the flip time T varies:
@@ -408,7 +421,11 @@ void run_duration_study(const DurationOptions& options, Context& context) {
     if (durations.empty() || rounded > durations.back() + 0.5 * dt) durations.push_back(rounded);
   }
   if (options.iterations_option->count() > 0) session.optimizer.iterations = options.iterations;
-  apply_setting(session, "optimizer.method=" + options.method);
+  session.optimizer.method = options.method;  // one of optimizer_methods() (CLI11 checked it)
+  // An mlsl start runs optimizer.mlsl.units units, as `felis optimize` does, unless --iterations.
+  if (options.method == "mlsl" && options.iterations_option->count() == 0) {
+    session.optimizer.iterations = session.optimizer.mlsl.units;
+  }
   session.optimizer.warm_start = false;
   session.optimizer.polish.algorithm = PolishAlgorithm::kLbfgs;
   (void)method_settings(session, options.session_path);  // invalid settings are refused here

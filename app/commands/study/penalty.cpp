@@ -234,6 +234,10 @@ void run_penalty_study(const PenaltyOptions& options, Context& context) {
   if (!options.method.empty()) apply_setting(session, "optimizer.method=" + options.method);
   session.result.reset();
   if (options.iterations_option->count() > 0) session.optimizer.iterations = options.iterations;
+  // An mlsl point runs optimizer.mlsl.units units, as `felis optimize` does, unless --iterations.
+  if (session.optimizer.method == "mlsl" && options.iterations_option->count() == 0) {
+    session.optimizer.iterations = session.optimizer.mlsl.units;
+  }
   const std::vector<double> taus = parse_tau_range(options.tau, options.steps);
   session.optimizer.polish.algorithm = PolishAlgorithm::kLbfgs;
   const MethodSettings base = method_settings(session, options.session_path);
@@ -329,7 +333,7 @@ void add_penalty_command(CLI::App& study, Context& context) {
       ->check(CLI::Range(1, 10000));
   penalty
       ->add_option("--method", options->method,
-                   "pso, polish or pso+polish (default: the session's)")
+                   "pso, polish, pso+polish or mlsl (default: the session's)")
       ->check(CLI::IsMember(optimizer_methods()));
   penalty->add_flag("--no-continuation", options->no_continuation,
                     "Only each tau's own run: no continuation from the neighbouring tau's optima");

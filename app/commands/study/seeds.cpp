@@ -140,9 +140,7 @@ SeedResult seed_row(const Session& point, const MethodState& state, double secon
   r.energy = e.energy;
   r.terminal = point.problem.penalty * e.terminal_error.squaredNorm();
   r.max_error = e.terminal_error.cwiseAbs().maxCoeff();
-  r.evaluations = state.swarm.evaluations;
-  for (const PolishState& p : state.polishes) r.evaluations += p.evaluations;
-  r.evaluations += state.mlsl.evaluations;
+  r.evaluations = total_evaluations(state);
   return r;
 }
 

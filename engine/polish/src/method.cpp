@@ -107,6 +107,12 @@ MethodBest best_of(const MethodState& state) {
   return best;
 }
 
+std::int64_t total_evaluations(const MethodState& state) {
+  std::int64_t total = state.swarm.evaluations + state.mlsl.evaluations;
+  for (const PolishState& p : state.polishes) total += p.evaluations;
+  return total;
+}
+
 std::vector<Eigen::VectorXd> polish_starts(const Swarm& swarm, int candidates,
                                            double distinct_distance) {
   require(!swarm.empty(), "the swarm is empty: initialise it first");

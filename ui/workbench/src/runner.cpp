@@ -23,13 +23,6 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// Every evaluation a run has made: the swarm's and the polishes'.
-std::int64_t total_evaluations(const MethodState& state) {
-  std::int64_t n = state.swarm.evaluations;
-  for (const PolishState& p : state.polishes) n += p.evaluations;
-  return n + state.mlsl.evaluations;
-}
-
 // Why the swarm cannot go on with these settings, or "" when it can.
 std::string incompatibility(const FlipProblem& problem, const Pso& pso, const Swarm& swarm) {
   try {

@@ -95,6 +95,9 @@ struct MethodBest {
 };
 MethodBest best_of(const MethodState& state);
 
+// Every objective evaluation the state's run made: the swarm's, the polishes' and mlsl's.
+[[nodiscard]] std::int64_t total_evaluations(const MethodState& state);
+
 // Plans a run: `iterations` more PSO iterations (pso, pso+polish; a new swarm is initialised, with
 // `start` as particle 0 when given) and a polish of up to polish.max_rounds more rounds per start
 // (polish starts from `start`, which it then requires, or continues its stored point; pso+polish
