@@ -101,7 +101,6 @@ Outcome global_then_polish(const FlipProblem& problem, nlopt_algorithm algorithm
   return {p.cost, c.evaluations + p.evaluations, cpu_seconds() - begin};
 }
 
-
 Outcome polish_alone(const FlipProblem& problem, unsigned seed) {
   const double begin = cpu_seconds();
   const Polish polish(PolishSettings{});
