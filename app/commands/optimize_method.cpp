@@ -86,6 +86,7 @@ std::optional<OptimizeRun> run_method_optimize(Session& session, const std::stri
                                                   : 0;
   Progress progress(context, std::max(0, mlsl ? state.mlsl.unit_target - progress_from
                                               : state.pso_target - progress_from));
+  const int planned_target = state.pso_target;
   const MethodDriver driver(settings);
   while (driver.advance(problem, state, interrupt.stop_flag())) {
     if (uses_pso(settings.method) && state.polished_at < 0) {
@@ -97,6 +98,12 @@ std::optional<OptimizeRun> run_method_optimize(Session& session, const std::stri
     }
   }
   progress.finish();
+  if (settings.method == Method::kPsoPolish && state.pso_target < planned_target) {
+    *context.err << format(
+        "optimize: the swarm stagnated at iteration %d of %d, so the polish took over (the "
+        "stagnation hand-over, optimizer.polish.handover_*)\n",
+        state.pso_target, planned_target);
+  }
   OptimizeRun run;
   run.iterations = (mlsl ? state.mlsl.units : state.swarm.iteration) - progress_from;
   if (interrupt.requested() && has_work_left(state)) {

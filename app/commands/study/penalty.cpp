@@ -116,10 +116,16 @@ std::optional<ContinuationStats> continue_penalties(std::vector<PenaltyPoint>& p
   return stats;
 }
 
+// Whether the continuation re-polishes the points of a study run with this method: every method
+// that ends with the exact-gradient L-BFGS (the polish, or mlsl's local searches).
+bool repolishes(Method method) {
+  return uses_polish(method) || method == Method::kMlsl;
+}
+
 // The headline's words for the continuation.
 std::string continuation_text(const std::optional<ContinuationStats>& stats, Method method) {
   if (!stats) {
-    return uses_polish(method) ? "no continuation" : "no continuation (the method does not polish)";
+    return repolishes(method) ? "no continuation" : "no continuation (the method does not polish)";
   }
   return format("continuation along tau: %d wave%s, %zu candidates, %zu better%s", stats->waves,
                 stats->waves == 1 ? "" : "s", stats->tries, stats->improved,
@@ -277,7 +283,7 @@ void run_penalty_study(const PenaltyOptions& options, Context& context) {
   if (!whole && !options.no_continuation) {
     *context.err << "study penalty: no continuation along tau: the study was interrupted\n";
   }
-  if (whole && !options.no_continuation && uses_polish(base.method)) {
+  if (whole && !options.no_continuation && repolishes(base.method)) {
     stats = continue_penalties(finished, sessions, run.threads, interrupt.stop_flag(), context);
   }
   report_penalty(finished, session,
@@ -311,7 +317,7 @@ void collect_penalty(const CollectedStudy& study, Context& context) {
   }
   const Method method = parse_method(study.base.optimizer.method);
   std::optional<ContinuationStats> stats;
-  if (continuation && uses_polish(method)) {
+  if (continuation && repolishes(method)) {
     stats = continue_penalties(rows, sessions, point_threads(rows.size(), study.threads), nullptr,
                                context);
   }
