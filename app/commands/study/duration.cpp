@@ -167,11 +167,11 @@ ContinuationStats continue_durations(std::vector<DurationPoint>& best,
 
 // After the search: each best's counts (starts and candidates that reached it) and the law
 // E(T) = E(T_a)·(T_a/T)³ of its basis, anchored at the reachable point of lowest E·T³. `rows` are
-// the independent starts, `starts` per point, in the points' order.
+// the independent starts, `starts` per point, in the points' order; `alone` their best_of_starts.
 void finish_duration_points(std::vector<DurationPoint>& best,
                             const std::vector<DurationPoint>& rows, int starts,
+                            const std::vector<DurationPoint>& alone,
                             const std::vector<std::vector<DurationPoint>>& tried) {
-  const std::vector<DurationPoint> alone = best_of_starts(rows, starts);
   for (std::size_t i = 0; i < best.size(); ++i) {
     DurationPoint& b = best[i];
     b.reached = alone[i].reached;  // a continued best is one row: its counts are the point's
@@ -362,7 +362,8 @@ void finish_duration_study(const std::vector<DurationPoint>& rows, int starts,
                            const std::atomic<bool>* stop, const Session& base,
                            const std::string& source, const std::filesystem::path& dir,
                            Context& context) {
-  std::vector<DurationPoint> best = best_of_starts(rows, starts);
+  const std::vector<DurationPoint> alone = best_of_starts(rows, starts);
+  std::vector<DurationPoint> best = alone;
   std::vector<std::vector<DurationPoint>> tried;
   std::optional<ContinuationStats> stats;
   if (continuation && best.size() >= 4) {  // a chain of two flip times at least
@@ -374,7 +375,7 @@ void finish_duration_study(const std::vector<DurationPoint>& rows, int starts,
         },
         torque_limit, threads, stop, tried);
   }
-  finish_duration_points(best, rows, starts, tried);
+  finish_duration_points(best, rows, starts, alone, tried);
   std::int64_t by_starts = 0;
   std::int64_t by_continuation = 0;
   for (const DurationPoint& r : rows) by_starts += r.evaluations;
