@@ -24,8 +24,6 @@ Json polish_state_json(const PolishState& p) {
   return out;
 }
 
-constexpr std::int64_t kMaxInt = std::numeric_limits<int>::max();
-
 PolishState read_polish_state(const Json& node, const std::string& path, const Reader& reader) {
   const std::vector<std::string> keys = {
       "point",       "objective", "J",      "energy", "constraint_violation", "feasible", "rounds",

@@ -25,7 +25,6 @@ MlslState read_mlsl_state(const Json& node, const std::string& path, const Reade
   const std::vector<std::string> keys = {
       "seed",     "units",       "unit_target",          "point",  "J",
       "feasible", "evaluations", "gradient_evaluations", "status", "history"};
-  constexpr std::int64_t kMaxInt = std::numeric_limits<int>::max();
   reader.object(node, path);
   reader.only_keys(node, path, keys);
   reader.require_keys(node, path, keys);

@@ -2,11 +2,16 @@
 // and written by format_write.cpp. Private to the library.
 #pragma once
 
+#include <cstdint>
+#include <limits>
 #include <string>
 
 #include "json_reader.hpp"
 
 namespace felis::detail {
+
+// The upper bound of a stored count that is read into an int (rounds, targets, units).
+inline constexpr std::int64_t kMaxInt = std::numeric_limits<int>::max();
 
 // A vector as a JSON array of numbers.
 inline Json vector_json(const Eigen::VectorXd& v) {
