@@ -57,6 +57,7 @@ find_package(CLI11 REQUIRED)
 
 add_subdirectory(engine)
 add_subdirectory(ui/keys)  # the UI's key codes, header-only
+add_subdirectory(ui/input)  # the one input queue, free of ImGui
 add_subdirectory(ui/plot_spec)  # what a plot shows, header-only: the CLI's studies describe plots
 add_subdirectory(ui/script)  # the workbench's script format needs no display: built always
 if(FELIS_BUILD_UI)

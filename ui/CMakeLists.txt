@@ -30,7 +30,7 @@ add_library(felis_ui
   src/text_fit.cpp
 )
 target_include_directories(felis_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(felis_ui PUBLIC felis_engine felis_io felis_keys felis_plot_spec PkgConfig::IMGUI
+target_link_libraries(felis_ui PUBLIC felis_engine felis_io felis_keys felis_input felis_plot_spec PkgConfig::IMGUI
                                PRIVATE felis_png_text PkgConfig::OSMESA PkgConfig::GLFW)
 target_compile_options(felis_ui PRIVATE ${FELIS_WARNINGS})
 # Third-party source: ImGui's backend is compiled as shipped, with its own warning level.

@@ -15,6 +15,7 @@
 #include "felis/ui/renderer.hpp"
 #include "felis/workbench/out_dir.hpp"
 #include "felis/workbench/script.hpp"
+#include "felis/workbench/window_loop.hpp"
 #include "felis/workbench/workbench.hpp"
 
 namespace felis::app::draw {
@@ -184,10 +185,7 @@ void run_gui(const GuiOptions& options, const Context& context) {
     report();
     return;
   }
-  while (!bench.quit_confirmed()) {
-    bench.frame();
-    bench.end_frame();
-  }
+  workbench::run_window_loop(bench);
 }
 
 }  // namespace felis::app::draw

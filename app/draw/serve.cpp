@@ -101,7 +101,11 @@ void run_serve(const ServeOptions& options, const Context& context) {
   renderer_options.backend.kind = ui::BackendKind::kHeadless;
   renderer_options.backend.width = 1280;
   renderer_options.backend.height = 800;
-  renderer_options.interactive = false;  // the page's input is fed frame by frame
+  renderer_options.interactive = false;  // the page's input goes into the input queue
+  // A person's time (double clicks, key repeat, the animation's speed), and no blinking text
+  // cursor, which would need frames while nothing happens.
+  renderer_options.real_time = true;
+  renderer_options.cursor_blink = false;
   std::optional<ui::Renderer> renderer;
   try {
     renderer.emplace(renderer_options);

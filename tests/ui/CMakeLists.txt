@@ -1,4 +1,8 @@
 # Tests of the renderer: headless pictures inspected pixel by pixel, and the window path under Xvfb.
+# The input queue's rules, alone (it needs neither ImGui nor a display).
+felis_test(input_tests input_test.cpp)
+target_link_libraries(input_tests PRIVATE felis_input)
+
 if(NOT TARGET felis_ui)  # FELIS_BUILD_UI=OFF
   return()
 endif()

@@ -59,25 +59,24 @@ class PlotMenu : public ::testing::Test {
     return Renderer(options);
   }
 
-  // One frame with the mouse at `at`, `button` held (−1: none), `typed` typed and `key` pressed.
+  // Frames until the mouse is at `at` with only `button` held (−1: none), `typed` typed and only
+  // `key` down (the input queue may need more than one frame: a press after a move waits a frame);
+  // the last frame's picture.
   Image frame(ImVec2 at, int button = -1, const std::string& typed = "", int key = -1) {
-    renderer_.new_frame([&](ImGuiIO& io) {
-      io.MousePos = at;
-      for (bool& b : io.MouseDown) b = false;
-      if (button >= 0) io.MouseDown[button] = true;
-      for (bool& k : io.KeysDown) k = false;
-      if (key >= 0) io.KeysDown[key] = true;
-      if (!typed.empty()) io.AddInputCharactersUTF8(typed.c_str());
-    });
-    ImGui::SetNextWindowPos(ImVec2(0, 0));
-    ImGui::SetNextWindowSize(ImGui::GetIO().DisplaySize);
-    ImGui::Begin("plot", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoBackground);
-    draw_plot("plot", spec, state, ImGui::GetContentRegionAvail(), &cursor,
-              cached ? &renderer_.layers() : nullptr);
-    ImGui::End();
-    renderer_.render();
-    Image image = renderer_.read_pixels();
-    renderer_.end_frame();
+    test::reach(renderer_.input(), at, button, key, typed);
+    Image image;
+    do {
+      renderer_.new_frame();
+      ImGui::SetNextWindowPos(ImVec2(0, 0));
+      ImGui::SetNextWindowSize(ImGui::GetIO().DisplaySize);
+      ImGui::Begin("plot", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoBackground);
+      draw_plot("plot", spec, state, ImGui::GetContentRegionAvail(), &cursor,
+                cached ? &renderer_.layers() : nullptr);
+      ImGui::End();
+      renderer_.render();
+      image = renderer_.read_pixels();
+      renderer_.end_frame();
+    } while (!renderer_.input().empty());
     return image;
   }
 

@@ -511,18 +511,17 @@ TEST(RobotView, RightDragPansInTheViewPlaneAndLeftDragTurns) {
   DashboardState state;
   state.interactive = true;
   const auto frame = [&](ImVec2 mouse, int button, bool down) {
-    renderer.new_frame([&](ImGuiIO& io) {
-      io.MousePos = mouse;
-      for (bool& b : io.MouseDown) b = false;
-      io.MouseDown[button] = down;
-    });
-    ImGui::SetNextWindowPos(ImVec2(0, 0));
-    ImGui::SetNextWindowSize(ImGui::GetIO().DisplaySize);
-    ImGui::Begin("view", nullptr, ImGuiWindowFlags_NoDecoration);
-    draw_view(renderer, view, state, View::kRobot, ImGui::GetContentRegionAvail());
-    ImGui::End();
-    renderer.render();
-    renderer.end_frame();
+    test::reach(renderer.input(), mouse, down ? button : -1);
+    do {
+      renderer.new_frame();
+      ImGui::SetNextWindowPos(ImVec2(0, 0));
+      ImGui::SetNextWindowSize(ImGui::GetIO().DisplaySize);
+      ImGui::Begin("view", nullptr, ImGuiWindowFlags_NoDecoration);
+      draw_view(renderer, view, state, View::kRobot, ImGui::GetContentRegionAvail());
+      ImGui::End();
+      renderer.render();
+      renderer.end_frame();
+    } while (!renderer.input().empty());
   };
   const auto drag = [&](int button) {
     frame(ImVec2(300, 250), button, false);

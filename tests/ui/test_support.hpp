@@ -11,6 +11,7 @@
 
 #include "felis/problem.hpp"
 #include "felis/ui/backend.hpp"
+#include "felis/ui/input.hpp"
 #include "felis/ui/snapshot.hpp"
 #include "felis/ui/view_model.hpp"
 
@@ -41,6 +42,24 @@ inline int count_colour(const Image& image, std::uint32_t rgb, int tolerance) {
     }
   }
   return count;
+}
+
+// Pushes the events that bring the input to this state: the pointer at `at`, only `button` held
+// (−1: none), only `key` down (−1: none), `typed` typed. Frames are then drawn until the queue is
+// empty (the queue's rules may need more than one: a press after a move waits a frame).
+inline void reach(InputQueue& queue, ImVec2 at, int button = -1, int key = -1,
+                  const std::string& typed = "") {
+  const FrameInput& now = queue.state();
+  if (now.mouse_x != at.x || now.mouse_y != at.y) queue.move(at.x, at.y);
+  for (int b = 0; b < kInputButtons; ++b) {
+    const bool want = b == button;
+    if (now.buttons[static_cast<std::size_t>(b)] != want) queue.button(b, want);
+  }
+  for (int k = 0; k < kInputKeys; ++k) {
+    const bool want = k == key;
+    if (now.keys.test(static_cast<std::size_t>(k)) != want) queue.key(k, want);
+  }
+  if (!typed.empty()) queue.text(typed);
 }
 
 // When FELIS_UI_TEST_OUTPUT names a directory, the tests leave their pictures there to look at.

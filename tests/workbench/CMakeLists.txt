@@ -19,10 +19,10 @@ target_compile_definitions(workbench_tests PRIVATE
 add_dependencies(workbench_tests felis)
 
 # The workbench in a real window: the test binary runs under xvfb-run (skipped, exit 77, with a
-# message when xvfb-run is missing). Its screenshots stay in the build folder to be looked at.
+# message when xvfb-run is missing), and xdotool types and clicks into it (window_input_test.cpp). Its screenshots stay in the build folder to be looked at.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
-add_executable(workbench_window_test window_layout_test.cpp)
+add_executable(workbench_window_test window_layout_test.cpp window_input_test.cpp)
 target_link_libraries(workbench_window_test PRIVATE felis_workbench PkgConfig::GLFW
                                                     GTest::gtest_main)
 target_compile_options(workbench_window_test PRIVATE ${FELIS_WARNINGS})

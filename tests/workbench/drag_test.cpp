@@ -17,22 +17,14 @@ TEST_F(WorkbenchFixture, AKnotDraggedOffThePlotEndsItsDragOnRelease) {
   const ImVec2 start = testing::centre_of(*bench, "knot:2:3");
   // Far below the plot: beyond its lower edge.
   const ImVec2 end(start.x, start.y + 400.0f);
-  testing::input(*bench, [&](ImGuiIO& io) { io.MousePos = start; });
-  testing::input(*bench, [&](ImGuiIO& io) {
-    io.MousePos = start;
-    io.MouseDown[0] = true;
-  });
+  testing::move_to(*bench, start);
+  testing::set_button(*bench, true);
   for (int i = 1; i <= 4; ++i) {
-    testing::input(*bench, [&](ImGuiIO& io) {
-      io.MousePos = ImVec2(start.x, start.y + (end.y - start.y) * static_cast<float>(i) / 4);
-      io.MouseDown[0] = true;
-    });
+    testing::move_to(*bench,
+                     ImVec2(start.x, start.y + (end.y - start.y) * static_cast<float>(i) / 4));
   }
   ASSERT_TRUE(bench->dragged_knot().has_value());
-  testing::input(*bench, [&](ImGuiIO& io) {  // released
-    io.MousePos = end;
-    io.MouseDown[0] = false;
-  });
+  testing::set_button(*bench, false);  // released
   frames(1);
   EXPECT_FALSE(bench->dragged_knot().has_value()) << "the drag did not end on release";
   const double after = bench->session().controls.coefficients[1][3];

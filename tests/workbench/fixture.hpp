@@ -32,11 +32,18 @@ inline std::filesystem::path scratch_dir(const std::string& name) {
   return dir;
 }
 
-// Input the way a person gives it, one frame at a time (ImGui keeps what a frame set until another
-// sets it again, so every press is released).
-inline void input(Workbench& bench, const std::function<void(ImGuiIO&)>& feed) {
-  bench.frame(feed);
+// Input the way a person gives it: pushed into the renderer's input queue (felis/ui/input.hpp),
+// the one source every producer feeds, then a frame that takes it in. The queue's rules apply: a
+// press and its release fall in different frames, a button after a move waits for the next frame.
+inline void input(Workbench& bench, const std::function<void(ui::InputQueue&)>& push = {}) {
+  if (push) push(bench.renderer().input());
+  bench.frame();
   bench.end_frame();
+}
+
+// Frames until the queue has taken every event pushed so far (at most `limit`).
+inline void drain(Workbench& bench, int limit = 64) {
+  for (int i = 0; i < limit && !bench.renderer().input().empty(); ++i) input(bench);
 }
 
 // The centre of a widget as last drawn; a failure (and the corner) when it was not drawn.
@@ -46,33 +53,64 @@ inline ImVec2 centre_of(const Workbench& bench, const std::string& widget) {
   return rect != nullptr ? rect->centre() : ImVec2(0, 0);
 }
 
-inline void click_at(Workbench& bench, ImVec2 at) {
-  for (const bool down : {true, false}) {
-    input(bench, [&](ImGuiIO& io) {
-      io.MousePos = at;
-      io.MouseDown[0] = down;
-    });
-  }
+// The pointer moved to `at`, in a frame.
+inline void move_to(Workbench& bench, ImVec2 at) {
+  input(bench, [&](ui::InputQueue& q) { q.move(at.x, at.y); });
+}
+
+// A button (0 left, 1 right, 2 middle) pressed or released where the pointer is, in a frame.
+inline void set_button(Workbench& bench, bool down, int button = 0) {
+  input(bench, [&](ui::InputQueue& q) { q.button(button, down); });
+}
+
+// A click: the pointer to `at`, the button pressed and released (three frames).
+inline void click_at(Workbench& bench, ImVec2 at, int button = 0) {
+  bench.renderer().input().move(at.x, at.y);
+  bench.renderer().input().button(button, true);
+  bench.renderer().input().button(button, false);
+  drain(bench);
 }
 
 inline void click(Workbench& bench, const std::string& widget) {
   click_at(bench, centre_of(bench, widget));
 }
 
-// Characters typed into the focused field, then a frame that takes them in.
-inline void type_text(Workbench& bench, const char* text) {
-  input(bench, [&](ImGuiIO& io) { io.AddInputCharactersUTF8(text); });
-  input(bench, [](ImGuiIO&) {});
+// A drag with a button from `from` to `to` in `steps` moves, a frame each, then the release.
+inline void drag(Workbench& bench, ImVec2 from, ImVec2 to, int steps = 4, int button = 0) {
+  move_to(bench, from);
+  set_button(bench, true, button);
+  for (int i = 1; i <= steps; ++i) {
+    const float f = static_cast<float>(i) / static_cast<float>(steps);
+    move_to(bench, ImVec2(from.x + (to.x - from.x) * f, from.y + (to.y - from.y) * f));
+  }
+  set_button(bench, false, button);
 }
 
-// A key (an index of ImGuiIO::KeysDown: keys:: or an upper-case letter) pressed and released.
+// The wheel turned by `notches` (> 0: away from the user) over `at`, in a frame.
+inline void wheel_at(Workbench& bench, ImVec2 at, float notches) {
+  input(bench, [&](ui::InputQueue& q) {
+    q.move(at.x, at.y);
+    ui::InputEvent turn;
+    turn.kind = ui::InputKind::kWheel;
+    turn.y = notches;
+    q.push(turn);
+  });
+}
+
+// Characters typed into the focused field, then a frame that takes them in.
+inline void type_text(Workbench& bench, const char* text) {
+  input(bench, [&](ui::InputQueue& q) { q.text(text); });
+  input(bench);
+}
+
+// A key (keys:: or an upper-case letter) pressed and released, with Ctrl held when asked.
 inline void press(Workbench& bench, int key, bool ctrl = false) {
-  for (const bool down : {true, false}) {
-    input(bench, [&](ImGuiIO& io) {
-      io.KeyCtrl = down && ctrl;
-      io.KeysDown[key] = down;
-    });
-  }
+  ui::InputQueue& q = bench.renderer().input();
+  q.set_modifiers(ctrl ? ui::kModCtrl : 0);
+  q.key(key, true);
+  q.key(key, false);
+  q.set_modifiers(0);
+  drain(bench);
 }
 
 // What of the frame just drawn (before end_frame) is cut off: named widgets outside their clip

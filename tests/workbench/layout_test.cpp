@@ -33,12 +33,23 @@ class LayoutTest : public ::testing::TestWithParam<LayoutCase> {
 
   // One frame; what it drew must all fit (the left panel's tab body scrolls: text may be cut at
   // its top and bottom there, never at its sides).
-  void expect_frame_fits(const std::string& where, const std::function<void(ImGuiIO&)>& feed = {}) {
-    bench->frame(feed);
+  // `push` gives the frame's input (testing::input's).
+  void expect_frame_fits(const std::string& where,
+                         const std::function<void(ui::InputQueue&)>& push = {}) {
+    if (push) push(renderer->input());
+    bench->frame();
     const std::string problems = testing::layout_problems(*bench);
     EXPECT_EQ(problems, "") << GetParam().width << "x" << GetParam().height << " at scale "
                             << GetParam().scale << ", " << where;
     bench->end_frame();
+  }
+
+  static void scroll(ui::InputQueue& q, ImVec2 at, float notches) {
+    q.move(at.x, at.y);
+    ui::InputEvent turn;
+    turn.kind = ui::InputKind::kWheel;
+    turn.y = notches;
+    q.push(turn);
   }
 
   std::unique_ptr<ui::Renderer> renderer;
@@ -57,10 +68,9 @@ TEST_P(LayoutTest, EveryWidgetAndTextFitsOnEveryTabAndPrompt) {
     // Down the tab's rows: every row shows once.
     const ImVec2 over = testing::centre_of(*bench, label);
     for (int k = 0; k < 12; ++k) {
-      expect_frame_fits(label + ", scrolled " + std::to_string(k + 1) + " times", [&](ImGuiIO& io) {
-        io.MousePos = ImVec2(over.x, over.y + 120.0f);
-        io.MouseWheel = -3.0f;
-      });
+      expect_frame_fits(
+          label + ", scrolled " + std::to_string(k + 1) + " times",
+          [&](ui::InputQueue& q) { scroll(q, ImVec2(over.x, over.y + 120.0f), -3.0f); });
     }
   }
   // The prompts: Open (with the recent list), and the unsaved-changes question on quit.
@@ -104,17 +114,11 @@ TEST_P(LayoutTest, ThePolishSettingsShowForAMethodThatPolishes) {
     const std::string name = std::string("param:optimizer.polish.") + key;
     bool seen = false;
     for (int k = 0; k < 12 && !seen; ++k) {
-      testing::input(*bench, [&](ImGuiIO& io) {
-        io.MousePos = ImVec2(over.x, over.y + 120.0f);
-        io.MouseWheel = -3.0f;
-      });
+      testing::wheel_at(*bench, ImVec2(over.x, over.y + 120.0f), -3.0f);
       seen = bench->widgets().find(name) != nullptr;
     }
     for (int k = 0; k < 12; ++k) {  // back to the top
-      testing::input(*bench, [&](ImGuiIO& io) {
-        io.MousePos = ImVec2(over.x, over.y + 120.0f);
-        io.MouseWheel = 3.0f;
-      });
+      testing::wheel_at(*bench, ImVec2(over.x, over.y + 120.0f), 3.0f);
     }
     return seen;
   };
@@ -137,10 +141,7 @@ TEST_P(LayoutTest, ThePolishSettingsShowForAMethodThatPolishes) {
   for (int k = 0; k < 12; ++k) {
     expect_frame_fits(
         "the Run tab with the polish rows, scrolled " + std::to_string(k + 1) + " times",
-        [&](ImGuiIO& io) {
-          io.MousePos = ImVec2(over.x, over.y + 120.0f);
-          io.MouseWheel = -3.0f;
-        });
+        [&](ui::InputQueue& q) { scroll(q, ImVec2(over.x, over.y + 120.0f), -3.0f); });
   }
 }
 

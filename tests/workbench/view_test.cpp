@@ -92,16 +92,7 @@ TEST_F(WorkbenchFixture, DraggingASplitterResizesThePanelsAndTheSessionKeepsIt) 
   const WidgetRegistry::Rect before = *bench->widgets().find("splitter:left");
   const ImVec2 from = before.centre();
   const ImVec2 to(from.x + 100.0f, from.y);
-  for (int step = 0; step <= 4; ++step) {
-    testing::input(*bench, [&](ImGuiIO& io) {
-      io.MousePos = ImVec2(from.x + (to.x - from.x) * static_cast<float>(step) / 4.0f, from.y);
-      io.MouseDown[0] = true;
-    });
-  }
-  testing::input(*bench, [&](ImGuiIO& io) {
-    io.MousePos = to;
-    io.MouseDown[0] = false;
-  });
+  testing::drag(*bench, from, to);
   frames(1);
   const WidgetRegistry::Rect after = *bench->widgets().find("splitter:left");
   EXPECT_NEAR(after.min.x - before.min.x, 100.0f, 1.0f);
@@ -110,12 +101,7 @@ TEST_F(WorkbenchFixture, DraggingASplitterResizesThePanelsAndTheSessionKeepsIt) 
   // The figures' row splitter moves the first row's height.
   const double row_a = bench->view_settings().layout.row_a;
   const WidgetRegistry::Rect row = *bench->widgets().find("splitter:row_a");
-  for (const float dy : {0.0f, 20.0f, 40.0f}) {  // pressed, moved down while held, released
-    testing::input(*bench, [&](ImGuiIO& io) {
-      io.MousePos = ImVec2(row.centre().x, row.centre().y + dy);
-      io.MouseDown[0] = dy < 40.0f;
-    });
-  }
+  testing::drag(*bench, row.centre(), ImVec2(row.centre().x, row.centre().y + 40.0f), 2);
   frames(1);
   EXPECT_GT(bench->view_settings().layout.row_a, row_a);
   // Kept by the session; a double click puts the left splitter back.

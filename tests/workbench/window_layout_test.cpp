@@ -33,7 +33,7 @@ class WindowLayout : public ::testing::TestWithParam<WindowCase> {
     options.backend.height = GetParam().height;
     options.backend.min_width = 800;
     options.backend.min_height = 600;
-    options.interactive = true;  // ImGui's GLFW input, as `felis gui` has it
+    options.interactive = true;  // the window's input into the queue, as `felis gui` has it
     renderer = std::make_unique<ui::Renderer>(options);
     bench = testing::short_run_workbench(*renderer, GetParam().scale);
   }

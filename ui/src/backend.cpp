@@ -3,9 +3,11 @@
 
 #include <GL/glcorearb.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
+#include <thread>
 
 namespace felis::ui {
 
@@ -58,6 +60,14 @@ Image RenderBackend::read_pixels() const {
 namespace {
 void check_size(int width, int height);
 }  // namespace
+
+void RenderBackend::attach_input(InputQueue* queue) {
+  (void)queue;
+}
+
+void RenderBackend::wait_events(double seconds) {
+  if (seconds > 0.0) std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+}
 
 void RenderBackend::resize(int width, int height) {
   (void)width;

@@ -3,18 +3,18 @@
 #include "felis/ui/renderer.hpp"
 
 #include <imgui.h>
-#include <imgui_impl_glfw.h>
-
-#define GLFW_INCLUDE_NONE  // the GL declarations come from gl_api.hpp
-#include <GLFW/glfw3.h>
 #include <imgui_impl_opengl3.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 #include <utility>
 
-#include "felis/ui/key_taps.hpp"
+#include "felis/ui/input.hpp"
 #include "felis/ui/keys.hpp"
 #include "felis/ui/scene.hpp"
 #include "gl_api.hpp"
@@ -22,6 +22,54 @@
 #include "layer_textures.hpp"
 
 namespace felis::ui {
+
+namespace {
+
+// A word-at-a-time hash of what ImGui drew (not cryptographic: it tells a frame from the last).
+class DrawHash {
+ public:
+  void bytes(const void* data, std::size_t size) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    std::size_t i = 0;
+    for (; i + 8 <= size; i += 8) {
+      std::uint64_t word = 0;
+      std::memcpy(&word, p + i, 8);
+      mix(word);
+    }
+    std::uint64_t tail = 0;
+    if (i < size) std::memcpy(&tail, p + i, size - i);
+    mix(tail ^ (static_cast<std::uint64_t>(size) << 56));
+  }
+  void mix(std::uint64_t word) {
+    h_ = (h_ ^ word) * 0x9E3779B97F4A7C15ull;
+    h_ ^= h_ >> 29;
+  }
+  [[nodiscard]] std::uint64_t value() const { return h_; }
+
+ private:
+  std::uint64_t h_ = 0xCBF29CE484222325ull;
+};
+
+std::uint64_t hash_draw_data(const ImDrawData& data) {
+  DrawHash hash;
+  hash.mix(static_cast<std::uint64_t>(data.CmdListsCount));
+  for (int n = 0; n < data.CmdListsCount; ++n) {
+    const ImDrawList& list = *data.CmdLists[n];
+    hash.bytes(list.VtxBuffer.Data,
+               static_cast<std::size_t>(list.VtxBuffer.Size) * sizeof(ImDrawVert));
+    hash.bytes(list.IdxBuffer.Data,
+               static_cast<std::size_t>(list.IdxBuffer.Size) * sizeof(ImDrawIdx));
+    for (const ImDrawCmd& cmd : list.CmdBuffer) {
+      hash.bytes(&cmd.ClipRect, sizeof cmd.ClipRect);
+      hash.mix(reinterpret_cast<std::uintptr_t>(cmd.TextureId));
+      hash.mix((static_cast<std::uint64_t>(cmd.VtxOffset) << 32) ^ cmd.IdxOffset);
+      hash.mix((static_cast<std::uint64_t>(cmd.ElemCount) << 1) ^ (cmd.UserCallback != nullptr));
+    }
+  }
+  return hash.value();
+}
+
+}  // namespace
 
 Renderer::Renderer(const RendererOptions& options)
     : interactive_(options.interactive), background_(options.background) {
@@ -57,45 +105,39 @@ Renderer::Renderer(const RendererOptions& options)
   style.ChildBorderSize = 1.0f;
   base_style_ = style;
 
+  // Every key ImGui names, by the codes every producer of input uses (keys.hpp, GLFW's).
+  const std::pair<ImGuiKey, int> map[] = {{ImGuiKey_Tab, keys::kTab},
+                                          {ImGuiKey_LeftArrow, keys::kLeft},
+                                          {ImGuiKey_RightArrow, keys::kRight},
+                                          {ImGuiKey_UpArrow, keys::kUp},
+                                          {ImGuiKey_DownArrow, keys::kDown},
+                                          {ImGuiKey_PageUp, keys::kPageUp},
+                                          {ImGuiKey_PageDown, keys::kPageDown},
+                                          {ImGuiKey_Home, keys::kHome},
+                                          {ImGuiKey_End, keys::kEnd},
+                                          {ImGuiKey_Insert, keys::kInsert},
+                                          {ImGuiKey_Delete, keys::kDelete},
+                                          {ImGuiKey_Backspace, keys::kBackspace},
+                                          {ImGuiKey_Space, keys::kSpace},
+                                          {ImGuiKey_Enter, keys::kEnter},
+                                          {ImGuiKey_Escape, keys::kEscape},
+                                          {ImGuiKey_KeyPadEnter, keys::kKeypadEnter},
+                                          {ImGuiKey_A, 'A'},
+                                          {ImGuiKey_C, 'C'},
+                                          {ImGuiKey_V, 'V'},
+                                          {ImGuiKey_X, 'X'},
+                                          {ImGuiKey_Y, 'Y'},
+                                          {ImGuiKey_Z, 'Z'}};
+  for (const auto& [key, index] : map) io.KeyMap[key] = index;
+  io.BackendPlatformName = "felis";
+  io.GetClipboardTextFn = &Renderer::get_clipboard;
+  io.SetClipboardTextFn = &Renderer::set_clipboard;
+  io.ClipboardUserData = this;
+  real_time_ = interactive_ || options.real_time;
+  io.ConfigInputTextCursorBlink = options.cursor_blink && !interactive_;
   if (interactive_) {
-    auto* window = static_cast<GLFWwindow*>(backend_->native_window());
-    ImGui_ImplGlfw_InitForOpenGL(window, true);
-    // Keys go through KeyTaps first (a tap shorter than a frame is seen); ImGui's callback, which
-    // this one replaces, gets every event, some a frame later.
-    key_taps_ = std::make_unique<KeyTaps>();
-    glfwSetWindowUserPointer(window, key_taps_.get());
-    glfwSetKeyCallback(window, [](GLFWwindow* w, int key, int scancode, int action, int mods) {
-      auto* taps = static_cast<KeyTaps*>(glfwGetWindowUserPointer(w));
-      if (taps == nullptr || taps->arrive({key, scancode, action, mods})) {
-        ImGui_ImplGlfw_KeyCallback(w, key, scancode, action, mods);
-      }
-    });
-  } else {
-    // Without ImGui's GLFW backend nobody maps the keys: the same codes it uses (keys.hpp), so
-    // scripted input and shortcuts name the keys a window would.
-    const std::pair<ImGuiKey, int> map[] = {{ImGuiKey_Tab, keys::kTab},
-                                            {ImGuiKey_LeftArrow, keys::kLeft},
-                                            {ImGuiKey_RightArrow, keys::kRight},
-                                            {ImGuiKey_UpArrow, keys::kUp},
-                                            {ImGuiKey_DownArrow, keys::kDown},
-                                            {ImGuiKey_PageUp, keys::kPageUp},
-                                            {ImGuiKey_PageDown, keys::kPageDown},
-                                            {ImGuiKey_Home, keys::kHome},
-                                            {ImGuiKey_End, keys::kEnd},
-                                            {ImGuiKey_Insert, keys::kInsert},
-                                            {ImGuiKey_Delete, keys::kDelete},
-                                            {ImGuiKey_Backspace, keys::kBackspace},
-                                            {ImGuiKey_Space, keys::kSpace},
-                                            {ImGuiKey_Enter, keys::kEnter},
-                                            {ImGuiKey_Escape, keys::kEscape},
-                                            {ImGuiKey_KeyPadEnter, keys::kKeypadEnter},
-                                            {ImGuiKey_A, 'A'},
-                                            {ImGuiKey_C, 'C'},
-                                            {ImGuiKey_V, 'V'},
-                                            {ImGuiKey_X, 'X'},
-                                            {ImGuiKey_Y, 'Y'},
-                                            {ImGuiKey_Z, 'Z'}};
-    for (const auto& [key, index] : map) io.KeyMap[key] = index;
+    io.BackendFlags |= ImGuiBackendFlags_HasMouseCursors;
+    backend_->attach_input(&input_);
   }
   if (!ImGui_ImplOpenGL3_Init("#version 330 core")) {
     throw std::runtime_error("the ImGui OpenGL3 backend could not start");
@@ -110,10 +152,7 @@ Renderer::~Renderer() {
   scene_.reset();
   layers_.reset();
   ImGui_ImplOpenGL3_Shutdown();
-  if (interactive_) {
-    glfwSetWindowUserPointer(static_cast<GLFWwindow*>(backend_->native_window()), nullptr);
-    ImGui_ImplGlfw_Shutdown();
-  }
+  if (interactive_) backend_->attach_input(nullptr);
   ImGui::DestroyContext(imgui_);
 }
 
@@ -155,33 +194,58 @@ void Renderer::apply_scale() {
   style.ScaleAllSizes(scale_);
 }
 
-void Renderer::new_frame() {
-  new_frame({});
+const char* Renderer::get_clipboard(void* self) {
+  auto* renderer = static_cast<Renderer*>(self);
+  renderer->clipboard_text_ = renderer->backend_->clipboard();
+  return renderer->clipboard_text_.c_str();
 }
 
-void Renderer::new_frame(const std::function<void(ImGuiIO&)>& feed_input) {
+void Renderer::set_clipboard(void* self, const char* text) {
+  auto* renderer = static_cast<Renderer*>(self);
+  const std::string copied = text != nullptr ? text : "";
+  renderer->backend_->set_clipboard(copied);
+  renderer->copied_ = copied;
+}
+
+void Renderer::new_frame() {
   ImGui::SetCurrentContext(imgui_);
   backend_->begin_frame();
   apply_scale();
   ImGui_ImplOpenGL3_NewFrame();
   ImGuiIO& io = ImGui::GetIO();
-  if (interactive_) {
-    ImGui_ImplGlfw_NewFrame();
-  } else {
-    io.DisplaySize =
-        ImVec2(static_cast<float>(backend_->width()), static_cast<float>(backend_->height()));
-    io.DisplayFramebufferScale = ImVec2(1.0f, 1.0f);
-    io.DeltaTime = 1.0f / 60.0f;
-    io.MousePos = ImVec2(-FLT_MAX, -FLT_MAX);
+  const std::array<int, 2> window = backend_->window_size();
+  io.DisplaySize = ImVec2(static_cast<float>(window[0]), static_cast<float>(window[1]));
+  io.DisplayFramebufferScale =
+      window[0] > 0 && window[1] > 0
+          ? ImVec2(static_cast<float>(backend_->width()) / static_cast<float>(window[0]),
+                   static_cast<float>(backend_->height()) / static_cast<float>(window[1]))
+          : ImVec2(1.0f, 1.0f);
+  io.DeltaTime = 1.0f / 60.0f;
+  if (real_time_) {
+    const double now =
+        std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    // A person's time: double clicks, key repeat and the animation's speed (a frame after a rest
+    // counts as at most half a second).
+    if (last_time_ >= 0.0)
+      io.DeltaTime = static_cast<float>(std::clamp(now - last_time_, 1e-4, 0.5));
+    last_time_ = now;
   }
-  if (feed_input) feed_input(io);
+  // The one place input reaches ImGui: before NewFrame, a frame's worth, so nothing (the
+  // modifiers above all) changes while the frame is drawn.
+  frame_input_ = input_.next_frame();
+  const FrameInput& in = frame_input_;
+  if (in.clipboard) backend_->set_clipboard(*in.clipboard);
+  io.MousePos = ImVec2(in.mouse_x, in.mouse_y);
+  for (int b = 0; b < kInputButtons; ++b) io.MouseDown[b] = in.buttons[static_cast<std::size_t>(b)];
+  io.MouseWheel = in.wheel_y;
+  io.MouseWheelH = in.wheel_x;
+  for (int k = 0; k < kInputKeys; ++k) io.KeysDown[k] = in.keys.test(static_cast<std::size_t>(k));
+  io.KeyCtrl = in.ctrl;
+  io.KeyShift = in.shift;
+  io.KeyAlt = in.alt;
+  io.KeySuper = in.super;
+  if (!in.text.empty()) io.AddInputCharactersUTF8(in.text.c_str());
   ImGui::NewFrame();
-  if (key_taps_) {
-    auto* window = static_cast<GLFWwindow*>(backend_->native_window());
-    for (const KeyEvent& e : key_taps_->frame_started()) {
-      ImGui_ImplGlfw_KeyCallback(window, e.key, e.scancode, e.action, e.mods);
-    }
-  }
 }
 
 LayerCache& Renderer::layers() {
@@ -190,6 +254,7 @@ LayerCache& Renderer::layers() {
 
 void Renderer::render() {
   ImGui::Render();
+  drawn_hash_ = hash_draw_data(*ImGui::GetDrawData());
   layers_->end_frame();
   gl_->BindFramebuffer(GL_FRAMEBUFFER, 0);
   gl_->Viewport(0, 0, backend_->width(), backend_->height());
@@ -197,6 +262,7 @@ void Renderer::render() {
   gl_->ClearColor(background_[0], background_[1], background_[2], 1.0f);
   gl_->Clear(GL_COLOR_BUFFER_BIT);
   ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+  backend_->set_mouse_cursor(ImGui::GetMouseCursor());
 }
 
 }  // namespace felis::ui

@@ -19,6 +19,7 @@ add_library(felis_workbench
   src/panels/settings_panel.cpp
   src/panels/view_panel.cpp
   src/script.cpp
+  src/window_loop.cpp
 )
 target_include_directories(felis_workbench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(felis_workbench PUBLIC felis_ui felis_script felis_session Threads::Threads)

@@ -75,27 +75,29 @@ RemoteWorkbench::RemoteWorkbench(workbench::Workbench& bench, ui::Renderer& rend
 
 RemoteWorkbench::~RemoteWorkbench() = default;
 
-bool RemoteWorkbench::busy() const {
-  return running() || bench_.view_settings().playing || bench_.dragged_knot().has_value();
-}
-
 bool RemoteWorkbench::running() const {
   // Until the workbench shows the run's end (it takes up the runner's last snapshot in a frame),
   // not only until the runner is idle: a download in between would hold the best so far.
   return !bench_.runner().idle() || bench_.run().running;
 }
 
-bool RemoteWorkbench::frame_due() const {
-  return !events_.empty() || settle_ > 0 || resized_ || busy() ||
-         (last_.empty() && !clients_.empty());
+std::optional<std::chrono::steady_clock::duration> RemoteWorkbench::frame_due(
+    std::chrono::steady_clock::time_point now) const {
+  if (resized_ || (last_.empty() && !clients_.empty())) {
+    return std::chrono::steady_clock::duration::zero();
+  }
+  return bench_.frame_due_in(now);
 }
 
 bool RemoteWorkbench::step(std::chrono::milliseconds max_wait) {
   server_->poll();
   send_frames();
-  if (!frame_due()) {
-    send_acks();
-    server_->run_for(max_wait);
+  const auto now = std::chrono::steady_clock::now();
+  const auto due = frame_due(now);
+  if (!due || *due > std::chrono::steady_clock::duration::zero()) {
+    if (!due) send_acks();
+    server_->run_for(due ? std::min(max_wait, std::chrono::ceil<std::chrono::milliseconds>(*due))
+                         : max_wait);
     return !bench_.quit_confirmed();
   }
   // At most max_fps frames a second; nobody watching: two, enough to take up a run's progress.
@@ -103,108 +105,98 @@ bool RemoteWorkbench::step(std::chrono::milliseconds max_wait) {
   const auto interval = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(1.0 / fps));
   // Input is drawn at once (the frame rate is then the drawing's own); the rest is paced.
-  const auto since = std::chrono::steady_clock::now() - last_frame_;
-  if (since < interval && events_.empty()) {
+  const auto since = now - last_frame_;
+  if (since < interval && renderer_.input().empty()) {
     server_->run_for(std::chrono::duration_cast<std::chrono::milliseconds>(interval - since) +
                      std::chrono::milliseconds(1));
     return !bench_.quit_confirmed();
   }
-  take_events();
   draw_frame();
   send_frames();
   send_state();
   return !bench_.quit_confirmed();
 }
 
-void RemoteWorkbench::take_events() {
-  bool button_changed[3] = {false, false, false};
-  bool moved = false;  // the pointer moved in this frame
-  std::bitset<kMaxKeyCode + 1> key_changed;
-  const auto controller = controller_ ? clients_.find(*controller_) : clients_.end();
-  while (!events_.empty()) {
-    const InputEvent& e = events_.front();
-    switch (e.kind) {
-      case InputKind::kMove:
-        mouse_x_ = static_cast<float>(e.x);
-        mouse_y_ = static_cast<float>(e.y);
-        moved = true;
-        break;
-      case InputKind::kButton:
-        if (button_changed[e.button]) return;  // this press's release waits for the next frame
-        // A button changes in a frame of its own after the pointer moved: a drag's last motion
-        // is drawn with the button still held (else the release took it in the same frame and
-        // the knot stayed a step short), and a press lands where the pointer already hovers.
-        if (moved || mouse_x_ != static_cast<float>(e.x) || mouse_y_ != static_cast<float>(e.y)) {
-          mouse_x_ = static_cast<float>(e.x);
-          mouse_y_ = static_cast<float>(e.y);
-          return;
-        }
-        button_changed[e.button] = true;
-        buttons_[e.button] = e.down;
-        mods_ = e.mods;
-        break;
-      case InputKind::kWheel:
-        wheel_x_ += static_cast<float>(e.dx);
-        wheel_y_ += static_cast<float>(e.dy);
-        break;
-      case InputKind::kKey:
-        if (key_changed[static_cast<std::size_t>(e.key)]) return;
-        key_changed[static_cast<std::size_t>(e.key)] = true;
-        keys_[e.key] = e.down;
-        mods_ = e.mods;
-        break;
-      case InputKind::kText:
-        characters_ += e.text;
-        break;
-      case InputKind::kPaste:
-        clipboard_ = e.text;  // the Ctrl+V that follows pastes it
-        break;
-      case InputKind::kLeave:
-        mouse_x_ = mouse_y_ = -1e30f;
-        break;
-      case InputKind::kHello:
-      case InputKind::kSize:
-      case InputKind::kTake:
-        break;
+void RemoteWorkbench::push_input(const InputEvent& e) {
+  static_assert(kModCtrl == ui::kModCtrl && kModShift == ui::kModShift && kModAlt == ui::kModAlt &&
+                kModSuper == ui::kModSuper);
+  ui::InputQueue& input = renderer_.input();
+  // Every message of the controller queues at least one event with its number, so that the frame
+  // which takes it in acknowledges it.
+  auto point = [&](double x, double y, bool always) {
+    if (!always && x == pointer_x_ && y == pointer_y_) return;
+    pointer_x_ = x;
+    pointer_y_ = y;
+    input.move(static_cast<float>(x), static_cast<float>(y), e.seq);
+  };
+  switch (e.kind) {
+    case InputKind::kMove:
+      point(e.x, e.y, true);
+      return;
+    case InputKind::kButton:
+      point(e.x, e.y, false);
+      input.set_modifiers(e.mods, e.seq);
+      input.button(e.button, e.down, e.seq);
+      return;
+    case InputKind::kWheel: {
+      ui::InputEvent wheel;
+      wheel.kind = ui::InputKind::kWheel;
+      wheel.x = static_cast<float>(e.dx);
+      wheel.y = static_cast<float>(e.dy);
+      wheel.tag = e.seq;
+      input.push(std::move(wheel));
+      return;
     }
-    if (controller != clients_.end()) controller->second.shown = e.seq;
-    events_.pop_front();
+    case InputKind::kKey:
+      input.set_modifiers(e.mods, e.seq);
+      input.key(e.key, e.down, e.seq);
+      return;
+    case InputKind::kText:
+      input.text(e.text, e.seq);
+      return;
+    case InputKind::kPaste: {
+      // The text becomes the clipboard, then Ctrl+V pastes it where the workbench has focus.
+      ui::InputEvent clip;
+      clip.kind = ui::InputKind::kClipboard;
+      clip.text = e.text;
+      clip.tag = e.seq;
+      input.push(std::move(clip));
+      const int mods = input.queued_modifiers();
+      input.set_modifiers(ui::kModCtrl, e.seq);
+      input.key('V', true, e.seq);
+      input.key('V', false, e.seq);
+      input.set_modifiers(mods, e.seq);
+      return;
+    }
+    case InputKind::kLeave: {
+      pointer_x_ = pointer_y_ = -1e30;
+      ui::InputEvent leave;
+      leave.kind = ui::InputKind::kLeave;
+      leave.tag = e.seq;
+      input.push(std::move(leave));
+      return;
+    }
+    case InputKind::kHello:
+    case InputKind::kSize:
+    case InputKind::kTake:
+      return;
   }
 }
 
 void RemoteWorkbench::draw_frame() {
   const auto now = std::chrono::steady_clock::now();
-  const double elapsed = last_frame_ == std::chrono::steady_clock::time_point{}
-                             ? 1.0 / 60.0
-                             : std::chrono::duration<double>(now - last_frame_).count();
   last_frame_ = now;
-  bench_.frame([&](ImGuiIO& io) {
-    // Real time: double clicks, key repeat and the animation's speed are a person's.
-    io.DeltaTime = static_cast<float>(std::clamp(elapsed, 1e-4, 0.5));
-    // A blinking text cursor would need frames while nothing happens.
-    io.ConfigInputTextCursorBlink = false;
-    io.GetClipboardTextFn = &RemoteWorkbench::get_clipboard;
-    io.SetClipboardTextFn = &RemoteWorkbench::set_clipboard;
-    io.ClipboardUserData = this;
-    io.MousePos = ImVec2(mouse_x_, mouse_y_);
-    for (int b = 0; b < 3; ++b) io.MouseDown[b] = buttons_[b];
-    io.MouseWheel = wheel_y_;
-    io.MouseWheelH = wheel_x_;
-    for (int k = 0; k <= kMaxKeyCode; ++k) io.KeysDown[k] = keys_[k];
-    io.KeyCtrl = (mods_ & kModCtrl) != 0;
-    io.KeyShift = (mods_ & kModShift) != 0;
-    io.KeyAlt = (mods_ & kModAlt) != 0;
-    io.KeySuper = (mods_ & kModSuper) != 0;
-    if (!characters_.empty()) io.AddInputCharactersUTF8(characters_.c_str());
-  });
-  wheel_x_ = wheel_y_ = 0.0f;
-  characters_.clear();
-  if (copied_ && controller_ && server_ != nullptr) {
-    copied_ = false;
+  bench_.frame();
+  if (const std::uint64_t tag = renderer_.frame_input().tag; tag != 0 && controller_) {
+    if (const auto it = clients_.find(*controller_); it != clients_.end()) {
+      it->second.shown = std::max(it->second.shown, tag);
+    }
+  }
+  if (auto copied = renderer_.take_copied(); copied && controller_ && server_ != nullptr) {
     constexpr std::size_t kMaxClipboardBytes = std::size_t{1} << 20;
-    if (clipboard_.size() <= kMaxClipboardBytes) {
+    if (copied->size() <= kMaxClipboardBytes) {
       server_->send_text(*controller_,
-                         nlohmann::json{{"t", "clipboard"}, {"text", clipboard_}}.dump(
+                         nlohmann::json{{"t", "clipboard"}, {"text", *copied}}.dump(
                              -1, ' ', false, nlohmann::json::error_handler_t::replace));
     }
   }
@@ -218,9 +210,6 @@ void RemoteWorkbench::draw_frame() {
   resized_ = false;
   if (!changed.empty()) {
     for (auto& [id, client] : clients_) client.pending = client.pending.united(changed);
-    settle_ = 2;
-  } else if (settle_ > 0) {
-    --settle_;
   }
   last_ = std::move(image);
   stats_.encode_seconds +=
@@ -264,16 +253,6 @@ void RemoteWorkbench::send_frames() {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-const char* RemoteWorkbench::get_clipboard(void* self) {
-  return static_cast<RemoteWorkbench*>(self)->clipboard_.c_str();
-}
-
-void RemoteWorkbench::set_clipboard(void* self, const char* text) {
-  auto* remote = static_cast<RemoteWorkbench*>(self);
-  remote->clipboard_ = text != nullptr ? text : "";
-  remote->copied_ = true;
-}
-
 void RemoteWorkbench::send_acks() {
   for (auto& [id, client] : clients_) {
     if (client.shown <= client.told || !client.pending.empty() || !server_->idle(id)) continue;
@@ -310,23 +289,14 @@ void RemoteWorkbench::send_state() {
 void RemoteWorkbench::set_controller(std::optional<ClientId> client) {
   if (controller_ == client) return;
   controller_ = client;
-  events_.clear();
-  release_input();
+  // Whatever the last controller held is let go (ImGui sees the release in the next frame).
+  renderer_.input().reset();
+  pointer_x_ = pointer_y_ = -1e30;
   if (client) {
     log_ << "felis serve: client " << *client << " controls the workbench\n";
     fit_to(clients_.at(*client));
   }
   send_state();
-}
-
-void RemoteWorkbench::release_input() {
-  // Whatever the last controller held is let go (ImGui sees the release in the next frame).
-  std::fill(std::begin(buttons_), std::end(buttons_), false);
-  std::fill(std::begin(keys_), std::end(keys_), false);
-  mods_ = 0;
-  mouse_x_ = mouse_y_ = -1e30f;
-  characters_.clear();
-  settle_ = 2;
 }
 
 void RemoteWorkbench::fit_to(const Client& client) {
@@ -395,26 +365,12 @@ void RemoteWorkbench::message(ClientId client, const std::string& text) {
     c.shown = event.seq;  // a watching page's input moves nothing
     return;
   }
-  if (events_.size() >= kMaxQueuedEvents) {
+  if (renderer_.input().size() >= kMaxQueuedEvents) {
     ++stats_.protocol_errors;
     server_->close(client, "over " + std::to_string(kMaxQueuedEvents) + " input events waiting");
     return;
   }
-  if (event.kind == InputKind::kPaste) {
-    // The text becomes the clipboard, then Ctrl+V pastes it where the workbench has focus.
-    InputEvent key;
-    key.kind = InputKind::kKey;
-    key.seq = event.seq;
-    key.key = 'V';
-    key.mods = kModCtrl;
-    events_.push_back(std::move(event));
-    key.down = true;
-    events_.push_back(key);
-    key.down = false;
-    events_.push_back(key);
-    return;
-  }
-  events_.push_back(std::move(event));
+  push_input(event);
 }
 
 HttpReply RemoteWorkbench::download(const std::string& name) {
@@ -474,7 +430,6 @@ HttpReply RemoteWorkbench::upload(const std::string& name, std::string body) {
   }
   log_ << "felis serve: wrote the upload " << path.string() << '\n';
   bench_.open_from_prompt(path);
-  settle_ = 2;
   return text_reply(200, "uploaded as " + path.filename().string() +
                              "; the workbench opens it (asking first if the session shown has "
                              "unsaved changes)");

@@ -3,7 +3,6 @@
 #include "felis/workbench/script.hpp"
 
 #include <algorithm>
-#include <cfloat>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -44,8 +43,7 @@ ScriptPlayer::ScriptPlayer(Workbench& workbench, ui::Renderer& renderer, ScriptO
     : workbench_(workbench),
       renderer_(renderer),
       options_(std::move(options)),
-      out_(options_.out_dir),
-      mouse_(-FLT_MAX, -FLT_MAX) {
+      out_(options_.out_dir) {
   workbench_.confine_writes(out_);
 }
 
@@ -69,18 +67,7 @@ void ScriptPlayer::fail(const ScriptAction& action, const std::string& message) 
 }
 
 void ScriptPlayer::step(bool capture) {
-  workbench_.frame([this](ImGuiIO& io) {
-    io.MousePos = mouse_;
-    io.MouseDown[0] = mouse_down_;
-    std::fill(std::begin(io.KeysDown), std::end(io.KeysDown), false);
-    for (int key : keys_down_) io.KeysDown[key] = true;
-    io.KeyCtrl = ctrl_;
-    io.KeyShift = shift_;
-    io.KeyAlt = alt_;
-    io.KeySuper = false;
-    if (!characters_.empty()) io.AddInputCharactersUTF8(characters_.c_str());
-    characters_.clear();
-  });
+  workbench_.frame();
   if (capture) captured_ = renderer_.read_pixels();
   workbench_.end_frame();
   if (playing_ == nullptr) return;
@@ -119,13 +106,20 @@ const WidgetRegistry::Rect& ScriptPlayer::reveal(const ScriptAction& action,
 
 void ScriptPlayer::click(const ScriptAction& action, const std::string& widget) {
   const ImVec2 centre = reveal(action, widget).centre();
-  mouse_ = centre;
+  ui::InputQueue& input = renderer_.input();
+  input.move(centre.x, centre.y);
   step();  // hover
-  mouse_down_ = true;
+  input.button(0, true);
   step();  // press
-  mouse_down_ = false;
+  input.button(0, false);
   step();  // release: the click
-  mouse_ = ImVec2(-FLT_MAX, -FLT_MAX);
+  leave();
+}
+
+void ScriptPlayer::leave() {
+  ui::InputEvent away;
+  away.kind = ui::InputKind::kLeave;
+  renderer_.input().push(away);
 }
 
 void ScriptPlayer::wait_until(const std::function<bool()>& done) {
@@ -155,11 +149,11 @@ void ScriptPlayer::play_set(const ScriptAction& action) {
       break;
     default:
       click(action, widget);  // the field selects all its text when clicked
-      characters_ = action.text;
+      renderer_.input().text(action.text);
       step();
-      keys_down_ = {keys::kEnter};
+      renderer_.input().key(keys::kEnter, true);
       step();
-      keys_down_.clear();
+      renderer_.input().key(keys::kEnter, false);
       step();
       break;
   }
@@ -206,18 +200,19 @@ void ScriptPlayer::play_drag(const ScriptAction& action) {
   if (!exact_y) fail(action, "the torque plot has not been drawn yet");
   // ImGui puts the mouse on whole pixels: the nearest one is within half a drag step of the value.
   const float target_y = std::round(*exact_y);
-  mouse_ = start;
+  ui::InputQueue& input = renderer_.input();
+  input.move(start.x, start.y);
   step();
-  mouse_down_ = true;
+  input.button(0, true);
   step();
   constexpr int kMoves = 4;
   for (int i = 1; i <= kMoves; ++i) {
-    mouse_ = ImVec2(start.x, start.y + (target_y - start.y) * static_cast<float>(i) / kMoves);
+    input.move(start.x, start.y + (target_y - start.y) * static_cast<float>(i) / kMoves);
     step();
   }
-  mouse_down_ = false;
+  input.button(0, false);
   step();
-  mouse_ = ImVec2(-FLT_MAX, -FLT_MAX);
+  leave();
   step();
   const double now =
       workbench_.session().controls.coefficients[static_cast<std::size_t>(action.input - 1)]
@@ -260,16 +255,17 @@ void ScriptPlayer::play(const ScriptAction& action) {
     case ActionKind::kFrames:
       for (int i = 0; i < action.count; ++i) step();
       return;
-    case ActionKind::kKey:
-      keys_down_ = {action.key};
-      ctrl_ = action.ctrl;
-      shift_ = action.shift;
-      alt_ = action.alt;
+    case ActionKind::kKey: {
+      ui::InputQueue& input = renderer_.input();
+      input.set_modifiers((action.ctrl ? ui::kModCtrl : 0) | (action.shift ? ui::kModShift : 0) |
+                          (action.alt ? ui::kModAlt : 0));
+      input.key(action.key, true);
       step();
-      keys_down_.clear();
-      ctrl_ = shift_ = alt_ = false;
+      input.key(action.key, false);
+      input.set_modifiers(0);
       step();
       return;
+    }
     case ActionKind::kSnapshot: {
       step();
       step(true);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <utility>
 
 #include "felis/session/format.hpp"
@@ -31,6 +32,7 @@ Workbench::Workbench(ui::Renderer& renderer, WorkbenchOptions options)
 Workbench::~Workbench() = default;
 
 void Workbench::open(Session session, std::filesystem::path path) {
+  request_frames();
   RunCommand load;
   load.kind = RunCommandKind::kLoad;
   if (session.result) {
@@ -82,6 +84,7 @@ float Workbench::px(float size) const {
 }
 
 void Workbench::set_scale(double scale) {
+  request_frames();
   view_settings_.scale = step_scale(scale, 0);
   const ImVec2 display(static_cast<float>(renderer_.backend().width()),
                        static_cast<float>(renderer_.backend().height()));
@@ -181,13 +184,13 @@ bool Workbench::button(const char* label, ImVec2 size, bool enabled) {
   return pressed && enabled;
 }
 
-void Workbench::frame(const std::function<void(ImGuiIO&)>& feed_input) {
+void Workbench::frame() {
   run_pending_export();  // its pictures are frames of their own, between the workbench's
   // The scale is chosen before the frame starts (the fonts are made again when it changes).
   const ImVec2 display(static_cast<float>(renderer_.backend().width()),
                        static_cast<float>(renderer_.backend().height()));
   renderer_.set_scale(static_cast<float>(fitting_scale(view_settings_.scale, display)));
-  renderer_.new_frame(feed_input);
+  renderer_.new_frame();
   widgets_.clear();
   if (options_.window && renderer_.backend().should_close() && !quit_confirmed_) {
     // Closing the window goes through the unsaved-changes prompt; the window stays open until the
@@ -243,7 +246,59 @@ void Workbench::frame(const std::function<void(ImGuiIO&)>& feed_input) {
   ImGui::End();
   ImGui::PopStyleVar();
   renderer_.render();
+  note_picture();
   ++frames_;
+}
+
+void Workbench::note_picture() {
+  // What ImGui drew, and what the 3D view's texture shows: the view model, the time and camera.
+  std::uint64_t picture = renderer_.drawn_hash();
+  const auto mix = [&picture](double value) {
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, &value, sizeof bits);
+    picture = (picture ^ bits) * 0x9E3779B97F4A7C15ull;
+    picture ^= picture >> 31;
+  };
+  const ui::Camera& camera = view_settings_.camera;
+  for (const double value : {static_cast<double>(view_revision_), view_settings_.time, camera.yaw,
+                             camera.pitch, camera.distance, camera.target.x(), camera.target.y(),
+                             camera.target.z(), camera.field_of_view}) {
+    mix(value);
+  }
+  // After input, two frames more (a popup opened by a click appears a frame after it opened, once
+  // its size is known); after a change without input, one more, unless a run's next progress
+  // comes within kLiveInterval anyway.
+  const bool running = snapshot_->running || !runner_->idle();
+  if (renderer_.frame_input().events > 0) {
+    settle_ = kSettleFrames;
+  } else if (picture != last_picture_) {
+    settle_ = std::max(settle_ - 1, running ? 0 : 1);
+  } else if (settle_ > 0) {
+    --settle_;
+  }
+  last_picture_ = picture;
+  last_frame_at_ = std::chrono::steady_clock::now();
+}
+
+std::optional<std::chrono::steady_clock::duration> Workbench::frame_due_in(
+    std::chrono::steady_clock::time_point now) const {
+  using Duration = std::chrono::steady_clock::duration;
+  const ui::RenderBackend& backend = renderer_.backend();
+  if (!renderer_.input().empty() || pending_export_ || sync_now_ || backend.damaged() ||
+      (options_.window && backend.should_close() && !quit_confirmed_)) {
+    return Duration::zero();
+  }
+  if (settle_ > 0 || renderer_.frame_input().holding() || view_settings_.playing ||
+      dragging_knot_) {
+    return std::max(Duration::zero(), last_frame_at_ + kFrameInterval - now);
+  }
+  // A run's progress is taken up kLiveInterval apart (sync_with_runner), its end at once.
+  if (runner_->snapshot() != snapshot_ || snapshot_->running || !runner_->idle()) {
+    // kLiveInterval after the last frame too: a run that publishes nothing for a while (a long
+    // iteration) is looked at ten times a second, not at every turn of the loop.
+    return std::max(Duration::zero(), std::max(last_sync_, last_frame_at_) + kLiveInterval - now);
+  }
+  return std::nullopt;
 }
 
 void Workbench::end_frame() {

@@ -274,6 +274,7 @@ void Workbench::sync_with_runner() {
 
 void Workbench::rebuild_view() {
   view_dirty_ = false;
+  ++view_revision_;
   const FlipProblem problem = make_problem(document_.session());
   std::vector<double> history =
       snapshot_ && snapshot_->swarm() ? snapshot_->swarm()->history

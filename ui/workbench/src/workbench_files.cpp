@@ -132,6 +132,7 @@ bool Workbench::request_quit() {
 }
 
 void Workbench::start_pending(Pending pending, std::filesystem::path path) {
+  request_frames();
   pending_ = pending;
   pending_path_ = std::move(path);
   if (modified()) {

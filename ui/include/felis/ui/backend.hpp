@@ -3,12 +3,15 @@
 // so one binary draws the same picture either way.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
 namespace felis::ui {
+
+class InputQueue;
 
 using GlProc = void (*)();
 using GlGetProc = GlProc (*)(const char*);
@@ -37,7 +40,10 @@ class RenderBackend {
   [[nodiscard]] virtual GlGetProc getproc() const = 0;
   [[nodiscard]] virtual int width() const = 0;  // framebuffer size in pixels
   [[nodiscard]] virtual int height() const = 0;
-  // The GLFWwindow* of a window backend (for ImGui's GLFW input backend), nullptr when headless.
+  // The size in the units of the pointer's positions (a window's screen units; the framebuffer's
+  // pixels off-screen).
+  [[nodiscard]] virtual std::array<int, 2> window_size() const { return {width(), height()}; }
+  // The GLFWwindow* of a window backend, nullptr when headless.
   [[nodiscard]] virtual void* native_window() const = 0;
   // True once the user asked to close the window (never for headless).
   [[nodiscard]] virtual bool should_close() const = 0;
@@ -55,6 +61,26 @@ class RenderBackend {
   [[nodiscard]] virtual Image read_pixels() const;
   // Finishes the frame: swaps the window's buffers, or waits for the off-screen frame to complete.
   virtual void end_frame() = 0;
+
+  // [SECTION] A window's input and rest (no-ops off-screen, where input comes from elsewhere)
+  // From now on the window's keyboard, pointer, wheel and focus go into `queue` as events (during
+  // begin_frame or wait_events), and nowhere else; nullptr stops it.
+  virtual void attach_input(InputQueue* queue);
+  // Waits until the window has an event (input, a resize, an expose) or wake() is called, at most
+  // `seconds`; off-screen it just waits that long.
+  virtual void wait_events(double seconds);
+  // Ends a wait_events from any thread.
+  virtual void wake() {}
+  // The window was exposed or resized since the last begin_frame: it must be drawn again.
+  [[nodiscard]] virtual bool damaged() const { return false; }
+  // The pointer's shape for ImGui's ImGuiMouseCursor (a window shows it).
+  virtual void set_mouse_cursor(int imgui_cursor) { (void)imgui_cursor; }
+  // The clipboard: the system's for a window, the process's own off-screen.
+  [[nodiscard]] virtual std::string clipboard() const { return clipboard_; }
+  virtual void set_clipboard(const std::string& text) { clipboard_ = text; }
+
+ private:
+  std::string clipboard_;
 };
 
 struct BackendRequest {

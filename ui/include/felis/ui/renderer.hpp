@@ -3,11 +3,14 @@
 #pragma once
 
 #include <array>
-#include <functional>
+#include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
+#include <utility>
 
 #include "felis/ui/backend.hpp"
+#include "felis/ui/input.hpp"
 
 #include <imgui.h>
 
@@ -21,16 +24,21 @@ struct GlApi;
 class SceneRenderer;
 class LayerCache;
 class LayerTextures;
-class KeyTaps;
 
 inline constexpr const char* kDefaultFontPath = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
 
 struct RendererOptions {
   BackendRequest backend;
-  // Use ImGui's GLFW input backend (mouse, keyboard, real frame time): the interactive workbench.
-  // Off, frames are driven with a fixed time step and no input, so a frame is a pure function of
-  // what is drawn: snapshots are reproducible and the window frame matches the headless one.
+  // A person's window: its keyboard, pointer and focus feed the input queue (input()), frames run
+  // on real time, and the text cursor does not blink (a window that rests draws no frames for it).
+  // Off, frames advance a fixed 1/60 s and input comes only from what others push into the queue
+  // (a script, a test), so a frame is a pure function of its input: snapshots are reproducible
+  // and the window frame matches the headless one.
   bool interactive = false;
+  // Frames on real time without a window's input (`felis serve`: a page's double clicks, key
+  // repeat and the animation's speed are a person's).
+  bool real_time = false;
+  bool cursor_blink = true;
   std::string font_path = kDefaultFontPath;  // falls back to ImGui's built-in font when missing
   float font_size = 15.0f;                   // [px]
   // Multisampling of the 3D view: 4 for pictures; 0 halves the cost of a frame on llvmpipe.
@@ -68,13 +76,23 @@ class Renderer {
   // Where plots keep their still layers between frames (see LayerCache).
   [[nodiscard]] LayerCache& layers();
 
-  // Starts a frame: backend, then ImGui (display size = framebuffer size).
+  // Where every producer of input pushes it (felis/ui/input.hpp); drained by new_frame alone.
+  [[nodiscard]] InputQueue& input() { return input_; }
+  // The input the current (or last) frame started with.
+  [[nodiscard]] const FrameInput& frame_input() const { return frame_input_; }
+  // What the UI copied (Ctrl+C in a field) since the last call; nullopt when nothing.
+  std::optional<std::string> take_copied() { return std::exchange(copied_, std::nullopt); }
+
+  // Starts a frame: the backend (a window's events go into the queue), then ImGui's IO gets the
+  // display size, the frame time and one frame's input from the queue — the only place ImGui
+  // receives input — and ImGui::NewFrame.
   void new_frame();
-  // The same, with feed_input setting this frame's mouse, keys and characters in ImGui's IO just
-  // before ImGui::NewFrame (scripted input on a non-interactive renderer).
-  void new_frame(const std::function<void(ImGuiIO&)>& feed_input);
   // Ends the ImGui frame and draws it over a cleared framebuffer. Pixels can be read after this.
   void render();
+  // A hash of what the last render() drew (ImGui's vertices, indices, textures and clip
+  // rectangles): two frames with the same hash drew the same picture, but for the content of
+  // textures drawn into (the 3D view), which their owners account for.
+  [[nodiscard]] std::uint64_t drawn_hash() const { return drawn_hash_; }
   [[nodiscard]] Image read_pixels() const { return backend_->read_pixels(); }
   // Presents (swap) or completes the frame.
   void end_frame() { backend_->end_frame(); }
@@ -97,7 +115,15 @@ class Renderer {
   std::array<unsigned short, 17> glyph_ranges_{};
   std::unique_ptr<SceneRenderer> scene_;
   std::unique_ptr<LayerTextures> layers_;
-  std::unique_ptr<KeyTaps> key_taps_;  // a window's keys (short taps last a frame)
+  InputQueue input_;
+  FrameInput frame_input_;
+  std::uint64_t drawn_hash_ = 0;
+  std::optional<std::string> copied_;
+  std::string clipboard_text_;  // what ImGui was last given to paste (it keeps the pointer)
+  bool real_time_ = false;
+  double last_time_ = -1.0;  // [s] on the steady clock, the last frame's start
+  static const char* get_clipboard(void* self);
+  static void set_clipboard(void* self, const char* text);
 };
 
 }  // namespace felis::ui

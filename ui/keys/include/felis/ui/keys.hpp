@@ -27,5 +27,15 @@ inline constexpr int kKeypadSubtract = 333;
 inline constexpr int kKeypadAdd = 334;
 inline constexpr int kMinus = 45;
 inline constexpr int kEqual = 61;
+// The modifier keys: Ctrl, Shift, Alt and Super are down while either of their keys is.
+inline constexpr int kLeftShift = 340;
+inline constexpr int kLeftControl = 341;
+inline constexpr int kLeftAlt = 342;
+inline constexpr int kLeftSuper = 343;
+inline constexpr int kRightShift = 344;
+inline constexpr int kRightControl = 345;
+inline constexpr int kRightAlt = 346;
+inline constexpr int kRightSuper = 347;
+inline constexpr int kLastKey = 348;  // GLFW_KEY_LAST; ImGuiIO::KeysDown has 512 entries
 // Letters are their upper-case ASCII code ('A' … 'Z'), digits theirs ('0' … '9').
 }  // namespace felis::ui::keys

@@ -1,13 +1,13 @@
-// The workbench behind `felis serve`: the pages' input goes into ImGui's IO one frame at a time
-// (a press and its release never fall in one frame), a frame is drawn only when something may have
-// changed (input, a resize, a running optimisation, the animation playing), and only the rectangle
-// that changed is sent, to each page when it has taken in the last one. One page controls at a
-// time; the others watch the same picture.
+// The workbench behind `felis serve`: the controlling page's input goes into the renderer's input
+// queue (felis/ui/input.hpp, which takes it into ImGui a frame's worth at a time, by the same rules
+// as a window's), a frame is drawn only when something may have changed (input, a resize, a
+// running optimisation, the animation playing), and only the rectangle that changed is sent, to
+// each page when it has taken in the last one. One page controls at a time; the others watch the
+// same picture.
 #pragma once
 
 #include <chrono>
 #include <cstdint>
-#include <deque>
 #include <filesystem>
 #include <iosfwd>
 #include <map>
@@ -78,8 +78,9 @@ class RemoteWorkbench : public ServerHost {
     int height = 0;
   };
   [[nodiscard]] bool running() const;
-  [[nodiscard]] bool busy() const;
-  [[nodiscard]] bool frame_due() const;
+  // The workbench's own (Workbench::frame_due_in), and at once after a resize or for a first page.
+  [[nodiscard]] std::optional<std::chrono::steady_clock::duration> frame_due(
+      std::chrono::steady_clock::time_point now) const;
   void draw_frame();
   void send_frames();
   void send_state();
@@ -87,10 +88,10 @@ class RemoteWorkbench : public ServerHost {
   // page can tell that all it sent has been taken in.
   void send_acks();
   void set_controller(std::optional<ClientId> client);
-  void release_input();
   void fit_to(const Client& client);
-  // Takes queued events into this frame's input until one would undo a change made this frame.
-  void take_events();
+  // The controller's event into the input queue (a button or a key with its modifiers, a pointer
+  // that moved first).
+  void push_input(const InputEvent& event);
 
   workbench::Workbench& bench_;
   ui::Renderer& renderer_;
@@ -100,27 +101,12 @@ class RemoteWorkbench : public ServerHost {
   JpegEncoder encoder_;
   std::map<ClientId, Client> clients_;
   std::optional<ClientId> controller_;
-  std::deque<InputEvent> events_;  // the controller's, not yet in a frame
-
-  // ImGui's input as the controller left it.
-  float mouse_x_ = -1e30f;
-  float mouse_y_ = -1e30f;
-  bool buttons_[3] = {false, false, false};
-  bool keys_[kMaxKeyCode + 1] = {};
-  int mods_ = 0;
-  float wheel_x_ = 0.0f;
-  float wheel_y_ = 0.0f;
-  std::string characters_;
-  // ImGui's clipboard: what the page pasted, and what the workbench copied (sent to the
-  // controlling page, which puts it on the person's clipboard).
-  std::string clipboard_;
-  bool copied_ = false;
-  static const char* get_clipboard(void* self);
-  static void set_clipboard(void* self, const char* text);
+  // Where the queued events leave the pointer (a button message states its position).
+  double pointer_x_ = -1e30;
+  double pointer_y_ = -1e30;
 
   ui::Image last_;  // the picture as last drawn
   std::uint64_t frame_number_ = 0;
-  int settle_ = 2;  // frames still to draw after a change (ImGui may need more than one)
   bool resized_ = false;
   std::chrono::steady_clock::time_point last_frame_{};
   std::map<ClientId, std::string> client_state_;  // the state message each was sent last

@@ -49,7 +49,9 @@ class ScriptPlayer {
   void step(bool capture = false);
   [[noreturn]] void fail(const ScriptAction& action, const std::string& message) const;
   const WidgetRegistry::Rect& reveal(const ScriptAction& action, const std::string& widget);
+  // Input goes into the renderer's queue (felis/ui/input.hpp), a frame's worth per step().
   void click(const ScriptAction& action, const std::string& widget);
+  void leave();  // the pointer leaves the window from the next frame on
   void play(const ScriptAction& action);
   void play_set(const ScriptAction& action);
   void play_drag(const ScriptAction& action);
@@ -69,12 +71,6 @@ class ScriptPlayer {
   const ScriptAction* playing_ = nullptr;
   std::chrono::steady_clock::time_point started_;
 
-  // The input of the next frame.
-  ImVec2 mouse_;
-  bool mouse_down_ = false;
-  std::vector<int> keys_down_;
-  bool ctrl_ = false, shift_ = false, alt_ = false;
-  std::string characters_;
   ui::Image captured_;
 };
 

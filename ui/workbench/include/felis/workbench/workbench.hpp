@@ -68,13 +68,30 @@ class Workbench {
   // or the last recent-list write failed or was refused since the last call; "" when none.
   [[nodiscard]] std::string take_write_error();
 
-  // Draws one frame (ImGui frame, panels, render). feed_input sets scripted input. Pixels can be
-  // read from the renderer until end_frame().
-  void frame(const std::function<void(ImGuiIO&)>& feed_input = {});
+  // Draws one frame (ImGui frame, panels, render), with the input the renderer's queue holds for
+  // it (felis/ui/input.hpp: a window, a page, a script or a test pushes there). Pixels can be read
+  // from the renderer until end_frame().
+  void frame();
   void end_frame();
   // While a run goes on, the next frame shows the optimiser's latest snapshot even if the last one
   // was taken up less than kLiveInterval ago (a script's wait is over: what it waited for shows).
   void take_up_run_now() { sync_now_ = true; }
+
+  // [SECTION] When to draw: the window and `felis serve` draw a frame only when one may show
+  // something new, and otherwise rest.
+  // How long from `now` until the next frame is due: zero for input waiting in the queue (drawn
+  // at once), a window exposed or resized, or asked to close; up to kFrameInterval after the last
+  // frame while a key or button is held, the animation plays or the picture is still settling (the
+  // last frame differed from the one before it, or took input: ImGui may need a frame more, e.g. a
+  // popup appears a frame after it opened); a running optimisation's next progress (kLiveInterval
+  // after the last); nullopt when nothing changes until input arrives.
+  [[nodiscard]] std::optional<std::chrono::steady_clock::duration> frame_due_in(
+      std::chrono::steady_clock::time_point now) const;
+  // The next frames settle the picture (for changes made between frames: a file opened, an
+  // upload).
+  void request_frames() { settle_ = kSettleFrames; }
+  static constexpr std::chrono::steady_clock::duration kFrameInterval =
+      std::chrono::microseconds(16667);  // 60 frames a second at most, but for input
 
   // The edited session (controls follow the optimiser's best while it runs), without its run.
   [[nodiscard]] const Session& session() const { return document_.session(); }
@@ -264,6 +281,13 @@ class Workbench {
 
   std::unique_ptr<ui::ViewModel> view_;
   bool view_dirty_ = true;
+  std::uint64_t view_revision_ = 0;  // rebuilt views so far (the 3D view's texture changes)
+  // Frames still to draw after the picture changed or input was taken (frame_due_in).
+  static constexpr int kSettleFrames = 2;
+  int settle_ = kSettleFrames;
+  std::uint64_t last_picture_ = 0;  // what the last frame drew (Renderer::drawn_hash and more)
+  std::chrono::steady_clock::time_point last_frame_at_{};
+  void note_picture();
   ViewSettings view_settings_;
   ui::DashboardState dashboard_;
   ui::PlotState torque_plot_;
