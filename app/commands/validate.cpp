@@ -1,4 +1,5 @@
-// `felis validate`: reads a session with every check and prints a one-line summary.
+// `felis validate`: reads a session with every check and prints a one-line summary (and a line
+// on what a stale stored result said).
 #include <memory>
 
 #include "cli_support.hpp"
@@ -36,14 +37,22 @@ void add_validate_command(CLI::App& app, Context& context) {
         to_string(session.problem.integrator), session.problem.penalty,
         session.optimizer.method.c_str(), session.optimizer.pso.particles,
         session.optimizer.iterations, static_cast<unsigned long long>(session.optimizer.pso.seed));
-    if (session.result) {
-      summary += format("; result J = %.4f after %d iterations%s", session.result->cost,
-                        session.result->iterations,
-                        session.result->swarm ? " (swarm stored: optimize continues it)" : "");
+    const RunResult* result = session.result ? &*session.result : nullptr;
+    if (result) {
+      // The result is always the controls' (the loader made it so); where the run's best is, and
+      // what a stale file said, are said beside it.
+      summary +=
+          format("; result J = %.4f (of the controls) after %d iterations%s", result->cost,
+                 result->iterations, result->swarm ? " (swarm stored: optimize continues it)" : "");
+      if (const std::string best = run_best_text(*result); !best.empty()) summary += "; " + best;
     } else {
       summary += "; no result";
     }
     *context.out << summary << '\n';
+    // A stale claim is no bad input (exit 0): the file loads, and what it said is replaced.
+    if (result && result->stale_on_load) {
+      *context.out << "stale: " << stale_result_text(*result->stale_on_load, *result) << '\n';
+    }
   });
 }
 

@@ -196,6 +196,23 @@ const std::vector<BadInput>& cases() {
        })),
        {"validate", "bad.json"},
        "felis: error: bad.json: /result/terminal_error: missing"},
+      {"run-best-knot-count",
+       file(edited([](Json& d) {
+         const std::vector<double> knots(6, 0.0);
+         d["result"] = {{"J", 1.0},
+                        {"energy", 0.5},
+                        {"terminal_error", std::vector<double>(9, 0.0)},
+                        {"xT", std::vector<double>(9, 0.0)},
+                        {"run_best",
+                         {{"at_controls", true},
+                          {"J", 1.0},
+                          {"energy", 0.5},
+                          {"terminal_error", std::vector<double>(9, 0.0)},
+                          {"xT", std::vector<double>(9, 0.0)},
+                          {"knots", {std::vector<double>(5, 0.0), knots, knots}}}}};
+       })),
+       {"validate", "bad.json"},
+       "felis: error: bad.json: /result/run_best/knots/0: expected an array of 6 numbers, got 5"},
       // [SECTION] types and lengths
       {"wrong-type",
        file(edited([](Json& d) { d["model"]["I1"] = "heavy"; })),

@@ -94,10 +94,52 @@ TEST(SessionVersions, Version1SwarmContinues) {
   // The stored best is the evaluation of the stored controls: the motion bit for bit, the energy
   // (and J with it) to the error of the build that wrote the file, whose Gram matrices summed
   // squares with quadrature weights off by at most 2e-10 relative (exact since issue 14).
+  // That difference is round-off, not a stale claim: the file's result loads as true.
+  std::ifstream in(kVersionsDir / "v1-swarm.json");
+  const nlohmann::json stored = nlohmann::json::parse(in)["result"];
   const felis::Evaluation best = problem.evaluate(felis::decision_vector(s));
-  EXPECT_EQ(best.final_state, s.result->final_state);
-  EXPECT_NEAR(best.energy, s.result->energy, 2e-10 * s.result->energy);
-  EXPECT_NEAR(best.cost, s.result->cost, 2e-10 * s.result->energy);
+  for (int i = 0; i < felis::kStateDim; ++i) {
+    EXPECT_EQ(best.final_state[i], stored["xT"][static_cast<std::size_t>(i)].get<double>());
+  }
+  EXPECT_NEAR(best.energy, stored["energy"].get<double>(), 2e-10 * best.energy);
+  EXPECT_NEAR(best.cost, stored["J"].get<double>(), 2e-10 * best.energy);
+  EXPECT_FALSE(s.result->stale_on_load.has_value());
+}
+
+// A version-1 file written by felis f99cd41 in issue 22's way (workbench: Optimise, u1's knot at
+// t = 1 set to 3, τ set to 100, Save as; v1-stale-result.json, never edited since): its result
+// claimed the swarm's best (J = 146.987) while its controls give J = 1282.04. It loads: the result
+// is that of its controls, the claim is kept as stale, the run's best is where the swarm says,
+// and the swarm continues.
+TEST(SessionVersions, Version1StaleResultLoadsWithTheTruthAndTheClaimApart) {
+  const fs::path path = kVersionsDir / "v1-stale-result.json";
+  const felis::Session s = felis::load_session(path);
+  std::ifstream in(path);
+  const nlohmann::json stored = nlohmann::json::parse(in)["result"];
+  ASSERT_TRUE(s.result && s.result->swarm);
+  const felis::FlipProblem problem = felis::make_problem(s);
+  const felis::Evaluation controls = problem.evaluate(felis::decision_vector(s));
+  EXPECT_EQ(s.result->cost, controls.cost);
+  EXPECT_EQ(s.result->energy, controls.energy);
+  EXPECT_EQ(s.result->final_state, controls.final_state);
+  EXPECT_NEAR(controls.cost, 1282.04, 0.01);
+  ASSERT_TRUE(s.result->stale_on_load.has_value());
+  EXPECT_TRUE(s.result->stale_on_load->controls);
+  EXPECT_EQ(s.result->stale_on_load->stored.cost, stored["J"].get<double>());
+  EXPECT_NEAR(s.result->stale_on_load->stored.cost, 146.99, 0.01);
+  EXPECT_FALSE(s.result->stale_on_load->stored_run_best.has_value());  // not in this version
+  ASSERT_TRUE(s.result->run_best.has_value());
+  EXPECT_FALSE(s.result->run_best->at_controls);
+  // What the file claimed is what the swarm's best gives under its τ = 100.
+  const felis::Evaluation best = problem.evaluate(s.result->swarm->global_best);
+  EXPECT_EQ(s.result->run_best->cost, best.cost);
+  EXPECT_EQ(best.cost, stored["J"].get<double>());
+  EXPECT_EQ(s.result->history, stored["history"].get<std::vector<double>>());
+  const felis::Pso pso = felis::make_pso(s);
+  felis::Swarm swarm = *s.result->swarm;
+  ASSERT_NO_THROW(pso.check_compatible(problem, swarm));
+  pso.step(problem, swarm);
+  EXPECT_EQ(swarm.iteration, 501);
 }
 
 // A version-1 file saved before the polish settings joined the parameter table (felis 56b6ae2:

@@ -1,4 +1,4 @@
-felis_test(session_tests session_test.cpp parameters_test.cpp)
+felis_test(session_tests session_test.cpp parameters_test.cpp result_test.cpp)
 find_package(ZLIB REQUIRED)  # tests/support/png_files.hpp
 target_link_libraries(session_tests PRIVATE felis_session ZLIB::ZLIB)
 target_compile_definitions(session_tests PRIVATE FELIS_SESSIONS_DIR="${PROJECT_SOURCE_DIR}/sessions")

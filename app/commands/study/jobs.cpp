@@ -107,7 +107,9 @@ std::vector<CollectedPoint> collect_points(const std::filesystem::path& dir, con
                          "expected a number (the --json summary of optimize), got " +
                              (summary.contains("J") ? shortened(summary["J"].dump()) : "nothing"));
     }
-    if (summary["J"].get<double>() != point.session.result->cost) {
+    // The session's J is made again when it loads (refresh_result): a job run by another build
+    // of felis may differ from it by round-off, and by no more.
+    if (!agrees_to_round_off(summary["J"].get<double>(), point.session.result->cost)) {
       throw SessionError(result.string(), "/J",
                          "expected the J of " + output.filename().string() + " (" +
                              format_value(point.session.result->cost) + "), got " +

@@ -199,23 +199,75 @@ Swarm read_swarm(const Json& node, const Reader& reader) {
   return swarm;
 }
 
-RunResult read_result(const Json& node, const Reader& reader) {
-  const std::string path = "/result";
-  reader.object(node, path);
-  reader.only_keys(node, path,
-                   {"J", "energy", "terminal_error", "xT", "feasible", "history", "iterations",
-                    "evaluations", "seconds", "swarm", "polish", "mlsl"});
+// J, energy, terminal_error, xT and feasible of an object at path (result, result.run_best): what
+// the file claims, checked for shape here and for truth by refresh_result.
+void read_evaluation(const Json& node, const std::string& path, const Reader& reader,
+                     ControlsEvaluation& out) {
   reader.require_keys(node, path, {"J", "energy", "terminal_error", "xT"});
-  RunResult result;
-  result.cost = reader.number(node["J"], path + "/J");
-  result.energy = reader.number(node["energy"], path + "/energy");
-  result.terminal_error = reader.state(node["terminal_error"], path + "/terminal_error");
-  result.final_state = reader.state(node["xT"], path + "/xT");
+  out.cost = reader.number(node["J"], path + "/J");
+  out.energy = reader.number(node["energy"], path + "/energy");
+  out.terminal_error = reader.state(node["terminal_error"], path + "/terminal_error");
+  out.final_state = reader.state(node["xT"], path + "/xT");
   if (node.contains("feasible")) {
     if (!node["feasible"].is_boolean()) {
       reader.fail(path + "/feasible", "expected true or false, got " + quote(node["feasible"]));
     }
-    result.feasible = node["feasible"].get<bool>();
+    out.feasible = node["feasible"].get<bool>();
+  }
+}
+
+// result.run_best: the run's best point with its own controls, stored as the controls are.
+RunBest read_run_best(const Json& node, const Session& session, const Reader& reader) {
+  const std::string path = "/result/run_best";
+  reader.object(node, path);
+  const bool spline = session.controls.basis == BasisKind::kSpline;
+  const std::string key = spline ? "knots" : "coefficients";
+  reader.only_keys(node, path,
+                   {"at_controls", "J", "energy", "terminal_error", "xT", "feasible", key});
+  reader.require_keys(node, path, {"at_controls", key});
+  RunBest best;
+  best.at_controls = reader.boolean(node["at_controls"], path + "/at_controls");
+  read_evaluation(node, path, reader, best);
+  const Json& values = node[key];
+  if (!values.is_array() || values.size() != kInputDim) {
+    reader.fail(path + "/" + key, "expected an array of 3 arrays (u1, u2, u3), got " +
+                                      (values.is_array() ? std::to_string(values.size()) + " arrays"
+                                                         : quote(values)));
+  }
+  // Their count is checked with the rest of the result, after the settings (check_run_best).
+  for (int j = 0; j < kInputDim; ++j) {
+    best.coefficients[j] = reader.numbers(values[static_cast<std::size_t>(j)],
+                                          path + "/" + key + "/" + std::to_string(j), {});
+  }
+  return best;
+}
+
+// The run's best is stored like the controls: as many values per input as the basis holds. A
+// swarm that does not fit the settings is named first (validate_session), then this.
+void check_run_best(const Session& session, const Reader& reader) {
+  if (!session.result || !session.result->run_best) return;
+  const std::size_t n = static_cast<std::size_t>(session.controls.values_per_input());
+  const std::string key = session.controls.basis == BasisKind::kSpline ? "knots" : "coefficients";
+  for (int j = 0; j < kInputDim; ++j) {
+    const std::size_t size = session.result->run_best->coefficients[j].size();
+    if (size != n) {
+      reader.fail(
+          "/result/run_best/" + key + "/" + std::to_string(j),
+          "expected an array of " + std::to_string(n) + " numbers, got " + std::to_string(size));
+    }
+  }
+}
+
+RunResult read_result(const Json& node, const Session& session, const Reader& reader) {
+  const std::string path = "/result";
+  reader.object(node, path);
+  reader.only_keys(node, path,
+                   {"J", "energy", "terminal_error", "xT", "feasible", "run_best", "history",
+                    "iterations", "evaluations", "seconds", "swarm", "polish", "mlsl"});
+  RunResult result;
+  read_evaluation(node, path, reader, result);
+  if (node.contains("run_best") && !node["run_best"].is_null()) {
+    result.run_best = read_run_best(node["run_best"], session, reader);
   }
   if (node.contains("history"))
     result.history = reader.numbers(node["history"], path + "/history", {});
@@ -311,10 +363,22 @@ Session read_current(const Json& doc, const Reader& reader) {
   }
   read_controls(doc.contains("controls") ? doc["controls"] : Json::object(), session, reader);
   if (doc.contains("result") && !doc["result"].is_null()) {
-    session.result = read_result(doc["result"], reader);
+    session.result = read_result(doc["result"], session, reader);
   }
   if (doc.contains("ui") && !doc["ui"].is_null()) session.ui = doc["ui"].dump();
   validate_session(session, reader.source());
+  check_run_best(session, reader);
+  // What the file says of its result is a claim: the result is made again from the controls and
+  // the run, and a claim that was not true is kept aside for the readers that say so.
+  if (session.result) {
+    std::optional<StaleResult> stale;
+    try {
+      stale = refresh_result(session);
+    } catch (const SessionError& e) {
+      reader.fail(e.path(), e.message());
+    }
+    session.result->stale_on_load = std::move(stale);
+  }
   return session;
 }
 

@@ -1,5 +1,6 @@
 // Writing the "felis-session" format: every parameter of the table at its JSON pointer, the
-// controls, the stored run and the viewers' "ui" object, pretty-printed in a stable order.
+// controls, the stored run with its result made true of the controls, and the viewers' "ui"
+// object, pretty-printed in a stable order.
 #include <algorithm>
 #include <variant>
 
@@ -46,13 +47,31 @@ Json swarm_json(const Swarm& s) {
   return out;
 }
 
-Json result_json(const RunResult& r) {
+void evaluation_json(const ControlsEvaluation& e, Json& out) {
+  out["J"] = e.cost;
+  out["energy"] = e.energy;
+  out["terminal_error"] = vector_json(e.terminal_error);
+  out["xT"] = vector_json(e.final_state);
+  out["feasible"] = e.feasible;
+}
+
+Json coefficients_json(const std::array<std::vector<double>, kInputDim>& coefficients) {
+  Json out = Json::array();
+  for (const auto& values : coefficients) out.push_back(values);
+  return out;
+}
+
+Json result_json(const RunResult& r, BasisKind basis) {
   Json out = Json::object();
-  out["J"] = r.cost;
-  out["energy"] = r.energy;
-  out["terminal_error"] = vector_json(r.terminal_error);
-  out["xT"] = vector_json(r.final_state);
-  out["feasible"] = r.feasible;
+  evaluation_json(r, out);
+  if (r.run_best) {
+    Json best = Json::object();
+    best["at_controls"] = r.run_best->at_controls;
+    evaluation_json(*r.run_best, best);
+    best[basis == BasisKind::kSpline ? "knots" : "coefficients"] =
+        coefficients_json(r.run_best->coefficients);
+    out["run_best"] = std::move(best);
+  }
   out["iterations"] = r.iterations;
   out["evaluations"] = r.evaluations;
   out["seconds"] = r.seconds;
@@ -107,11 +126,16 @@ Json session_to_json(const Session& session) {
   for (const Parameter& p : parameters()) {
     doc[Json::json_pointer(p.json_pointer())] = value_json(p.get(session));
   }
-  Json coefficients = Json::array();
-  for (const auto& values : session.controls.coefficients) coefficients.push_back(values);
   doc["controls"][session.controls.basis == BasisKind::kSpline ? "knots" : "coefficients"] =
-      coefficients;
-  if (session.result) doc["result"] = result_json(*session.result);
+      coefficients_json(session.controls.coefficients);
+  if (session.result) {
+    // What a file says about its result is made true here, whatever the caller's copy holds (a
+    // knot or a setting edited since the run): the evaluation of these controls and of the run's
+    // best under these settings (refresh_result, the rule's owner).
+    Session fresh = session;
+    refresh_result(fresh);
+    doc["result"] = result_json(*fresh.result, session.controls.basis);
+  }
   if (!session.ui.empty()) doc["ui"] = Json::parse(session.ui);
   return doc;
 }

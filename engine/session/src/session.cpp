@@ -1,9 +1,12 @@
 // The session as a value: its defaults, the engine objects it describes, the map between its
-// controls and the decision vector (the basis's), and the run it stores.
+// controls and the decision vector (the basis's), the run it stores and the rule of its result.
+// [SECTION] engine objects   [SECTION] controls and the decision vector
+// [SECTION] the optimiser and its run   [SECTION] the result's rule
 #include "felis/session/session.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace felis {
@@ -16,14 +19,31 @@ Session::Session() {
   for (auto& values : controls.coefficients) values.assign(controls.values_per_input(), 0.0);
 }
 
-RunResult RunResult::from_evaluation(const Evaluation& best) {
-  RunResult r;
-  r.cost = best.cost;
-  r.energy = best.energy;
-  r.terminal_error = best.terminal_error;
-  r.final_state = best.final_state;
-  r.feasible = best.feasible();
-  return r;
+void ControlsEvaluation::set(const Evaluation& evaluation) {
+  cost = evaluation.cost;
+  energy = evaluation.energy;
+  terminal_error = evaluation.terminal_error;
+  final_state = evaluation.final_state;
+  feasible = evaluation.feasible();
+}
+
+bool agrees_to_round_off(double a, double b) {
+  if (!std::isfinite(a) || !std::isfinite(b)) return a == b || (std::isnan(a) && std::isnan(b));
+  return std::abs(a - b) <= 1e-9 * std::max({1.0, std::abs(a), std::abs(b)});
+}
+
+bool ControlsEvaluation::agrees_with(const ControlsEvaluation& other) const {
+  if (feasible != other.feasible || !agrees_to_round_off(cost, other.cost) ||
+      !agrees_to_round_off(energy, other.energy)) {
+    return false;
+  }
+  for (int i = 0; i < kStateDim; ++i) {
+    if (!agrees_to_round_off(final_state[i], other.final_state[i]) ||
+        !agrees_to_round_off(terminal_error[i], other.terminal_error[i])) {
+      return false;
+    }
+  }
+  return true;
 }
 
 const std::vector<std::string>& optimizer_methods() {
@@ -31,7 +51,6 @@ const std::vector<std::string>& optimizer_methods() {
   return methods;
 }
 
-// [SECTION] engine objects
 // [SECTION] engine objects
 std::shared_ptr<const ControlBasis> make_basis(const Session& session) {
   const ControlsConfig& c = session.controls;
@@ -218,12 +237,11 @@ MethodState method_state(const Session& session, const std::string& source_name)
 }
 
 void store_method_state(Session& session, const FlipProblem& problem, const MethodState& state,
-                        double seconds) {
+                        double seconds, StoredControls controls) {
   const double previous = session.result ? session.result->seconds : 0.0;
-  const MethodBest best = best_of(state);
-  const Evaluation e = problem.evaluate(best.decision);
-  set_decision_vector(session, best.decision);
-  RunResult r = RunResult::from_evaluation(e);
+  if (controls == StoredControls::kMoveToBest)
+    set_decision_vector(session, best_of(state).decision);
+  RunResult r;
   if (!state.swarm.empty()) {
     r.history = state.swarm.history;
     r.iterations = state.swarm.iteration;
@@ -248,6 +266,105 @@ void store_method_state(Session& session, const FlipProblem& problem, const Meth
   }
   r.seconds = previous + seconds;
   session.result = std::move(r);
+  refresh_result(session, problem);
+}
+
+// [SECTION] the result's rule
+std::optional<StaleResult> refresh_result(Session& session, const FlipProblem& problem) {
+  if (!session.result) return std::nullopt;
+  RunResult& r = *session.result;
+  const ControlsEvaluation before = r;
+  const std::optional<RunBest> before_best = r.run_best;
+  const Eigen::VectorXd controls = decision_vector(session);
+  const Evaluation of_controls = problem.evaluate(controls);
+  r.set(of_controls);
+  r.run_best.reset();
+  const MethodState state = method_state(session);
+  if (!state.empty()) {
+    const Eigen::VectorXd best = best_of(state).decision;
+    RunBest run_best;
+    run_best.at_controls = best.size() == controls.size() && best == controls;
+    run_best.set(run_best.at_controls ? of_controls : problem.evaluate(best));
+    Session at_best;  // only what the map to stored values reads: T and the basis
+    at_best.problem = session.problem;
+    at_best.controls = session.controls;
+    set_decision_vector(at_best, best);
+    run_best.coefficients = at_best.controls.coefficients;
+    r.run_best = std::move(run_best);
+  }
+
+  StaleResult stale;
+  stale.controls = !before.agrees_with(r);
+  stale.stored = before;
+  if (before_best) {
+    stale.stored_run_best = before_best;
+    stale.run_best = !r.run_best || before_best->at_controls != r.run_best->at_controls ||
+                     !before_best->agrees_with(*r.run_best) ||
+                     before_best->coefficients != r.run_best->coefficients;
+  }
+  if (!stale.controls && !stale.run_best) return std::nullopt;
+  return stale;
+}
+
+std::optional<StaleResult> refresh_result(Session& session) {
+  if (!session.result) return std::nullopt;
+  return refresh_result(session, make_problem(session));
+}
+
+namespace {
+
+std::string number_text(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", value);
+  return text;
+}
+
+// "J = 146.987, energy 138.522, x(T) psi = 2.37129": what `said` states, naming the component of
+// x(T) in which it differs most from `other`.
+std::string claim_text(const ControlsEvaluation& said, const ControlsEvaluation& other,
+                       bool with_state_name) {
+  int worst = 0;
+  for (int i = 1; i < kStateDim; ++i) {
+    if (std::abs(said.final_state[i] - other.final_state[i]) >
+        std::abs(said.final_state[worst] - other.final_state[worst])) {
+      worst = i;
+    }
+  }
+  const double value = said.final_state[worst];
+  std::string text = "J = " + number_text(said.cost) + ", energy " + number_text(said.energy);
+  text += std::string(with_state_name ? ", x(T) " : ", ") + kStateNames[worst] + " = " +
+          number_text(value);
+  if (said.feasible != other.feasible) text += said.feasible ? ", feasible" : ", infeasible";
+  return text;
+}
+
+}  // namespace
+
+std::string run_best_text(const RunResult& result) {
+  if (!result.run_best || result.run_best->at_controls) return {};
+  return "the run's best J = " + number_text(result.run_best->cost) +
+         " is at other controls (edited after the run)";
+}
+
+std::string stale_result_text(const StaleResult& stale, const RunResult& now) {
+  std::string text;
+  if (stale.controls) {
+    text = "the stored result was not that of its controls: it said " +
+           claim_text(stale.stored, now, true) + "; they give " +
+           claim_text(now, stale.stored, false) + " (recomputed)";
+  }
+  if (stale.run_best) {
+    if (!text.empty()) text += "; ";
+    text += "its run_best was not the run's best point";
+    if (stale.stored_run_best && now.run_best) {
+      text += ": it said " + claim_text(*stale.stored_run_best, *now.run_best, true) +
+              (stale.stored_run_best->at_controls ? " at the controls" : " at other controls") +
+              ", the run's best gives J = " + number_text(now.run_best->cost) +
+              (now.run_best->at_controls ? " at the controls" : " at other controls");
+    }
+    text += " (recomputed)";
+  }
+  return text;
 }
 
 }  // namespace felis

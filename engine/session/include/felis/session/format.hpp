@@ -17,11 +17,22 @@
 //                             "xtol_rel", "converged_rel", "memory", "constraint_tol",
 //                             "candidates", "distinct_distance", "handover_window",
 //                             "handover_rel", "handover_min"}},
-//    "result":    {"J", "energy", "terminal_error": [9], "xT": [9], "feasible", "iterations",
-//                  "evaluations", "seconds", "history": [...], "swarm": {...},
+//    "result":    {"J", "energy", "terminal_error": [9], "xT": [9], "feasible",
+//                  "run_best": {"at_controls", "J", "energy", "terminal_error": [9], "xT": [9],
+//                               "feasible", "knots" | "coefficients": [[…] × 3]},
+//                  "iterations", "evaluations", "seconds", "history": [...], "swarm": {...},
 //                  "polish": {"method", "pso_target", "round_target", "polished_at",
-//                             "runs": [{...}]}},
+//                             "runs": [{...}]}, "mlsl": {...}},
 //    "ui":        {...}}
+// result's J, energy, terminal_error, xT and feasible are the evaluation of the file's own
+// controls under its own model and problem, always (refresh_result, session.hpp): the writer makes
+// them so from the controls, whatever the caller held, and the reader makes them again, keeping a
+// claim that was not true in result.stale_on_load (`felis validate` reports it; the file loads).
+// run_best is the stored run's best point (swarm, polish or mlsl: what Continue goes on from)
+// with its own controls and their evaluation under the same settings; at_controls says whether the
+// controls are that point (false: knots edited after the run). It is written whenever the result
+// holds a run, and may be absent in files written before it (2026-12-22, the same version 1: a
+// key only added, read when present, recomputed either way).
 // Missing keys take their defaults (Table I); unknown keys, wrong types or lengths, non-finite
 // numbers, out-of-range values and repeated keys are errors naming their JSON path. Angles of x0
 // and xf may be written "7pi/12", "-2pi", "5*pi/6"; they are written back as numbers. Doubles are

@@ -66,13 +66,48 @@ struct PolishRecord {
   bool operator==(const PolishRecord&) const = default;
 };
 
-// What the last optimisation produced: the evaluation of the best controls and the run's state.
-struct RunResult {
+// Equal up to the round-off another build of the same arithmetic may leave (relative 1e-9; or
+// not finite alike): a number a file states about its controls is a claim, and only a difference
+// beyond this makes it a false one.
+bool agrees_to_round_off(double a, double b);
+
+// J, energy, x(T), x(T) − x_f and feasibility: what an evaluation of some controls says, as a
+// session stores it.
+struct ControlsEvaluation {
   double cost = 0.0;                     // J
   double energy = 0.0;                   // ∫u·u dt
   State terminal_error = State::Zero();  // x(T) − x_f
   State final_state = State::Zero();     // x(T)
   bool feasible = true;
+
+  void set(const Evaluation& evaluation);
+  // The same numbers up to the round-off of another build (agrees_to_round_off), the same
+  // feasibility.
+  [[nodiscard]] bool agrees_with(const ControlsEvaluation& other) const;
+};
+
+// The best point of the run a session stores (the swarm's global best, the best polish, mlsl's
+// point: best_of), its controls as ControlsConfig stores them, and their evaluation under the
+// session's settings. The session's controls are this point after a run; they differ when they
+// were edited after it (the workbench saves the knots as the user left them).
+struct RunBest : ControlsEvaluation {
+  std::array<std::vector<double>, kInputDim> coefficients;
+  bool at_controls = true;  // the session's controls are exactly this point
+};
+
+// What a stored result said that was not true of its session (refresh_result found it stale).
+struct StaleResult {
+  bool controls = false;      // result's evaluation was not that of the controls
+  ControlsEvaluation stored;  // what it said
+  bool run_best = false;      // result.run_best was not the run's best point (or at_controls lied)
+  std::optional<RunBest> stored_run_best;  // what it said (none: the file had no run_best)
+};
+
+// What the last optimisation produced and what it says about the controls. The evaluation (the
+// ControlsEvaluation part) is always that of the session's own controls under its own model and
+// problem — refresh_result keeps it so, the loader and the writer call it — and run_best is the
+// run's best point, which may be elsewhere.
+struct RunResult : ControlsEvaluation {
   std::vector<double> history;  // best J after the initialisation and after each iteration
   int iterations = 0;           // iterations completed in total
   std::int64_t evaluations = 0;
@@ -80,10 +115,11 @@ struct RunResult {
   std::optional<Swarm> swarm;          // the PSO's state, to continue the run exactly
   std::optional<PolishRecord> polish;  // the polish runs' state, to continue them exactly
   std::optional<MlslState> mlsl;       // the mlsl run's state, to continue it exactly
-
-  // J, energy, x(T), the terminal error and feasibility from an evaluation of the best controls;
-  // the run's history, counts, time and state are left for the caller.
-  [[nodiscard]] static RunResult from_evaluation(const Evaluation& best);
+  // With a swarm, a polish or an mlsl state: their best point (refresh_result). Without: none.
+  std::optional<RunBest> run_best;
+  // Set by the loader (parse_session) when the file's result was stale: what it said, which the
+  // result above replaces. Never written: the next save states the truth.
+  std::optional<StaleResult> stale_on_load;
 };
 
 struct Session {
@@ -127,10 +163,32 @@ MethodSettings method_settings(const Session& session, const std::string& source
 // The run a session holds: its swarm (result.swarm) and its polish (result.polish). Empty when the
 // session has no result. Throws SessionError when they do not fit together.
 MethodState method_state(const Session& session, const std::string& source_name = {});
-// Stores a run in the session: controls = the best point, result = its evaluation, the swarm and
-// the polish state. `seconds` is added to the result's wall time so far.
+// Stores a run in the session: the swarm, the polish and the mlsl state, the history and counts;
+// `seconds` is added to the result's wall time so far. kMoveToBest (`felis optimize`, the studies)
+// sets the controls to the run's best point; kKeep (the workbench's save) leaves them as they are.
+// Either way the result's evaluation and run_best are made by refresh_result.
+enum class StoredControls { kMoveToBest, kKeep };
 void store_method_state(Session& session, const FlipProblem& problem, const MethodState& state,
-                        double seconds);
+                        double seconds, StoredControls controls = StoredControls::kMoveToBest);
+
+// The rule of a session's result, owned here: result's J, energy, x(T), x(T) − x_f and feasible
+// are the evaluation of the session's own controls under its own model and problem, and
+// result.run_best is the stored run's best point evaluated the same way (at_controls: whether the
+// controls are that point). refresh_result makes them so, from the controls and the run state
+// alone (nothing the result said before counts), and returns what the result said before when that
+// was not true (beyond round-off): a stale claim, for the readers that report it. A session without
+// result is left alone. Throws SessionError when the settings make no problem.
+std::optional<StaleResult> refresh_result(Session& session, const FlipProblem& problem);
+std::optional<StaleResult> refresh_result(Session& session);
+
+// What every reader of a result says about it, in one wording. Where the run's best is:
+// "the run's best J = 146.987 is at other controls (edited after the run)", or "" when the
+// controls are the run's best or there is no run.
+std::string run_best_text(const RunResult& result);
+// What a stale result said and what is true instead: "the stored result was not that of its
+// controls: it said J = 146.987, energy 138.522, x(T) ψ = 2.37129; they give J = 1282.04, energy
+// 145.313, ψ = 0.19797 (recomputed)".
+std::string stale_result_text(const StaleResult& stale, const RunResult& now);
 
 // True when the model, problem and controls are Table I's (with either target), i.e. when the
 // paper's J = 64.81 is the number to compare with.
