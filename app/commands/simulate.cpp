@@ -52,6 +52,14 @@ void run_simulate(const SimulateOptions& options, const Context& context) {
   }
 
   const double terminal = session.problem.penalty * evaluation.terminal_error.squaredNorm();
+  const Landing landed = landing(evaluation);
+  // The session's stored run, when its best lies elsewhere than these controls (as its result
+  // says, made again under the settings simulated here).
+  std::optional<RunBest> run_best;
+  if (session.result) {
+    refresh_result(session, problem);
+    run_best = session.result->run_best;
+  }
   std::ostream& out = *context.out;
   if (options.json) {
     Json summary = Json::object();
@@ -65,6 +73,14 @@ void run_simulate(const SimulateOptions& options, const Context& context) {
     summary["xf"] =
         std::vector<double>(session.problem.target.begin(), session.problem.target.end());
     summary["feasible"] = evaluation.feasible();
+    // felis/problem.hpp's one definition: feasible and every |x(T) − x_f| < kLandingTolerance.
+    summary["landed"] = landed.landed;
+    summary["landing_tolerance"] = kLandingTolerance;
+    summary["largest_error"] = {{"component", kStateNames[landed.worst]},
+                                {"value", landed.worst_error}};
+    if (run_best) {
+      summary["run_best"] = {{"J", run_best->cost}, {"at_controls", run_best->at_controls}};
+    }
     summary["violation"] = violation_json(evaluation.violation);
     summary["step_underflow"] = evaluation.step_underflow;
     summary["integrator"] = to_string(session.problem.integrator);
@@ -86,6 +102,10 @@ void run_simulate(const SimulateOptions& options, const Context& context) {
                   terminal);
   }
   out << format("energy ∫u·u dt = %.4f\n", evaluation.energy);
+  out << landing_text(landed, evaluation) << '\n';
+  if (run_best && !run_best->at_controls) {
+    out << "these are the session's controls; " << run_best_text(*session.result) << '\n';
+  }
   out << format("%-10s %12s %12s %12s\n", "state", "x(T)", "x_f", "error");
   for (int i = 0; i < kStateDim; ++i) {
     out << format("%-10s %12.4f %12.4f %12.4f\n", kStateNames[i], evaluation.final_state[i],

@@ -152,6 +152,9 @@ void run_render(const RenderOptions& options, Context& context) {
       std::filesystem::path(options.session_path).filename().string(), session.description);
   if (is_table_one(session)) view.reference_cost = kPaperCost;
   if (session.result) {
+    if (session.result->run_best && !session.result->run_best->at_controls) {
+      view.run_best_cost = session.result->run_best->cost;
+    }
     view.polish_history = polish_cost_history(method_state(session, options.session_path),
                                               session.optimizer.polish.algorithm);
     // Drawn as its own phase: the PSO's curve is the swarm's (result.history ends with the
@@ -185,6 +188,11 @@ void run_render(const RenderOptions& options, Context& context) {
     throw SessionError("--backend " + options.backend, "", e.what());
   }
   *context.err << "felis render: backend " << renderer->backend_reason() << '\n';
+  if (session.result && session.result->stale_on_load) {
+    *context.err << "felis render: " << options.session_path << ": "
+                 << stale_result_text(*session.result->stale_on_load, *session.result)
+                 << " — the picture shows the recomputed numbers\n";
+  }
   if (renderer->fonts().fallback) {
     *context.err << "felis render: " << ui::kDefaultFontPath
                  << " is missing (package fonts-dejavu-core): using ImGui's built-in font, "

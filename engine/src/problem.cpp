@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -39,6 +41,46 @@ Eigen::VectorXd paper_printed_optimum() {
       -2.0944, 0.2825, -1.0456, 1.1589,  // ζ2 (u2)
       -2.3531, -0.4120, 2.3566, 1.1113;  // ζ3 (u3)
   return z;
+}
+
+TerminalGrade grade_terminal_error(double error) {
+  const double size = std::abs(error);
+  if (size < kOnTargetTolerance) return TerminalGrade::kOnTarget;
+  if (size < kLandingTolerance) return TerminalGrade::kNear;
+  return TerminalGrade::kOff;  // NaN too: no comparison holds
+}
+
+Landing landing(const Evaluation& evaluation) {
+  Landing out;
+  double largest = -1.0;
+  bool all_within = true;
+  for (int i = 0; i < kStateDim; ++i) {
+    const double error = evaluation.terminal_error[i];
+    if (grade_terminal_error(error) == TerminalGrade::kOff) all_within = false;
+    // A non-finite error is the largest of all.
+    const double size =
+        std::isnan(error) ? std::numeric_limits<double>::infinity() : std::abs(error);
+    if (size > largest) {
+      largest = size;
+      out.worst = i;
+      out.worst_error = error;
+    }
+  }
+  out.landed = evaluation.feasible() && all_within;
+  return out;
+}
+
+std::string landing_text(const Landing& landing, const Evaluation& evaluation) {
+  char text[160];
+  if (!evaluation.feasible()) return "NOT LANDED: the motion is infeasible";
+  if (landing.landed) {
+    std::snprintf(text, sizeof text, "LANDED: all errors < %g (largest: %s %.3g)",
+                  kLandingTolerance, kStateNames[landing.worst], landing.worst_error);
+  } else {
+    std::snprintf(text, sizeof text, "NOT LANDED: %s off by %.4g (>= %g)",
+                  kStateNames[landing.worst], landing.worst_error, kLandingTolerance);
+  }
+  return text;
 }
 
 void validate(const ProblemSettings& s) {

@@ -475,6 +475,84 @@ TEST_F(Cli, SimulateReportsADomainViolation) {
   EXPECT_GT(summary["J"].get<double>(), 1e9);
 }
 
+// Issue 22, item 4: a session whose stored result is not that of its controls (written by felis
+// f99cd41 after a knot and τ were edited in the workbench). validate reports the controls' J,
+// where the run's best is, and what the file claimed — exit 0, it is a stale claim, not bad input
+// — and agrees with simulate; optimize continues its swarm.
+TEST_F(Cli, AStaleResultIsReportedAsStaleAndTheTruthIsWhatSimulateSays) {
+  const std::string stale = std::string(FELIS_VERSIONS_DIR) + "/v1-stale-result.json";
+  const Outcome simulated = felis("simulate '" + stale + "' --json");
+  ASSERT_EQ(simulated.exit_code, 0) << simulated.err;
+  const json summary = json::parse(simulated.out);
+  EXPECT_NEAR(summary["J"].get<double>(), 1282.04, 0.01);
+  EXPECT_FALSE(summary["landed"].get<bool>());
+  EXPECT_FALSE(summary["run_best"]["at_controls"].get<bool>());
+  EXPECT_NEAR(summary["run_best"]["J"].get<double>(), 146.99, 0.01);
+
+  const Outcome validated = felis("validate '" + stale + "'");
+  ASSERT_EQ(validated.exit_code, 0) << validated.err;
+  EXPECT_NE(validated.out.find("result J = 1282.0437 (of the controls)"), std::string::npos)
+      << validated.out;
+  EXPECT_NE(validated.out.find("the run's best J = 146.987 is at other controls (edited after "
+                               "the run)"),
+            std::string::npos)
+      << validated.out;
+  EXPECT_NE(validated.out.find("\nstale: the stored result was not that of its controls: it said "
+                               "J = 146.987, energy 138.522, x(T) psi_dot = 0.102913; they give "
+                               "J = 1282.04, energy 145.313, psi_dot = -2.12703 (recomputed)"),
+            std::string::npos)
+      << validated.out;
+
+  // Written again (optimize, no iterations: the swarm is kept, the controls move to its best),
+  // the file is true and no longer stale.
+  const Outcome kept = felis("optimize '" + stale + "' --iterations 0 -o '" + path("o.json") + "'");
+  ASSERT_EQ(kept.exit_code, 0) << kept.err;
+  const Outcome again = felis("validate '" + path("o.json") + "'");
+  EXPECT_EQ(again.out.find("stale"), std::string::npos) << again.out;
+  EXPECT_NE(again.out.find("result J = 146.9872 (of the controls) after 500 iterations"),
+            std::string::npos)
+      << again.out;
+  const json resumed = json::parse(read_text(path("o.json")));
+  EXPECT_TRUE(resumed["result"]["run_best"]["at_controls"].get<bool>());
+}
+
+// Issue 22, item 6: "landed" is the engine's one definition: every |x(T) − x_f| below 0.15,
+// unwrapped as the cost takes it. The issue's knots (Table I's PSO optimum of seed 1, then u2's
+// knot 3 dragged to 6) end at χ2 = −3.024, which is not π (the old verdict wrapped it by 2π and
+// said LANDED at J = 1.5e5).
+TEST_F(Cli, SimulateSaysWhetherItLandedAsTheCostSeesIt) {
+  const std::string dragged = variant("dragged.json", [](json& d) {
+    d["controls"]["knots"] = json::parse(
+        "[[0, -0.35471301412124107, -1.9243623194171078, 12.615074137375471, 6.063943272217602, "
+        "0], [0, -1.2998752367691637, 3.6164815503988645, 6, 5.215307405019429, 0], [0, "
+        "-1.253376689449799, -0.6581330687545422, -0.9876242985031287, 2.6279429514771353, 0]]");
+  });
+  Outcome run = felis("simulate '" + dragged + "' --json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  json summary = json::parse(run.out);
+  EXPECT_NEAR(summary["J"].get<double>(), 148657.79, 0.01);
+  EXPECT_NEAR(summary["xT"][4].get<double>(), -3.024, 1e-3);
+  EXPECT_FALSE(summary["landed"].get<bool>());
+  EXPECT_EQ(summary["landing_tolerance"].get<double>(), 0.15);
+  run = felis("simulate '" + dragged + "'");
+  EXPECT_NE(run.out.find("NOT LANDED: theta1 off by 20.95 (>= 0.15)"), std::string::npos)
+      << run.out;
+  // The Table I optimum lands: its largest error is 0.068 on ψ.
+  const std::string optimum = path("optimum.json");
+  ASSERT_EQ(
+      felis("optimize '" + preset("paper.json") + "' --method pso+polish -o '" + optimum + "'")
+          .exit_code,
+      0);
+  run = felis("simulate '" + optimum + "' --json");
+  summary = json::parse(run.out);
+  EXPECT_TRUE(summary["landed"].get<bool>());
+  EXPECT_EQ(summary["largest_error"]["component"], "psi");
+  EXPECT_NEAR(summary["largest_error"]["value"].get<double>(), -0.068, 0.001);
+  run = felis("simulate '" + optimum + "'");
+  EXPECT_NE(run.out.find("LANDED: all errors < 0.15 (largest: psi -0.068"), std::string::npos)
+      << run.out;
+}
+
 #if FELIS_HAS_UI
 // Issue 12: every PNG Felis writes carries its session; the picture reopens as exactly that
 // session in every command.

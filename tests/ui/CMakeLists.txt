@@ -6,6 +6,7 @@ felis_test(ui_tests
   render_test.cpp
   plot_test.cpp
   plot_menu_test.cpp
+  landing_test.cpp
 )
 target_link_libraries(ui_tests PRIVATE felis_ui felis_png_text)
 

@@ -116,7 +116,13 @@ TEST(Figures, TheConvergenceFigureFollowsItsHistoryAndReference) {
   view.cost_history.push_back(10.0);
   EXPECT_EQ(convergence_figure(view).series[0].y.size(), 4u);
   view.reference_cost = 0.0;
+  // The history (made up here) ends at 10, the controls shown give the replay's J: marked.
+  ASSERT_EQ(convergence_figure(view).targets.size(), 1u);
+  EXPECT_EQ(convergence_figure(view).targets[0].value, view.evaluation.cost);
+  EXPECT_EQ(convergence_figure(view).targets[0].label.rfind("knots shown: J = ", 0), 0u);
+  view.cost_history.back() = view.evaluation.cost;  // the run ended at the controls shown
   EXPECT_TRUE(convergence_figure(view).targets.empty());
+  view.cost_history.back() = 10.0;
   const ViewModel copy = view;  // a copy shows its own history
   view.cost_history.assign(1, 5.0);
   EXPECT_EQ(convergence_figure(copy).series[0].y.size(), 4u);

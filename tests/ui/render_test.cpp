@@ -761,9 +761,13 @@ TEST(ViewModel, InterpolationMatchesTheSamplesAndLanding) {
   const Trajectory reference = fine_problem.simulate(paper_printed_optimum());
   const State mid = state_at(view, reference.time[55]);  // t = 0.275 s, between RK4 samples
   EXPECT_LT((mid - reference.states[55]).norm(), 2e-3);
-  // χ2(T) = 3.038 on this replay: within the landing tolerance of π; zero torques do not land.
+  // χ2(T) = 3.038 on this replay, near π; but it has not landed as the cost counts it (MODEL.md,
+  // inconsistency 2): θ1 is 1.21 short of −2π and the rates are off, φ̇1 most (−2.21).
   EXPECT_NEAR(view.evaluation.final_state[kEuler2], 3.038, 1e-3);
-  EXPECT_TRUE(landed(view));
+  EXPECT_FALSE(landed(view));
+  EXPECT_EQ(landing(view.evaluation).worst, kMeanTwistRate);
+  EXPECT_NEAR(landing(view.evaluation).worst_error, -2.211, 1e-3);
+  // Zero torques do not land either.
   const ViewModel idle = make_view_model(test::paper_problem(), Eigen::VectorXd::Zero(12));
   EXPECT_FALSE(landed(idle));
   // Knots of Fig. 2: N + 1 with the fixed zero ends.

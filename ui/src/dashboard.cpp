@@ -180,6 +180,7 @@ struct ConvergenceFigureCache {
   double last = 0.0;
   std::vector<double> polish;
   double reference = 0.0;
+  double shown = 0.0;  // J of the controls shown
   PlotSpec spec;
 };
 
@@ -221,6 +222,17 @@ PlotSpec make_convergence_figure(const ViewModel& view) {
                             printf_string("paper J = %.2f", view.reference_cost),
                             IM_COL32(200, 60, 40, 255)});
   }
+  // The curve is the run's record; when the controls shown are not where it ended (knots or
+  // settings edited after the run) their J is marked, so the plot does not end at a number the
+  // headline contradicts.
+  const std::vector<double>& ends =
+      view.polish_history.empty() ? view.cost_history : view.polish_history;
+  const double shown = view.evaluation.cost;
+  if (!ends.empty() && std::isfinite(shown) && shown > 0.0 &&
+      std::abs(ends.back() - shown) > 1e-9 * std::max(std::abs(shown), 1.0)) {
+    spec.targets.push_back(
+        {shown, printf_string("knots shown: J = %.4g", shown), IM_COL32(90, 90, 100, 255)});
+  }
   return spec;
 }
 
@@ -231,12 +243,13 @@ const PlotSpec& convergence_figure(const ViewModel& view) {
   const std::vector<double>& history = view.cost_history;
   if (cache == nullptr || cache->history != history.data() || cache->size != history.size() ||
       (!history.empty() && cache->last != history.back()) || cache->polish != view.polish_history ||
-      cache->reference != view.reference_cost) {
+      cache->reference != view.reference_cost || cache->shown != view.evaluation.cost) {
     auto made = std::make_shared<ConvergenceFigureCache>();
     made->history = history.data();
     made->size = history.size();
     made->last = history.empty() ? 0.0 : history.back();
     made->reference = view.reference_cost;
+    made->shown = view.evaluation.cost;
     made->polish = view.polish_history;
     made->spec = make_convergence_figure(view);
     view.convergence_cache = std::move(made);
@@ -388,12 +401,14 @@ void text_with_halo(ImDrawList* draw, ImVec2 p, ImU32 colour, const char* text) 
   draw->AddText(p, colour, text);
 }
 
-// "feet up", "feet down" or "turning", from the legs' world direction (world z is up).
+// "feet up", "feet down" or "turning", from the legs' world direction (world z is up): the pose
+// at the instant shown, not the verdict on x(T) ("landed" is landing(), felis/problem.hpp), so
+// the word is not used here.
 const char* posture(const State& x, double half_length) {
   const RobotPose pose = robot_pose(x, half_length);
   const double up = 0.5 * (pose.bodies[0].legs.z() + pose.bodies[1].legs.z());
   if (up > 0.7) return "upside down: feet up";
-  if (up < -0.7) return "landing posture: feet down";
+  if (up < -0.7) return "feet down";
   return "turning over";
 }
 
@@ -592,6 +607,12 @@ void draw_summary(Renderer& renderer, const ViewModel& view, const DashboardStat
               penalty_term, view.settings.penalty);
   ImGui::SameLine(0, 24);
   draw_verdict(view, state.angle_unit);
+  if (std::isfinite(view.run_best_cost)) {
+    ImGui::TextColored(ImVec4(0.35f, 0.37f, 0.42f, 1.0f),
+                       "J is that of these knots; the run's best, J = %.5g, is at other knots "
+                       "(edited after the run)",
+                       view.run_best_cost);
+  }
   ImGui::TextColored(ImVec4(0.35f, 0.37f, 0.42f, 1.0f),
                      "T = %.3g s, ΔT = %.3g s (%s), I1 = %.5g, ν = %.5g, λ = %.5g; controls: %s, "
                      "%d coefficients",
@@ -622,25 +643,42 @@ void panel(const char* id, ImVec2 pos, ImVec2 size, const std::function<void(ImV
 }  // namespace
 
 ImU32 error_colour(double error) {
-  const double e = std::abs(error);
-  if (e < 0.05) return kGoodColour;
-  if (e < 0.3) return IM_COL32(190, 130, 20, 255);
+  switch (grade_terminal_error(error)) {
+    case TerminalGrade::kOnTarget:
+      return kGoodColour;
+    case TerminalGrade::kNear:
+      return kNearColour;
+    case TerminalGrade::kOff:
+      break;
+  }
   return kBadColour;
 }
 
 void draw_verdict(const ViewModel& view, AngleUnit unit) {
   const Evaluation& e = view.evaluation;
-  const double chi2 = e.final_state[kEuler2];
   const ImVec4 good = ImGui::ColorConvertU32ToFloat4(kGoodColour);
   const ImVec4 bad = ImGui::ColorConvertU32ToFloat4(kBadColour);
   if (!e.feasible()) {
     const std::string why =
         e.violation ? e.violation->message() : "the integrator's step underflowed";
     ImGui::TextColored(bad, "INFEASIBLE: %s", why.c_str());
-  } else if (landed(view)) {
-    ImGui::TextColored(good, "LANDED on its feet: χ2(T) = %s ≈ π", angle_text(chi2, unit).c_str());
+    return;
+  }
+  // The engine's definition (felis/problem.hpp), so the verdict names the component the table
+  // marks red, in the table's units. Short: it shares a line with J.
+  const Landing landed = landing(e);
+  const bool rate = landed.worst >= kBendRate;
+  if (landed.landed) {
+    const std::string bound = unit == AngleUnit::kRadians
+                                  ? angle_text(kLandingTolerance, unit)
+                                  : angle_text(kLandingTolerance, unit) + ", " +
+                                        angle_text(kLandingTolerance, unit, true);
+    ImGui::TextColored(good, "LANDED: all errors < %s", bound.c_str());
   } else {
-    ImGui::TextColored(bad, "NOT LANDED: χ2(T) = %s, target π", angle_text(chi2, unit).c_str());
+    ImGui::TextColored(bad, "NOT LANDED: %s off by %s (≥ %s)",
+                       kStateLabels[static_cast<std::size_t>(landed.worst)],
+                       state_value_text(landed.worst, landed.worst_error, unit).c_str(),
+                       angle_text(kLandingTolerance, unit, rate).c_str());
   }
 }
 

@@ -68,11 +68,4 @@ State state_at(const ViewModel& view, double t) {
          (s3 - s2) * h * view.derivatives[i + 1];
 }
 
-bool landed(const ViewModel& view) {
-  if (!view.evaluation.feasible()) return false;
-  const double chi2 = view.evaluation.final_state[kEuler2];
-  const double off = std::remainder(chi2 - kPi, 2 * kPi);
-  return std::abs(off) < kLandingTolerance;
-}
-
 }  // namespace felis::ui

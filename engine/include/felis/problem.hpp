@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "felis/controls.hpp"
@@ -67,6 +68,36 @@ struct Evaluation {
   bool step_underflow = false;
   [[nodiscard]] bool feasible() const { return !violation && !step_underflow; }
 };
+
+// [landing] "Landed", the one definition every reader uses (the workbench's and the dashboard's
+// verdict, the colours of their terminal table, `felis simulate`, the README): the motion is
+// feasible and every one of the nine components of x(T) − x_f — the error the cost's
+// τ‖x(T) − x_f‖² penalises, unwrapped as the cost takes it (θ must turn by −2π, χ2 must reach +π:
+// χ2 = −π or 3π is as far off as the cost says) — is below kLandingTolerance. All nine, because
+// the cost weighs them alike (angles in rad, rates in rad/s) and a pose reached with the joints
+// still turning, or a twist half a turn short, is not the target: a verdict on fewer components
+// could say LANDED beside a component the table marks off target. 0.15 (8.6° for an angle) sits
+// above the largest error of the Table I optimum (0.068 rad on ψ, J = 34.48) and far below what
+// a wrong half turn leaves (π).
+inline constexpr double kLandingTolerance = 0.15;
+// Below this a component is on target (the table's green); from it to kLandingTolerance it is
+// near (amber); from kLandingTolerance on it is off (red) and the motion has not landed.
+inline constexpr double kOnTargetTolerance = 0.05;
+
+enum class TerminalGrade { kOnTarget, kNear, kOff };
+// The grade of one component of x(T) − x_f by |error| (not finite: off).
+TerminalGrade grade_terminal_error(double error);
+
+struct Landing {
+  bool landed = false;     // feasible, and every component below kLandingTolerance
+  int worst = 0;           // the component with the largest |x(T) − x_f| (the first of equals)
+  double worst_error = 0;  // its x(T) − x_f, signed
+};
+Landing landing(const Evaluation& evaluation);
+// The verdict in words (radians, the states' short names; "errors" are the components of
+// x(T) − x_f), as `felis simulate` prints it: "LANDED: all errors < 0.15 (largest: psi -0.0682)",
+// "NOT LANDED: chi2 off by -6.166 (>= 0.15)", "NOT LANDED: the motion is infeasible".
+std::string landing_text(const Landing& landing, const Evaluation& evaluation);
 
 class FlipProblem {
  public:

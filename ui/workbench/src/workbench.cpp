@@ -50,6 +50,11 @@ void Workbench::open(Session session, std::filesystem::path path) {
   if (!path.empty() && (options_.window || out_.confined())) remember(path);
   dragging_knot_.reset();
   edit_error_.clear();
+  // A file whose result was not true of its controls: what is shown is recomputed; say so.
+  if (result && result->stale_on_load) {
+    status_ = (path.empty() ? std::string("the session") : path.filename().string()) + ": " +
+              stale_result_text(*result->stale_on_load, *result);
+  }
   view_dirty_ = true;
 }
 
@@ -58,10 +63,9 @@ Session Workbench::session_with_run() const {
   const RunSnapshot& run = *snapshot_;
   if (run.has_run() && run.restart_reason.empty()) {
     try {
-      store_method_state(out, make_problem(out), *run.state, run.seconds);
-      // The knots are the user's (they may have been dragged after the run); the result is the
-      // run's.
-      out.controls = document_.session().controls;
+      // The knots are the user's (they may have been dragged after the run): the result states
+      // their evaluation, and the run's best beside it (result.run_best).
+      store_method_state(out, make_problem(out), *run.state, run.seconds, StoredControls::kKeep);
       validate_session(out);
     } catch (const std::exception&) {
       // The settings were edited after this snapshot so that the run no longer fits: it is not

@@ -286,6 +286,10 @@ void Workbench::rebuild_view() {
       ui::make_view_model(problem, decision_vector(document_.session()), std::move(history),
                           std::move(title), document_.session().description));
   view_->reference_cost = is_table_one(document_.session()) ? kPaperCost : 0.0;
+  if (snapshot_ && snapshot_->has_run() && snapshot_->restart_reason.empty() &&
+      snapshot_->best_decision.size() == view_->decision.size()) {
+    if (snapshot_->best_decision != view_->decision) view_->run_best_cost = snapshot_->best.cost;
+  }
   if (snapshot_ && snapshot_->state) {
     view_->polish_history =
         polish_cost_history(*snapshot_->state, document_.session().optimizer.polish.algorithm);

@@ -89,10 +89,14 @@ std::string fit_text(const std::string& text, float width);
 std::string fit_number(double value, float room);
 
 // What the summary and the workbench's results say about a motion, in one way: its verdict
-// ("LANDED on its feet: χ2(T) = …", "NOT LANDED: …", "INFEASIBLE: …"), and x(T), x_f and the
-// error per component, the error coloured by error_colour (green < 0.05, red ≥ 0.3) — as rows
-// (the dashboard's narrow panel) or as columns (the workbench's wide one).
+// ("LANDED: all errors < 0.150", "NOT LANDED: χ2 off by -6.166 (≥ 0.150)", "INFEASIBLE: …"),
+// and x(T), x_f and the error per component, the error coloured by error_colour — both from the
+// engine's one definition (felis/problem.hpp: landing, grade_terminal_error: green below
+// kOnTargetTolerance, amber below kLandingTolerance, red from it on, so the verdict is LANDED
+// exactly when no error is red) — as rows (the dashboard's narrow panel) or as columns (the
+// workbench's wide one).
 inline constexpr ImU32 kGoodColour = IM_COL32(26, 140, 56, 255);
+inline constexpr ImU32 kNearColour = IM_COL32(190, 130, 20, 255);
 inline constexpr ImU32 kBadColour = IM_COL32(200, 40, 40, 255);
 ImU32 error_colour(double error);
 void draw_verdict(const ViewModel& view, AngleUnit unit);

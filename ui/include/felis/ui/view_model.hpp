@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -15,9 +16,6 @@
 #include "felis/problem.hpp"
 
 namespace felis::ui {
-
-// |χ2(T) − π| (modulo 2π) below this counts as landed on the feet [rad] (≈ 8.6°).
-inline constexpr double kLandingTolerance = 0.15;
 
 struct ConvergenceFigureCache;  // dashboard.cpp
 
@@ -36,6 +34,9 @@ struct ViewModel {
   // after the PSO's iterations (one round a step).
   std::vector<double> polish_history;
   double reference_cost = 0.0;  // a J to compare with (the paper's 64.81), 0 for none
+  // The J of the stored run's best point when the controls shown are not that point (knots
+  // edited after the run), said beside the headline J; NaN when they are, or without a run.
+  double run_best_cost = std::numeric_limits<double>::quiet_NaN();
 
   // Dense samples for the plots: `time` spans [0, end of the trajectory].
   std::vector<double> time;
@@ -61,7 +62,9 @@ ViewModel make_view_model(const FlipProblem& problem, const Eigen::VectorXd& dec
 // x(t) by cubic Hermite interpolation between the trajectory's samples (t clamped to the motion).
 State state_at(const ViewModel& view, double t);
 
-// χ2(T) within kLandingTolerance of π (mod 2π), on a feasible motion.
-bool landed(const ViewModel& view);
+// The engine's one definition of landed (felis/problem.hpp: landing) for the motion shown.
+inline bool landed(const ViewModel& view) {
+  return landing(view.evaluation).landed;
+}
 
 }  // namespace felis::ui

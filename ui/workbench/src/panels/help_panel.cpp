@@ -23,6 +23,17 @@ void HelpPanel::draw(Workbench& wb) {
     ImGui::TextWrapped("%s", step);
   }
   ImGui::Separator();
+  ImGui::TextUnformatted("Results");
+  // The engine's definitions (felis/problem.hpp: landing), in the words the README uses.
+  // No line may start with a glyph that reaches left of its box (J, a bar): the words avoid them.
+  ImGui::TextWrapped(
+      "The cost, energy and verdict shown are those of the knots shown. LANDED means every "
+      "component of x(T) − x_f (the terminal error the cost penalises, angles not wrapped) is "
+      "below %g rad or rad/s: the error row is green below %g, amber below %g, red from %g on, "
+      "so a red error is never LANDED. The Run tab's best is the run's best point, elsewhere once "
+      "a knot is edited; a saved session states both.",
+      kLandingTolerance, kOnTargetTolerance, kLandingTolerance, kLandingTolerance);
+  ImGui::Separator();
   ImGui::TextUnformatted("Shortcuts");
   const char* rows[][2] = {{"Ctrl+Z", "undo"},
                            {"Ctrl+Shift+Z, Ctrl+Y", "redo"},

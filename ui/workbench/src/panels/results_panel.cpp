@@ -37,6 +37,13 @@ void ResultsPanel::draw_summary(Workbench& wb) {
     same_line_if_fits(ImGui::CalcTextSize(text).x);
     ImGui::TextColored(kMuted, "%s", text);
   }
+  if (std::isfinite(view.run_best_cost)) {
+    // The headline is the knots shown; the Run tab's "best J" is the run's, at other knots.
+    std::snprintf(text, sizeof text, "(run's best: J = %.5g, other knots)", view.run_best_cost);
+    same_line_if_fits(ImGui::CalcTextSize(text).x);
+    ImGui::TextColored(kMuted, "%s", text);
+    wb.name_item("run-best-note");
+  }
   if (const ui::ViewModel* ref = wb.dashboard().reference) {
     // Against the reference: how much better or worse, and how far apart the landings are.
     const Evaluation& r = ref->evaluation;
@@ -52,7 +59,10 @@ void ResultsPanel::draw_summary(Workbench& wb) {
     ImGui::TextColored(kMuted, "%s", text);
   }
   ui::draw_terminal_state(view, wb.view().angle_unit, ui::TableLayout::kColumns);
-  note("error = x(T) − x_f per component; green < 0.05, red ≥ 0.3");
+  char legend[160];
+  std::snprintf(legend, sizeof legend, "error = x(T) − x_f; green < %g, red ≥ %g: not landed",
+                kOnTargetTolerance, kLandingTolerance);
+  note(legend);
 }
 
 float ResultsPanel::width_needed(Workbench& wb) {
