@@ -148,6 +148,10 @@ void run_gui(const GuiOptions& options, const Context& context) {
     wb_options.recent_file = default_recent_file();
   }
   wb_options.window = !scripted && !renderer->backend().is_headless();
+  // Autosave and recovery (recovery.hpp) in the window; a script's run is reproducible and writes
+  // only what it says.
+  wb_options.recovery.enabled = wb_options.window;
+  wb_options.recovery.folder = workbench::default_recovery_folder();
   workbench::Workbench bench(*renderer, wb_options);
   // A session from a PNG opens as a new, unsaved one: Save asks for a name (Save as) instead of
   // writing JSON over the picture.

@@ -8,7 +8,6 @@
 #include <cerrno>
 #include <chrono>
 #include <cstring>
-#include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -56,22 +55,14 @@ std::filesystem::path checked_root(const std::string& root) {
   return canonical;
 }
 
-// A session the page left unsaved when the server stops: kept beside the others in --root under
-// a new name, never over a file.
-void keep_unsaved(workbench::Workbench& bench, const std::filesystem::path& root,
-                  std::ostream& err) {
-  if (!bench.modified()) return;
-  const std::time_t now = std::time(nullptr);
-  char stamp[32];
-  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
-  const std::string stem = bench.path().empty() ? "session" : bench.path().stem().string();
-  std::string name = stem;
-  name += ".unsaved-";
-  name += stamp;
-  name += ".json";
+// A session the page left unsaved when the server stops: its recovery file (inside --root) is
+// brought up to date, and offered when that session is next opened.
+void keep_unsaved(workbench::Workbench& bench, std::ostream& err) {
   try {
-    const std::filesystem::path path = save_new_session(bench.session_with_run(), root / name);
-    err << "felis serve: the session had unsaved changes: kept in " << path.string() << '\n';
+    const std::filesystem::path kept = bench.autosave_now();
+    if (kept.empty()) return;
+    err << "felis serve: the session had unsaved changes: kept in " << kept.string()
+        << " (offered when it is opened again)\n";
   } catch (const SessionError& e) {
     err << "felis serve: the session had unsaved changes and could not be kept: " << e.what()
         << '\n';
@@ -111,6 +102,10 @@ void run_serve(const ServeOptions& options, const Context& context) {
 
   workbench::WorkbenchOptions wb_options;
   wb_options.presets_dir = options.presets_dir;  // read-only presets; the recent list is not kept
+  // Recovery files stay in --root like every file serve writes: beside the session, and those of
+  // a session with no file in the root itself.
+  wb_options.recovery.enabled = true;
+  wb_options.recovery.folder = root;
   workbench::Workbench bench(*renderer, wb_options);
   std::filesystem::path document_path = session_path;
   if (!session_path.empty() && io::is_png_file(session_path)) {
@@ -162,6 +157,8 @@ void run_serve(const ServeOptions& options, const Context& context) {
   catch_stop_signals();
   while (g_stop_signal.load() == 0) {
     if (!remote.step(std::chrono::milliseconds(200))) break;
+    // Autosave is due also while no frame is drawn (the page idle after an edit).
+    bench.tick(std::chrono::steady_clock::now());
   }
   if (const int signal = g_stop_signal.load(); signal != 0) {
     err << "felis serve: stopping (" << strsignal(signal) << ")\n";
@@ -177,7 +174,7 @@ void run_serve(const ServeOptions& options, const Context& context) {
     bench.send(workbench::RunCommandKind::kStop);
     bench.runner().wait_idle(10.0);
   }
-  keep_unsaved(bench, root, err);
+  keep_unsaved(bench, err);
 }
 
 }  // namespace felis::app::draw

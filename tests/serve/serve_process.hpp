@@ -1,5 +1,5 @@
 // `felis serve` as a child process for the tests: started on a free loopback port in a folder,
-// its URL read from its first line, its log kept, stopped with SIGTERM.
+// its URL read from its first line, its log kept, stopped with SIGTERM (or killed).
 #pragma once
 
 #include <fcntl.h>
@@ -103,6 +103,17 @@ class ServeProcess {
     std::ostringstream s;
     s << in.rdbuf();
     return s.str();
+  }
+  // SIGKILL (a crash, the OOM killer: nothing runs after it), then the exit status.
+  int kill() {
+    if (pid_ <= 0) return exit_;
+    ::kill(pid_, SIGKILL);
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+    pid_ = -1;
+    ::close(out_fd_);
+    exit_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    return exit_;
   }
   // SIGTERM, then the exit status (SIGKILL after 30 s).
   int stop() {

@@ -279,6 +279,57 @@ TEST(Serve, ConnectionsAreCapped) {
   EXPECT_NE(server.log().find("are open (the cap)"), std::string::npos);
 }
 
+// A click on Step 1 (the Run tab's second row) makes a run: unsaved work. Returns once the page
+// is told the run is over and the session is modified (a fixed second was too short on a loaded
+// machine).
+bool make_unsaved_run(WsClient& page) {
+  page.send_text(R"({"t":"move","seq":2,"x":57,"y":109})");
+  page.send_text(R"({"t":"button","seq":3,"x":57,"y":109,"b":0,"d":1,"m":0})");
+  page.send_text(R"({"t":"button","seq":4,"x":57,"y":109,"b":0,"d":0,"m":0})");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < deadline) {
+    const auto m = page.read(std::chrono::seconds(5));
+    if (!m || m->binary) continue;
+    const nlohmann::json state = nlohmann::json::parse(m->data, nullptr, false);
+    if (state.is_object() && state.value("t", "") == "state" && state.value("modified", false) &&
+        !state.value("running", true)) {
+      return true;
+    }
+  }
+  return false;
+}
+
+// The recovery file a new page's state names as offered (the state may come before the first
+// frame), waited for; "" when none comes.
+std::string offered_recovery(const ServeProcess& server) {
+  WsClient page;
+  if (!page.connect(server.port(), "/ws?token=" + server.token(), origin(server))) return {};
+  page.send_text(R"({"t":"hello","seq":1,"w":1280,"h":800})");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (std::chrono::steady_clock::now() < deadline) {
+    const auto m = page.read(std::chrono::seconds(5));
+    if (!m || m->binary) continue;
+    const nlohmann::json state = nlohmann::json::parse(m->data, nullptr, false);
+    if (state.is_object() && state.value("t", "") == "state" &&
+        !state.value("recovery", std::string()).empty()) {
+      return state["recovery"].get<std::string>();
+    }
+  }
+  return {};
+}
+
+// The recovery files in root (NAME.recovery.json, unsaved-TIME.recovery.json …).
+std::vector<fs::path> recovery_files(const fs::path& root) {
+  std::vector<fs::path> found;
+  for (const auto& entry : fs::directory_iterator(root)) {
+    const std::string name = entry.path().filename().string();
+    if (name.find(".recovery") != std::string::npos && name.ends_with(".json")) {
+      found.push_back(entry.path());
+    }
+  }
+  return found;
+}
+
 TEST(Serve, StoppingKeepsUnsavedWorkAndTellsTheNonLoopbackRisk) {
   const fs::path root = fresh_root("stop");
   {
@@ -286,33 +337,66 @@ TEST(Serve, StoppingKeepsUnsavedWorkAndTellsTheNonLoopbackRisk) {
     EXPECT_NE(server.log().find("reachable from the network"), std::string::npos);
     WsClient page;
     ASSERT_TRUE(first_frame(page, server));
-    // A click on Step 1 (the Run tab's second row) makes a run: unsaved work.
-    page.send_text(R"({"t":"move","seq":2,"x":57,"y":109})");
-    page.send_text(R"({"t":"button","seq":3,"x":57,"y":109,"b":0,"d":1,"m":0})");
-    page.send_text(R"({"t":"button","seq":4,"x":57,"y":109,"b":0,"d":0,"m":0})");
-    // Until the page is told the run is over and the session is modified (a fixed second was too
-    // short on a loaded machine).
-    bool unsaved = false;
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    while (!unsaved && std::chrono::steady_clock::now() < deadline) {
-      const auto m = page.read(std::chrono::seconds(5));
-      if (!m || m->binary) continue;
-      const nlohmann::json state = nlohmann::json::parse(m->data, nullptr, false);
-      unsaved = state.is_object() && state.value("t", "") == "state" &&
-                state.value("modified", false) && !state.value("running", true);
-    }
-    ASSERT_TRUE(unsaved) << "the click on Step 1 made no run";
+    ASSERT_TRUE(make_unsaved_run(page)) << "the click on Step 1 made no run";
     EXPECT_EQ(server.stop(), 0);
     EXPECT_NE(server.log().find("unsaved changes: kept in"), std::string::npos) << server.log();
   }
-  int kept = 0;
-  for (const auto& entry : fs::directory_iterator(root)) {
-    if (entry.path().filename().string().rfind("session.unsaved-", 0) == 0) {
-      ++kept;
-      EXPECT_EQ(load_session(entry.path()).result.has_value(), true);
+  // Kept as the recovery of a session with no file, in the root, with the run.
+  const std::vector<fs::path> kept = recovery_files(root);
+  ASSERT_EQ(kept.size(), 1u);
+  EXPECT_EQ(kept[0].filename().string().rfind("unsaved-", 0), 0u) << kept[0];
+  EXPECT_EQ(load_session(kept[0]).result.has_value(), true);
+  // Started again with no session: offered.
+  ServeProcess again(root, {});
+  EXPECT_EQ(offered_recovery(again), kept[0].filename().string()) << again.log();
+}
+
+// Killed (nothing runs after SIGKILL): the last autosave is there, and starting again on the same
+// session offers it. On the way: undo back to the file removes it, and a redo with the page idle
+// afterwards is autosaved all the same.
+TEST(Serve, AKilledServerOffersTheUnsavedWorkWhenStartedAgain) {
+  const fs::path root = fresh_root("killed");
+  fs::copy_file(fs::path(FELIS_SOURCE_DIR) / "sessions" / "paper.json", root / "paper.json");
+  const std::string original = read_text(root / "paper.json");
+  {
+    ServeProcess server(root, {"paper.json"});
+    WsClient page;
+    ASSERT_TRUE(first_frame(page, server));
+    ASSERT_TRUE(make_unsaved_run(page)) << "the click on Step 1 made no run";
+    // A run's end is autosaved at once (beside the session, in the root).
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (!fs::exists(root / "paper.recovery.json") &&
+           std::chrono::steady_clock::now() < deadline) {
+      page.read(std::chrono::milliseconds(100));
     }
+    ASSERT_TRUE(fs::exists(root / "paper.recovery.json")) << server.log();
+    // Ctrl+Z goes back to the file: nothing is unsaved, the recovery file goes. Ctrl+Y brings the
+    // run back, and the page then sends nothing: the autosave comes from the loop's tick, with no
+    // frame drawn.
+    const auto wait_for = [&](bool exists) {
+      const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+      while (fs::exists(root / "paper.recovery.json") != exists &&
+             std::chrono::steady_clock::now() < until) {
+        page.read(std::chrono::milliseconds(100));
+      }
+      return fs::exists(root / "paper.recovery.json") == exists;
+    };
+    page.send_text(R"({"t":"key","seq":5,"k":90,"d":1,"m":1})");
+    page.send_text(R"({"t":"key","seq":6,"k":90,"d":0,"m":1})");
+    ASSERT_TRUE(wait_for(false)) << "undone to the file, the recovery file stays\n" << server.log();
+    page.send_text(R"({"t":"key","seq":7,"k":89,"d":1,"m":1})");
+    page.send_text(R"({"t":"key","seq":8,"k":89,"d":0,"m":1})");
+    ASSERT_TRUE(wait_for(true)) << "redone, the run is not autosaved\n" << server.log();
+    EXPECT_EQ(server.kill(), 128 + SIGKILL);
   }
-  EXPECT_EQ(kept, 1);
+  EXPECT_EQ(read_text(root / "paper.json"), original);
+  const Session kept = load_session(root / "paper.recovery.json");
+  ASSERT_TRUE(kept.result.has_value());
+  EXPECT_EQ(kept.result->iterations, 1);
+  ServeProcess again(root, {"paper.json"});
+  EXPECT_EQ(offered_recovery(again), "paper.recovery.json") << again.log();
+  // Offered, not applied: the session shown is the file's until the answer.
+  EXPECT_TRUE(fs::exists(root / "paper.recovery.json"));
 }
 
 }  // namespace

@@ -11,6 +11,7 @@ felis_test(workbench_tests
   view_test.cpp
   root_test.cpp
   drag_test.cpp
+  recovery_test.cpp
 )
 target_link_libraries(workbench_tests PRIVATE felis_workbench)
 target_compile_definitions(workbench_tests PRIVATE

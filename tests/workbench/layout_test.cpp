@@ -5,6 +5,7 @@
 // frame's glyph quads (none reaching past its clip rectangle).
 #include <gtest/gtest.h>
 
+#include "felis/workbench/recovery.hpp"
 #include "fixture.hpp"
 
 namespace felis::workbench {
@@ -72,6 +73,39 @@ TEST_P(LayoutTest, EveryWidgetAndTextFitsOnEveryTabAndPrompt) {
   EXPECT_FALSE(bench->request_quit());
   testing::input(*bench, {});
   expect_frame_fits("the unsaved-changes prompt");
+}
+
+// The "Recovered changes" prompt, with a long file name, the stale warning and two recoveries
+// waiting, fits at every size.
+TEST_P(LayoutTest, TheRecoveryPromptFits) {
+  const auto dir = testing::scratch_dir("layout-recovery-" + std::to_string(GetParam().width));
+  const auto file = dir / "a-session-with-a-rather-long-name-to-show-in-its-recovery-prompt.json";
+  const Session session = load_session(testing::source_dir() / "sessions" / "paper.json");
+  save_session_atomic(session, file);
+  for (int k = 1; k <= 2; ++k) {
+    Session recovered = session;
+    recovered.problem.penalty = 100 + k;
+    RecoveryHeader header;
+    header.of = file;
+    header.original = FileStamp{1, 1};  // not the file's now: stale
+    header.saved_ms = 1710250325000 + k;
+    put_recovery_header(recovered, header);
+    save_new_session(recovered, recovery_beside(file));
+  }
+  WorkbenchOptions options;
+  options.presets_dir = testing::source_dir() / "sessions";
+  options.recovery.enabled = true;
+  bench = std::make_unique<Workbench>(*renderer, options);
+  bench->set_scale(GetParam().scale);
+  bench->open(load_session(file), file);
+  testing::input(*bench, {});
+  testing::input(*bench, {});
+  ASSERT_EQ(bench->recovery_offers(), 2u) << bench->status();
+  ASSERT_FALSE(bench->recovery_offer()->stale.empty());
+  expect_frame_fits("the recovery prompt");
+  EXPECT_NE(bench->widgets().find("Restore"), nullptr);
+  bench.reset();
+  std::filesystem::remove_all(dir);
 }
 
 // The Run tab's settings stay where they are when the first run starts (they jumped up 64 px

@@ -11,6 +11,7 @@ add_library(felis_workbench
   src/workbench_edits.cpp
   src/workbench_files.cpp
   src/workbench_export.cpp
+  src/recovery.cpp
   src/panels/controls_panel.cpp
   src/panels/files_panel.cpp
   src/panels/help_panel.cpp

@@ -291,6 +291,13 @@ void RemoteWorkbench::send_state() {
     const auto relative = std::filesystem::relative(file, options_.root, ec);
     shown_file = ec ? file.filename().string() : relative.string();
   }
+  // The recovery file the "Recovered changes" prompt offers ("" when none), as file is named.
+  std::string recovery;
+  if (const workbench::Recovery* offer = bench_.recovery_offer(); offer != nullptr) {
+    std::error_code ec;
+    const auto relative = std::filesystem::relative(offer->file, options_.root, ec);
+    recovery = ec ? offer->file.filename().string() : relative.string();
+  }
   for (auto& [id, client] : clients_) {
     nlohmann::json state = {{"t", "state"},
                             {"you", id},
@@ -299,7 +306,8 @@ void RemoteWorkbench::send_state() {
                             {"clients", clients_.size()},
                             {"file", shown_file},
                             {"modified", bench_.modified()},
-                            {"running", running()}};
+                            {"running", running()},
+                            {"recovery", recovery}};
     std::string text = state.dump();
     if (text == client_state_[id]) continue;
     client_state_[id] = text;

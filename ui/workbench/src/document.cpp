@@ -17,6 +17,7 @@ void Document::reset(const Session& session, RunRecord run, std::filesystem::pat
   live_ = session;
   saved_live_ = session;
   path_ = std::move(path);
+  ++revision_;
 }
 
 void Document::commit(const Session& edited, RunRecord run, std::string what) {
@@ -26,6 +27,7 @@ void Document::commit(const Session& edited, RunRecord run, std::string what) {
   states_.push_back({edited, std::move(run), std::move(what)});
   ++index_;
   live_ = edited;
+  ++revision_;
 }
 
 void Document::record_run(const Session& with_best, RunRecord run, std::string what) {
@@ -33,6 +35,7 @@ void Document::record_run(const Session& with_best, RunRecord run, std::string w
   if (run.same_as(now.run) &&
       with_best.controls.coefficients == now.session.controls.coefficients) {
     live_ = with_best;
+    ++revision_;
     return;
   }
   Session session = now.session;  // the settings are the state's; the knots are the run's best
@@ -43,12 +46,14 @@ void Document::record_run(const Session& with_best, RunRecord run, std::string w
 const DocumentState& Document::undo() {
   if (index_ > 0) --index_;
   live_ = states_[index_].session;
+  ++revision_;
   return states_[index_];
 }
 
 const DocumentState& Document::redo() {
   if (index_ + 1 < states_.size()) ++index_;
   live_ = states_[index_].session;
+  ++revision_;
   return states_[index_];
 }
 

@@ -31,6 +31,9 @@ Workbench::Workbench(ui::Renderer& renderer, WorkbenchOptions options)
 Workbench::~Workbench() = default;
 
 void Workbench::open(Session session, std::filesystem::path path) {
+  // A recovery file opened shows as unsaved changes to the session it recovers (recovery.cpp).
+  const std::optional<std::filesystem::path> recovered = opened_for_recovery(session, path);
+  if (recovered) path = *recovered;
   RunCommand load;
   load.kind = RunCommandKind::kLoad;
   if (session.result) {
@@ -45,6 +48,7 @@ void Workbench::open(Session session, std::filesystem::path path) {
   runner_->update_session(session);
   load_run(std::move(load));  // the knots shown are what the file says
   document_.reset(session, current_run(), file_for(path));
+  if (recovered) document_.forget_saved();
   // A file opened by any way (the command line too) is offered again by Open's recent list; a
   // script keeps a list only once its writes are confined (its --out).
   if (!path.empty() && (options_.window || out_.confined())) remember(path);
@@ -244,6 +248,8 @@ void Workbench::frame(const std::function<void(ImGuiIO&)>& feed_input) {
   ImGui::PopStyleVar();
   renderer_.render();
   ++frames_;
+  // After the frame's edits: a change made in it counts from now.
+  tick(options_.recovery.clock ? options_.recovery.clock() : std::chrono::steady_clock::now());
 }
 
 void Workbench::end_frame() {

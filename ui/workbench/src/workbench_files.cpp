@@ -22,6 +22,9 @@ void Workbench::save_as(const std::filesystem::path& path) {
   document_.mark_saved(path);
   view_dirty_ = true;  // the title names the file
   status_ = "saved " + path.string();
+  // Saved: the recovery file has nothing left to recover; the next one starts from this file.
+  drop_recovery_file();
+  autosave_.original = file_stamp(path);
   remember(path);
 }
 
@@ -144,6 +147,8 @@ void Workbench::start_pending(Pending pending, std::filesystem::path path) {
 void Workbench::finish_pending() {
   const Pending pending = pending_;
   pending_ = Pending::kNone;
+  // The changes were saved or thrown away (Discard): their recovery file goes with them.
+  if (pending != Pending::kNone) drop_recovery_file();
   switch (pending) {
     case Pending::kNone:
       return;

@@ -1,5 +1,5 @@
 // The toolbar (New, Open, Save, Save as, Undo, Redo, the file's name, the status line) and the
-// file dialogs: Open / Save as, "Replace file?" and "Unsaved changes".
+// file dialogs: Open / Save as, "Replace file?", "Unsaved changes" and "Recovered changes".
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
@@ -170,6 +170,7 @@ void FilesPanel::draw_toolbar(Workbench& wb, float height) {
 
 void FilesPanel::draw_popups(Workbench& wb) {
   draw_path_prompt(wb);
+  draw_recovery_prompt(wb);
 
   if (open_replace_prompt_) {
     ImGui::OpenPopup("Replace file?");
@@ -219,6 +220,64 @@ void FilesPanel::draw_popups(Workbench& wb) {
     if (ImGui::IsKeyPressed(keys::kEscape, false)) ImGui::CloseCurrentPopup();
     ImGui::EndPopup();
   }
+}
+
+void FilesPanel::draw_recovery_prompt(Workbench& wb) {
+  if (open_recovery_prompt_) {
+    ImGui::OpenPopup("Recovered changes");
+    open_recovery_prompt_ = false;
+  }
+  if (!ImGui::BeginPopupModal("Recovered changes", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+    return;
+  }
+  const Recovery* offer = wb.recovery_offer();
+  if (offer == nullptr) {
+    ImGui::CloseCurrentPopup();
+    ImGui::EndPopup();
+    return;
+  }
+  const float width = wb.px(560);
+  const bool unsaved = offer->header.of.empty();
+  const std::string name = unsaved ? std::string("a session that had no file yet")
+                                   : offer->header.of.filename().string();
+  const std::string when = local_time_text(offer->header.saved_ms / 1000);
+  ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + width);
+  ImGui::Text("Unsaved changes from %s were recovered for %s.", when.c_str(), name.c_str());
+  ImGui::TextColored(kMuted, "Felis kept them, and stopped before they were saved, in:");
+  const std::string file = ui::fit_text(offer->file.string(), width);
+  ImGui::TextColored(kMuted, "%s", file.c_str());
+  if (file != offer->file.string() && ImGui::IsItemHovered()) {
+    ImGui::SetTooltip("%s", offer->file.c_str());
+  }
+  if (!offer->stale.empty()) ImGui::TextColored(kBad, "%s", offer->stale.c_str());
+  ImGui::Spacing();
+  const std::string where =
+      unsaved ? std::string("Save as gives them a file") : "Save writes them to " + name;
+  ImGui::Text(
+      "Restore shows them as unsaved changes (%s). Discard deletes the recovery file. Later keeps "
+      "it for the next time.",
+      where.c_str());
+  if (wb.recovery_offers() > 1) {
+    ImGui::TextColored(kMuted, "The newest of %zu recovery files: the next is offered after it.",
+                       wb.recovery_offers());
+  }
+  ImGui::PopTextWrapPos();
+  ImGui::Spacing();
+  if (wb.button("Restore", ImVec2(wb.px(110), 0))) {
+    ImGui::CloseCurrentPopup();
+    wb.restore_recovery();
+  }
+  ImGui::SameLine();
+  if (wb.button("Discard", ImVec2(wb.px(110), 0))) {
+    ImGui::CloseCurrentPopup();
+    wb.discard_recovery();  // the next one, if any, asks in the next frame
+  }
+  ImGui::SameLine();
+  if (wb.button("Later", ImVec2(wb.px(110), 0)) || ImGui::IsKeyPressed(keys::kEscape, false)) {
+    ImGui::CloseCurrentPopup();
+    wb.recover_later();
+  }
+  ImGui::EndPopup();
 }
 
 void FilesPanel::draw_path_prompt(Workbench& wb) {

@@ -20,6 +20,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -68,7 +69,10 @@ class Document {
   // run differs from the current state.
   void record_run(const Session& with_best, RunRecord run, std::string what);
   // The live session back to the current state (a drag given up).
-  void revert_live() { live_ = current().session; }
+  void revert_live() {
+    live_ = current().session;
+    ++revision_;
+  }
 
   [[nodiscard]] bool can_undo() const { return index_ > 0; }
   [[nodiscard]] bool can_redo() const { return index_ + 1 < states_.size(); }
@@ -83,7 +87,12 @@ class Document {
   void set_path(std::filesystem::path path) { path_ = std::move(path); }
   // The current state (with the live session) is what the file holds now.
   void mark_saved(std::filesystem::path path);
+  // No state is what the file holds (recovered changes shown: modified until saved).
+  void forget_saved() { saved_ = static_cast<std::size_t>(-1); }
   [[nodiscard]] bool modified() const;
+  // Counts the changes of states and of the current one (reset, commit, a recorded run, undo,
+  // redo, a drag given up): with the live knots, whether anything changed since a moment.
+  [[nodiscard]] std::uint64_t revision() const { return revision_; }
 
  private:
   std::vector<DocumentState> states_;
@@ -92,6 +101,7 @@ class Document {
   Session live_;
   Session saved_live_;  // the live session when it was saved
   std::filesystem::path path_;
+  std::uint64_t revision_ = 0;
 };
 
 }  // namespace felis::workbench

@@ -52,7 +52,8 @@ class Fields {
 };
 
 // The toolbar (New, Open, Save, Save as, Undo, Redo, the file's name and the status line) and the
-// file dialogs: Open / Save as, "Replace file?", "Unsaved changes" (files_panel.cpp).
+// file dialogs: Open / Save as, "Replace file?", "Unsaved changes", "Recovered changes"
+// (files_panel.cpp).
 class FilesPanel {
  public:
   // What the path box is for.
@@ -72,6 +73,8 @@ class FilesPanel {
     open_replace_prompt_ = true;
   }
   void ask_unsaved() { open_unsaved_prompt_ = true; }
+  // "Recovered changes": Restore, Discard or Later for the workbench's recovery_offer().
+  void ask_recovery() { open_recovery_prompt_ = true; }
 
  private:
   void ask(Prompt prompt) {
@@ -79,11 +82,13 @@ class FilesPanel {
     open_path_prompt_ = true;
   }
   void draw_path_prompt(Workbench& wb);
+  void draw_recovery_prompt(Workbench& wb);
   // The folder listing under the path box: folders to go into, files to pick.
   void draw_browser(Workbench& wb);
   bool open_unsaved_prompt_ = false;
   bool open_path_prompt_ = false;
   bool open_replace_prompt_ = false;
+  bool open_recovery_prompt_ = false;
   Prompt prompt_ = Prompt::kOpen;
   ExportKind export_kind_ = ExportKind::kTrajectoryCsv;
   std::filesystem::path export_suggestion_;

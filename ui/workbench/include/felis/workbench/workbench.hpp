@@ -25,6 +25,7 @@
 #include "felis/workbench/history.hpp"
 #include "felis/workbench/out_dir.hpp"
 #include "felis/workbench/panels.hpp"
+#include "felis/workbench/recovery.hpp"
 #include "felis/workbench/runner.hpp"
 #include "felis/workbench/script_format.hpp"
 
@@ -38,6 +39,7 @@ struct WorkbenchOptions {
   std::filesystem::path presets_dir;  // the sessions/ presets offered by "New"
   std::filesystem::path recent_file;  // where recent files are remembered ("" keeps none)
   bool window = false;                // a real window: quitting asks about unsaved changes
+  RecoveryOptions recovery;           // autosave and recovery (recovery.hpp): off unless enabled
 };
 
 class Workbench {
@@ -72,6 +74,32 @@ class Workbench {
   // read from the renderer until end_frame().
   void frame(const std::function<void(ImGuiIO&)>& feed_input = {});
   void end_frame();
+  // [SECTION] Autosave and recovery (recovery.hpp, recovery.cpp)
+  // The timed file work, called by every frame at its end with options().recovery.clock, and by
+  // a loop that rests between frames when next_deadline() comes: looks for the recoveries of a
+  // session just opened (then offers them), writes the recovery file when changes have waited
+  // kAutosaveInterval or a run has ended, removes it when nothing is unsaved any more.
+  void tick(std::chrono::steady_clock::time_point now);
+  // When tick() wants to be called next: nullopt when nothing waits (nothing unsaved that the
+  // recovery file lacks); a time already past when it is due now.
+  [[nodiscard]] std::optional<std::chrono::steady_clock::time_point> next_deadline() const;
+  // Writes the recovery file now if unsaved changes are not in it yet (`felis serve` stopping)
+  // and returns it; "" when nothing is unsaved. Throws SessionError when it cannot be written.
+  std::filesystem::path autosave_now();
+  // The recovery file this document writes ("" while none is written).
+  [[nodiscard]] const std::filesystem::path& recovery_file() const { return autosave_.slot; }
+  // The recovery offered now (the "Recovered changes" prompt), nullptr when none; how many wait.
+  [[nodiscard]] const Recovery* recovery_offer() const {
+    return autosave_.offers.empty() ? nullptr : &autosave_.offers.front();
+  }
+  [[nodiscard]] std::size_t recovery_offers() const { return autosave_.offers.size(); }
+  // The prompt's answers. Restore shows the recovered session as unsaved changes to its file
+  // (Save writes it there); Discard deletes the recovery file (the next one is offered); Later
+  // keeps them all, offered again when the session is next opened.
+  void restore_recovery();
+  void discard_recovery();
+  void recover_later();
+
   // While a run goes on, the next frame shows the optimiser's latest snapshot even if the last one
   // was taken up less than kLiveInterval ago (a script's wait is over: what it waited for shows).
   void take_up_run_now() { sync_now_ = true; }
@@ -246,6 +274,21 @@ class Workbench {
   [[nodiscard]] std::filesystem::path file_for(const std::filesystem::path& path) const;
   void start_pending(Pending pending, std::filesystem::path path);
   void finish_pending();
+  // Autosave (recovery.cpp): what the recovery file would need to hold now, writing it, removing
+  // it (saved or discarded), the look for a session's recoveries, and a recovery file opened.
+  [[nodiscard]] AutosaveState::Key autosave_key() const;
+  [[nodiscard]] bool run_ended_since_tick() const;
+  // Writes the recovery file; what failed ("" when it was written).
+  std::string write_recovery(const AutosaveState::Key& key);
+  [[nodiscard]] std::filesystem::path new_recovery_file(const Session& session) const;
+  void drop_recovery_file();
+  void look_for_recoveries();
+  // open()'s part, before the document is reset: a session read from a recovery file shows as
+  // unsaved changes to the session it recovers (returned: its file, "" for an unsaved one); any
+  // other schedules the look for its recoveries (nullopt).
+  std::optional<std::filesystem::path> opened_for_recovery(Session& session,
+                                                           const std::filesystem::path& path);
+  AutosaveState autosave_;
 
   ui::Renderer& renderer_;
   WorkbenchOptions options_;
