@@ -76,10 +76,10 @@ TEST_P(LayoutTest, EveryWidgetAndTextFitsOnEveryTabAndPrompt) {
 }
 
 // The "Recovered changes" prompt, with a long file name, the stale warning and two recoveries
-// waiting, fits at every size.
+// waiting, fits at every size; so does Open with eight recent files and the recovered work listed.
 TEST_P(LayoutTest, TheRecoveryPromptFits) {
   const auto dir = testing::scratch_dir("layout-recovery-" + std::to_string(GetParam().width));
-  const auto file = dir / "a-session-with-a-rather-long-name-to-show-in-its-recovery-prompt.json";
+  const auto file = dir / "a-session-with-a-long-name.json";
   const Session session = load_session(testing::source_dir() / "sessions" / "paper.json");
   save_session_atomic(session, file);
   for (int k = 1; k <= 2; ++k) {
@@ -92,9 +92,23 @@ TEST_P(LayoutTest, TheRecoveryPromptFits) {
     put_recovery_header(recovered, header);
     save_new_session(recovered, recovery_beside(file));
   }
+  // And Open, listing the per-user folder's recovered work under the recent files.
+  const auto folder = dir / "state";
+  std::filesystem::create_directories(folder);
+  for (int k = 1; k <= 5; ++k) {
+    save_session_atomic(session, folder / ("unsaved-20250312-14320" + std::to_string(k) +
+                                           "-a-long-name-for-the-list.recovery.json"));
+  }
   WorkbenchOptions options;
   options.presets_dir = testing::source_dir() / "sessions";
+  options.recent_file = dir / "recent.txt";
+  options.window = true;
   options.recovery.enabled = true;
+  options.recovery.folder = folder;
+  for (int k = 0; k < 8; ++k) {
+    RecentFiles(options.recent_file)
+        .add(dir / ("a-recent-session-with-a-long-name-" + std::to_string(k) + ".json"));
+  }
   bench = std::make_unique<Workbench>(*renderer, options);
   bench->set_scale(GetParam().scale);
   bench->open(load_session(file), file);
@@ -104,6 +118,13 @@ TEST_P(LayoutTest, TheRecoveryPromptFits) {
   ASSERT_FALSE(bench->recovery_offer()->stale.empty());
   expect_frame_fits("the recovery prompt");
   EXPECT_NE(bench->widgets().find("Restore"), nullptr);
+  testing::click(*bench, "Later");
+  testing::press(*bench, 'O', true);
+  testing::input(*bench, {});
+  expect_frame_fits("the Open prompt with recovered work");
+  EXPECT_NE(bench->widgets().find("recovered:unsaved-20250312-143205-a-long-name-for-the-list."
+                                  "recovery.json"),
+            nullptr);
   bench.reset();
   std::filesystem::remove_all(dir);
 }

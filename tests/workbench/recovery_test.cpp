@@ -131,12 +131,13 @@ TEST_F(RecoveryTest, AnEditReachesTheRecoveryFileAfterTheIntervalAndNotOnEveryFr
 
   // Nothing changed since: frames and time pass, the file is not written again.
   EXPECT_EQ(bench->next_deadline(), std::nullopt);
-  const std::optional<io::FileId> written = io::file_id(beside());
+  // (Each write has a new saved_ms, and frames take milliseconds: a rewrite changes the text.)
+  const std::string written = read_text(beside());
   for (int k = 0; k < 4; ++k) {
     advance(kAutosaveInterval);
     frame();
   }
-  EXPECT_EQ(io::file_id(beside()), written) << "rewritten with nothing new";
+  EXPECT_EQ(read_text(beside()), written) << "rewritten with nothing new";
   // A second edit is written one interval after it, into the same file.
   set_penalty(7);
   frame();
@@ -164,7 +165,9 @@ TEST_F(RecoveryTest, SaveRemovesTheRecoveryFile) {
   advance(kAutosaveInterval);
   frame();
   ASSERT_TRUE(fs::exists(beside()));
-  testing::press(*bench, 'S', true);  // Ctrl+S
+  // The toolbar's Save: gone at once, not only at the next tick (a crash right after a save must
+  // not offer what the file already holds).
+  ASSERT_TRUE(bench->save_from_ui(file)) << bench->status();
   EXPECT_EQ(load_session(file).problem.penalty, 100.0) << bench->status();
   EXPECT_FALSE(fs::exists(beside()));
   EXPECT_TRUE(bench->recovery_file().empty());

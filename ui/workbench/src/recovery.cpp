@@ -16,6 +16,8 @@
 #include <cstdlib>
 #include <ctime>
 #include <fstream>
+#include <functional>
+#include <iterator>
 #include <sstream>
 #include <system_error>
 #include <utility>
@@ -288,6 +290,21 @@ RecoveryLookup find_recoveries(const fs::path& session, const fs::path& folder,
   std::stable_sort(found.offers.begin(), found.offers.end(),
                    [&](const Recovery& a, const Recovery& b) { return written(a) > written(b); });
   return found;
+}
+
+std::vector<fs::path> recovery_files_in(const fs::path& folder) {
+  std::vector<std::pair<std::int64_t, fs::path>> found;
+  std::error_code ec;
+  for (auto it = fs::directory_iterator(folder, ec);
+       !folder.empty() && !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    if (!is_recovery_name(it->path().filename().string()) || !it->is_regular_file(ec)) continue;
+    const std::optional<FileStamp> stamp = file_stamp(it->path());
+    found.emplace_back(stamp ? stamp->mtime_ns : 0, it->path());
+  }
+  std::sort(found.begin(), found.end(), std::greater<>());
+  std::vector<fs::path> files;
+  for (auto& [time, file] : found) files.push_back(std::move(file));
+  return files;
 }
 
 // [SECTION] the workbench: tick and autosave

@@ -243,7 +243,7 @@ void FilesPanel::draw_recovery_prompt(Workbench& wb) {
   const std::string when = local_time_text(offer->header.saved_ms / 1000);
   ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + width);
   ImGui::Text("Unsaved changes from %s were recovered for %s.", when.c_str(), name.c_str());
-  ImGui::TextColored(kMuted, "Felis kept them, and stopped before they were saved, in:");
+  ImGui::TextColored(kMuted, "Felis stopped before they were saved. They are kept in:");
   const std::string file = ui::fit_text(offer->file.string(), width);
   ImGui::TextColored(kMuted, "%s", file.c_str());
   if (file != offer->file.string() && ImGui::IsItemHovered()) {
@@ -307,6 +307,11 @@ void FilesPanel::draw_path_prompt(Workbench& wb) {
     } else {
       path_buffer_ = wb.document().path().empty() ? std::string() : wb.document().path().string();
     }
+    // The window's per-user recovery folder (felis serve's is its root, which the list shows).
+    recovered_.clear();
+    if (prompt_ == Prompt::kOpen && wb.options().window) {
+      recovered_ = recovery_files_in(wb.options().recovery.folder);
+    }
     open_path_prompt_ = false;
   }
   if (!ImGui::BeginPopupModal(title, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
@@ -334,6 +339,24 @@ void FilesPanel::draw_path_prompt(Workbench& wb) {
     ImGui::TextColored(kMuted, "recent:");
     for (const std::string& recent : wb.recent_files().paths()) {
       if (ImGui::Selectable(ui::fit_text(recent, wb.px(520)).c_str())) path_buffer_ = recent;
+    }
+  }
+  if (prompt_ == Prompt::kOpen && !recovered_.empty()) {
+    // The newest few; opening one restores it (recovery.hpp).
+    constexpr std::size_t kShown = 3;
+    ImGui::TextColored(kMuted, "recovered unsaved work (opening one restores it):");
+    for (std::size_t k = 0; k < std::min(kShown, recovered_.size()); ++k) {
+      const std::string name = recovered_[k].filename().string();
+      if (ImGui::Selectable(ui::fit_text(name, wb.px(520)).c_str())) {
+        path_buffer_ = recovered_[k].string();
+      }
+      wb.name_item("recovered:" + name);
+    }
+    if (recovered_.size() > kShown) {
+      const std::string more = ui::fit_text("… and " + std::to_string(recovered_.size() - kShown) +
+                                                " more in " + wb.options().recovery.folder.string(),
+                                            wb.px(520));
+      ImGui::TextColored(kMuted, "%s", more.c_str());
     }
   }
   const bool ok = wb.button("OK", ImVec2(wb.px(100), 0)) || enter;

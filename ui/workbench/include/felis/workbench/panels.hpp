@@ -98,6 +98,8 @@ class FilesPanel {
   std::filesystem::path listed_;
   std::vector<std::pair<std::string, bool>> entries_;  // (name, is a folder)
   std::size_t unlisted_ = 0;                           // entries past the listing's cap
+  // Open's list of the per-user recovery folder (the window's), read when the box opens.
+  std::vector<std::filesystem::path> recovered_;
 };
 
 // The Run tab: the optimiser's buttons, its progress and statistics, its settings (run_panel.cpp).

@@ -110,6 +110,9 @@ struct RecoveryLookup {
 RecoveryLookup find_recoveries(const std::filesystem::path& session,
                                const std::filesystem::path& folder, const OutDir& confined);
 
+// The recovery files in a folder (the per-user one: Open lists them), newest first.
+std::vector<std::filesystem::path> recovery_files_in(const std::filesystem::path& folder);
+
 // [SECTION] the workbench's state
 // What the workbench keeps for autosave and recovery (recovery.cpp implements its methods).
 struct AutosaveState {
