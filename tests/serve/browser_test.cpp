@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 #include <stb_image.h>
 
+#include <array>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -17,6 +19,7 @@
 #include "felis/session/files.hpp"
 #include "felis/session/format.hpp"
 #include "felis/ui/renderer.hpp"
+#include "felis/workbench/recovery.hpp"
 #include "felis/workbench/workbench.hpp"
 #include "serve_process.hpp"
 
@@ -30,7 +33,8 @@ using felis::testing::BrowserOptions;
 // The workbench drawn here, to find where a widget of the served one is.
 class Mirror {
  public:
-  Mirror(int width, int height) {
+  // recovery: as served, offering a session's recovery files (its "Recovered changes" prompt).
+  Mirror(int width, int height, bool recovery = false) {
     ui::RendererOptions options;
     options.backend.kind = ui::BackendKind::kHeadless;
     options.backend.width = width;
@@ -38,14 +42,24 @@ class Mirror {
     renderer_ = std::make_unique<ui::Renderer>(options);
     workbench::WorkbenchOptions wb;
     wb.presets_dir = fs::path(FELIS_SOURCE_DIR) / "sessions";
+    wb.recovery.enabled = recovery;
     bench_ = std::make_unique<workbench::Workbench>(*renderer_, wb);
   }
   void show(Session session, const fs::path& path) {
     bench_->open(std::move(session), path);
     for (int i = 0; i < 4; ++i) {
       bench_->frame();
+      if (i == 3) picture_ = renderer_->read_pixels();
       bench_->end_frame();
     }
+  }
+  // The colour of the picture shown at a point.
+  [[nodiscard]] std::array<int, 3> colour(ImVec2 at) const {
+    const std::size_t i =
+        (static_cast<std::size_t>(at.y) * static_cast<std::size_t>(picture_.width) +
+         static_cast<std::size_t>(at.x)) *
+        4;
+    return {picture_.rgba[i], picture_.rgba[i + 1], picture_.rgba[i + 2]};
   }
   [[nodiscard]] ImVec2 centre(const std::string& widget) const {
     const auto* rect = bench_->widgets().find(widget);
@@ -57,6 +71,7 @@ class Mirror {
  private:
   std::unique_ptr<ui::Renderer> renderer_;
   std::unique_ptr<workbench::Workbench> bench_;
+  ui::Image picture_;
 };
 
 class BrowserTest : public ::testing::Test {
@@ -106,6 +121,22 @@ class BrowserTest : public ::testing::Test {
       s = shown(server);
     }
     return s;
+  }
+  // The colour of the page's picture at a point of the workbench (where click() aims).
+  [[nodiscard]] std::array<int, 3> page_colour(Browser& browser, ImVec2 at) const {
+    const auto png = browser.screenshot_png();
+    int w = 0, h = 0, n = 0;
+    unsigned char* pixels =
+        stbi_load_from_memory(png.data(), static_cast<int>(png.size()), &w, &h, &n, 3);
+    std::array<int, 3> colour{-1000, -1000, -1000};
+    const int x = static_cast<int>(at.x);
+    const int y = static_cast<int>(at.y + top_);
+    if (pixels != nullptr && x >= 0 && x < w && y >= 0 && y < h) {
+      const unsigned char* p = pixels + (static_cast<std::size_t>(y) * w + x) * 3;
+      colour = {p[0], p[1], p[2]};
+    }
+    stbi_image_free(pixels);
+    return colour;
   }
   static void save_screenshot(Browser& browser, const std::string& name) {
     const auto png = browser.screenshot_png();
@@ -276,6 +307,56 @@ TEST_F(BrowserTest, OneTabControlsAndAClosedTabStopsNothing) {
   again.wait_for("felisStats.state.running", 30);
   EXPECT_GT(shown(server).result->history.size(), done);
   save_screenshot(again, "serve-reconnected.png");
+}
+
+// Issue 22, item 5 in the browser: a session served again after its server was killed offers its
+// recovered changes in the page; Restore shows them, unsaved, and Ctrl+S writes them to the file.
+TEST_F(BrowserTest, RecoveredChangesAreOfferedInThePageAndRestored) {
+  const fs::path root = fresh_root("recovery");
+  fs::copy_file(fs::path(FELIS_SOURCE_DIR) / "sessions" / "paper.json", root / "work.json");
+  // What a killed server left beside the session: its changes (τ = 100) in the recovery file.
+  Session recovered = load_session(root / "work.json");
+  const double penalty = recovered.problem.penalty;
+  recovered.problem.penalty = 100;
+  workbench::RecoveryHeader header;
+  header.of = root / "work.json";
+  header.original = workbench::file_stamp(root / "work.json");
+  header.saved_ms = 1710250325000;
+  workbench::put_recovery_header(recovered, header);
+  save_session_atomic(recovered, root / "work.recovery.json");
+
+  ServeProcess server(root, {"work.json"});
+  Browser browser(BrowserOptions{1280, 830, 60});
+  open(browser, server);
+  browser.wait_for("felisStats.state && felisStats.state.recovery === 'work.recovery.json'", 60);
+  EXPECT_EQ(shown(server).problem.penalty, penalty);  // offered, not applied
+  Mirror mirror(width_, height_, true);
+  mirror.show(load_session(root / "work.json"), root / "work.json");
+  // Until the page shows the prompt (Restore where the mirror draws it, in its colour: the
+  // picture is JPEG), then a click on it.
+  const ImVec2 restore = mirror.centre("Restore");
+  const std::array<int, 3> expected = mirror.colour(restore);
+  const auto shows_restore = [&] {
+    const std::array<int, 3> seen = page_colour(browser, restore);
+    for (int c = 0; c < 3; ++c) {
+      if (std::abs(seen[c] - expected[c]) > 24) return false;
+    }
+    return true;
+  };
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!shows_restore() && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  save_screenshot(browser, "serve-recovery.png");
+  ASSERT_TRUE(shows_restore()) << "the page shows no Restore button\n" << server.log();
+  click(browser, restore);
+  browser.wait_for("felisStats.state.recovery === '' && felisStats.state.modified", 30);
+  EXPECT_EQ(shown(server).problem.penalty, 100.0);
+  browser.key("s", "KeyS", 83, 2);
+  browser.wait_for("felisStats.state && !felisStats.state.modified", 30);
+  EXPECT_EQ(load_session(root / "work.json").problem.penalty, 100.0) << server.log();
+  EXPECT_FALSE(fs::exists(root / "work.recovery.json"));
+  save_screenshot(browser, "serve-restored.png");
 }
 
 }  // namespace

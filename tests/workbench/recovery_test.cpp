@@ -308,6 +308,9 @@ TEST_F(RecoveryTest, ASessionThatOnlyHasTheNameIsLeftAlone) {
   // Someone's own session called paper.recovery.json: not offered, not moved, never replaced.
   fs::copy_file(file, beside());
   const std::string theirs = read_text(beside());
+  // And a link of the next name, to a file that is not a session: not followed, not kept aside.
+  write_text(dir / "notes.txt", "not a session\n");
+  fs::create_symlink("notes.txt", dir / "paper.recovery-2.json");
   start_on_file();
   EXPECT_EQ(bench->recovery_offer(), nullptr);
   EXPECT_EQ(bench->status().find("recovery"), std::string::npos) << bench->status();
@@ -316,7 +319,9 @@ TEST_F(RecoveryTest, ASessionThatOnlyHasTheNameIsLeftAlone) {
   advance(kAutosaveInterval);
   frame();
   EXPECT_EQ(read_text(beside()), theirs);
-  EXPECT_EQ(bench->recovery_file(), dir / "paper.recovery-2.json");
+  EXPECT_TRUE(fs::is_symlink(dir / "paper.recovery-2.json"));
+  EXPECT_EQ(read_text(dir / "notes.txt"), "not a session\n");
+  EXPECT_EQ(bench->recovery_file(), dir / "paper.recovery-3.json");
 }
 
 TEST_F(RecoveryTest, ARecoveryOlderThanItsSessionFileIsOfferedWithAWarning) {

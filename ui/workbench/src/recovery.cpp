@@ -239,7 +239,8 @@ RecoveryLookup find_recoveries(const fs::path& session, const fs::path& folder,
          it.increment(ec)) {
       const std::string name = it->path().filename().string();
       if (!is_recovery_name(name, beside ? stem : std::string())) continue;
-      if (!it->is_regular_file(ec)) continue;
+      // Felis writes them as regular files: a link of that name is not followed.
+      if (!fs::is_regular_file(it->symlink_status(ec))) continue;
       if (confined.confined() && !confined.outside(it->path()).empty()) continue;
       candidates.emplace_back(it->path(), beside);
     }
@@ -297,7 +298,10 @@ std::vector<fs::path> recovery_files_in(const fs::path& folder) {
   std::error_code ec;
   for (auto it = fs::directory_iterator(folder, ec);
        !folder.empty() && !ec && it != fs::directory_iterator(); it.increment(ec)) {
-    if (!is_recovery_name(it->path().filename().string()) || !it->is_regular_file(ec)) continue;
+    if (!is_recovery_name(it->path().filename().string()) ||
+        !fs::is_regular_file(it->symlink_status(ec))) {
+      continue;
+    }
     const std::optional<FileStamp> stamp = file_stamp(it->path());
     found.emplace_back(stamp ? stamp->mtime_ns : 0, it->path());
   }
