@@ -296,6 +296,26 @@ TEST_F(RecoveryTest, ADamagedRecoveryFileIsKeptAsideAndNamed) {
             std::string::npos)
       << bench->status();
   EXPECT_TRUE(fs::exists(dir / "paper.recovery-damaged-2.json")) << bench->status();
+
+  // JSON, but not a valid session: the loader's pointer.
+  write_text(beside(), R"({"format": "felis-session", "version": 1, "model": {"I1": "heavy"}})");
+  start_on_file();
+  EXPECT_EQ(bench->recovery_offer(), nullptr);
+  EXPECT_NE(bench->status().find("/model/I1: expected a number"), std::string::npos)
+      << bench->status();
+  EXPECT_NE(bench->status().find("kept aside as paper.recovery-damaged-3.json"), std::string::npos)
+      << bench->status();
+
+  // Too large to read (a sparse file past the 64 MiB cap): it cannot be copied aside either, and
+  // stays where it is, said so.
+  write_text(beside(), "");
+  fs::resize_file(beside(), io::kMaxSessionBytes + 1);
+  start_on_file();
+  EXPECT_EQ(bench->recovery_offer(), nullptr);
+  EXPECT_NE(bench->status().find("could not be kept aside"), std::string::npos) << bench->status();
+  EXPECT_NE(bench->status().find("left where it is"), std::string::npos) << bench->status();
+  EXPECT_TRUE(fs::exists(beside()));
+  fs::remove(beside());
   // Working on goes as always.
   set_penalty(100);
   frame();
