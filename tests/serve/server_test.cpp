@@ -6,6 +6,8 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
+#include <iostream>
 #include <random>
 #include <thread>
 
@@ -279,6 +281,30 @@ TEST(Serve, ConnectionsAreCapped) {
   EXPECT_NE(server.log().find("are open (the cap)"), std::string::npos);
 }
 
+// Reads the page's messages until a state message for which done(state) holds (true), or 60 s
+// have passed (false). One read waits the whole time that is left: a read given up leaves the
+// client's socket unusable (WsClient::read cancels it).
+bool wait_for_state(WsClient& page, const std::function<bool(const nlohmann::json&)>& done) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  std::string seen;  // printed when none came
+  int frames = 0;
+  while (std::chrono::steady_clock::now() < deadline) {
+    const auto m = page.read(std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now()));
+    if (!m) break;
+    if (m->binary) {
+      ++frames;
+      continue;
+    }
+    seen += "  " + m->data + "\n";
+    const nlohmann::json state = nlohmann::json::parse(m->data, nullptr, false);
+    if (state.is_object() && state.value("t", "") == "state" && done(state)) return true;
+  }
+  std::cout << "no such state came; the page was sent " << frames << " frames and:\n"
+            << seen << (page.closed() ? "  (closed: " + page.close_reason() + ")\n" : "");
+  return false;
+}
+
 // A click on Step 1 (the Run tab's second row) makes a run: unsaved work. Returns once the page
 // is told the run is over and the session is modified (a fixed second was too short on a loaded
 // machine).
@@ -286,17 +312,9 @@ bool make_unsaved_run(WsClient& page) {
   page.send_text(R"({"t":"move","seq":2,"x":57,"y":109})");
   page.send_text(R"({"t":"button","seq":3,"x":57,"y":109,"b":0,"d":1,"m":0})");
   page.send_text(R"({"t":"button","seq":4,"x":57,"y":109,"b":0,"d":0,"m":0})");
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (std::chrono::steady_clock::now() < deadline) {
-    const auto m = page.read(std::chrono::seconds(5));
-    if (!m || m->binary) continue;
-    const nlohmann::json state = nlohmann::json::parse(m->data, nullptr, false);
-    if (state.is_object() && state.value("t", "") == "state" && state.value("modified", false) &&
-        !state.value("running", true)) {
-      return true;
-    }
-  }
-  return false;
+  return wait_for_state(page, [](const nlohmann::json& state) {
+    return state.value("modified", false) && !state.value("running", true);
+  });
 }
 
 // The recovery file a new page's state names as offered (the state may come before the first
@@ -305,17 +323,12 @@ std::string offered_recovery(const ServeProcess& server) {
   WsClient page;
   if (!page.connect(server.port(), "/ws?token=" + server.token(), origin(server))) return {};
   page.send_text(R"({"t":"hello","seq":1,"w":1280,"h":800})");
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (std::chrono::steady_clock::now() < deadline) {
-    const auto m = page.read(std::chrono::seconds(5));
-    if (!m || m->binary) continue;
-    const nlohmann::json state = nlohmann::json::parse(m->data, nullptr, false);
-    if (state.is_object() && state.value("t", "") == "state" &&
-        !state.value("recovery", std::string()).empty()) {
-      return state["recovery"].get<std::string>();
-    }
-  }
-  return {};
+  std::string offered;
+  wait_for_state(page, [&](const nlohmann::json& state) {
+    offered = state.value("recovery", std::string());
+    return !offered.empty();
+  });
+  return offered;
 }
 
 // The recovery files in root (NAME.recovery.json, unsaved-TIME.recovery.json …).
@@ -363,29 +376,26 @@ TEST(Serve, AKilledServerOffersTheUnsavedWorkWhenStartedAgain) {
     WsClient page;
     ASSERT_TRUE(first_frame(page, server));
     ASSERT_TRUE(make_unsaved_run(page)) << "the click on Step 1 made no run";
-    // A run's end is autosaved at once (beside the session, in the root).
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-    while (!fs::exists(root / "paper.recovery.json") &&
-           std::chrono::steady_clock::now() < deadline) {
-      page.read(std::chrono::milliseconds(100));
-    }
+    // A run's end is autosaved at once (beside the session, in the root): in the frame that
+    // showed it, before the state that said so.
     ASSERT_TRUE(fs::exists(root / "paper.recovery.json")) << server.log();
     // Ctrl+Z goes back to the file: nothing is unsaved, the recovery file goes. Ctrl+Y brings the
     // run back, and the page then sends nothing: the autosave comes from the loop's tick, with no
     // frame drawn.
+    // (The file is watched, the page's messages left unread meanwhile: a few frames wait.)
     const auto wait_for = [&](bool exists) {
       const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
       while (fs::exists(root / "paper.recovery.json") != exists &&
              std::chrono::steady_clock::now() < until) {
-        page.read(std::chrono::milliseconds(100));
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
       }
       return fs::exists(root / "paper.recovery.json") == exists;
     };
-    page.send_text(R"({"t":"key","seq":5,"k":90,"d":1,"m":1})");
-    page.send_text(R"({"t":"key","seq":6,"k":90,"d":0,"m":1})");
+    ASSERT_TRUE(page.send_text(R"({"t":"key","seq":5,"k":90,"d":1,"m":1})"));
+    ASSERT_TRUE(page.send_text(R"({"t":"key","seq":6,"k":90,"d":0,"m":1})"));
     ASSERT_TRUE(wait_for(false)) << "undone to the file, the recovery file stays\n" << server.log();
-    page.send_text(R"({"t":"key","seq":7,"k":89,"d":1,"m":1})");
-    page.send_text(R"({"t":"key","seq":8,"k":89,"d":0,"m":1})");
+    ASSERT_TRUE(page.send_text(R"({"t":"key","seq":7,"k":89,"d":1,"m":1})"));
+    ASSERT_TRUE(page.send_text(R"({"t":"key","seq":8,"k":89,"d":0,"m":1})"));
     ASSERT_TRUE(wait_for(true)) << "redone, the run is not autosaved\n" << server.log();
     EXPECT_EQ(server.kill(), 128 + SIGKILL);
   }

@@ -81,8 +81,12 @@ bool RemoteWorkbench::busy() const {
 
 bool RemoteWorkbench::running() const {
   // Until the workbench shows the run's end (it takes up the runner's last snapshot in a frame),
-  // not only until the runner is idle: a download in between would hold the best so far.
-  return !bench_.runner().idle() || bench_.run().running;
+  // not only until the runner is idle: a download in between would hold the best so far. A run
+  // that went idle while a frame was drawn has a snapshot the workbench has not taken up yet:
+  // without the next frame its result stayed off the screen and out of the document (and its
+  // recovery file) until the next input.
+  return !bench_.runner().idle() || bench_.run().running ||
+         bench_.runner().snapshot().get() != &bench_.run();
 }
 
 bool RemoteWorkbench::frame_due() const {
