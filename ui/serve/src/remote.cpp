@@ -77,8 +77,12 @@ RemoteWorkbench::~RemoteWorkbench() = default;
 
 bool RemoteWorkbench::running() const {
   // Until the workbench shows the run's end (it takes up the runner's last snapshot in a frame),
-  // not only until the runner is idle: a download in between would hold the best so far.
-  return !bench_.runner().idle() || bench_.run().running;
+  // not only until the runner is idle: a download in between would hold the best so far. A run
+  // that went idle while a frame was drawn has a snapshot the workbench has not taken up yet:
+  // without the next frame its result stayed off the screen and out of the document (and its
+  // recovery file) until the next input.
+  return !bench_.runner().idle() || bench_.run().running ||
+         bench_.runner().snapshot().get() != &bench_.run();
 }
 
 std::optional<std::chrono::steady_clock::duration> RemoteWorkbench::frame_due(
@@ -270,6 +274,13 @@ void RemoteWorkbench::send_state() {
     const auto relative = std::filesystem::relative(file, options_.root, ec);
     shown_file = ec ? file.filename().string() : relative.string();
   }
+  // The recovery file the "Recovered changes" prompt offers ("" when none), as file is named.
+  std::string recovery;
+  if (const workbench::Recovery* offer = bench_.recovery_offer(); offer != nullptr) {
+    std::error_code ec;
+    const auto relative = std::filesystem::relative(offer->file, options_.root, ec);
+    recovery = ec ? offer->file.filename().string() : relative.string();
+  }
   for (auto& [id, client] : clients_) {
     nlohmann::json state = {{"t", "state"},
                             {"you", id},
@@ -278,7 +289,8 @@ void RemoteWorkbench::send_state() {
                             {"clients", clients_.size()},
                             {"file", shown_file},
                             {"modified", bench_.modified()},
-                            {"running", running()}};
+                            {"running", running()},
+                            {"recovery", recovery}};
     std::string text = state.dump();
     if (text == client_state_[id]) continue;
     client_state_[id] = text;

@@ -33,6 +33,9 @@ Workbench::~Workbench() = default;
 
 void Workbench::open(Session session, std::filesystem::path path) {
   request_frames();
+  // A recovery file opened shows as unsaved changes to the session it recovers (recovery.cpp).
+  const std::optional<std::filesystem::path> recovered = opened_for_recovery(session, path);
+  if (recovered) path = *recovered;
   RunCommand load;
   load.kind = RunCommandKind::kLoad;
   if (session.result) {
@@ -47,6 +50,7 @@ void Workbench::open(Session session, std::filesystem::path path) {
   runner_->update_session(session);
   load_run(std::move(load));  // the knots shown are what the file says
   document_.reset(session, current_run(), file_for(path));
+  if (recovered) document_.forget_saved();
   // A file opened by any way (the command line too) is offered again by Open's recent list; a
   // script keeps a list only once its writes are confined (its --out).
   if (!path.empty() && (options_.window || out_.confined())) remember(path);
@@ -252,6 +256,8 @@ void Workbench::frame() {
   renderer_.render();
   note_picture();
   ++frames_;
+  // After the frame's edits: a change made in it counts from now.
+  tick(options_.recovery.clock ? options_.recovery.clock() : std::chrono::steady_clock::now());
 }
 
 void Workbench::note_picture() {
@@ -296,13 +302,20 @@ std::optional<std::chrono::steady_clock::duration> Workbench::frame_due_in(
       dragging_knot_) {
     return std::max(Duration::zero(), last_frame_at_ + kFrameInterval - now);
   }
+  std::optional<Duration> due;
   // A run's progress is taken up kLiveInterval apart (sync_with_runner), its end at once.
   if (runner_->snapshot() != snapshot_ || snapshot_->running || !runner_->idle()) {
     // kLiveInterval after the last frame too: a run that publishes nothing for a while (a long
     // iteration) is looked at ten times a second, not at every turn of the loop.
-    return std::max(Duration::zero(), std::max(last_sync_, last_frame_at_) + kLiveInterval - now);
+    due = std::max(Duration::zero(), std::max(last_sync_, last_frame_at_) + kLiveInterval - now);
   }
-  return std::nullopt;
+  // The autosave's time (on the recovery's clock): the frame's tick() writes it.
+  if (const auto deadline = next_deadline()) {
+    const auto clock_now = options_.recovery.clock ? options_.recovery.clock() : now;
+    const Duration wait = std::max(Duration::zero(), *deadline - clock_now);
+    due = due ? std::min(*due, wait) : wait;
+  }
+  return due;
 }
 
 void Workbench::end_frame() {

@@ -1,5 +1,5 @@
 // The toolbar (New, Open, Save, Save as, Undo, Redo, the file's name, the status line) and the
-// file dialogs: Open / Save as, "Replace file?" and "Unsaved changes".
+// file dialogs: Open / Save as, "Replace file?", "Unsaved changes" and "Recovered changes".
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
@@ -170,6 +170,7 @@ void FilesPanel::draw_toolbar(Workbench& wb, float height) {
 
 void FilesPanel::draw_popups(Workbench& wb) {
   draw_path_prompt(wb);
+  draw_recovery_prompt(wb);
 
   if (open_replace_prompt_) {
     ImGui::OpenPopup("Replace file?");
@@ -221,6 +222,64 @@ void FilesPanel::draw_popups(Workbench& wb) {
   }
 }
 
+void FilesPanel::draw_recovery_prompt(Workbench& wb) {
+  if (open_recovery_prompt_) {
+    ImGui::OpenPopup("Recovered changes");
+    open_recovery_prompt_ = false;
+  }
+  if (!ImGui::BeginPopupModal("Recovered changes", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+    return;
+  }
+  const Recovery* offer = wb.recovery_offer();
+  if (offer == nullptr) {
+    ImGui::CloseCurrentPopup();
+    ImGui::EndPopup();
+    return;
+  }
+  const float width = wb.px(560);
+  const bool unsaved = offer->header.of.empty();
+  const std::string name = unsaved ? std::string("a session that had no file yet")
+                                   : offer->header.of.filename().string();
+  const std::string when = local_time_text(offer->header.saved_ms / 1000);
+  ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + width);
+  ImGui::Text("Unsaved changes from %s were recovered for %s.", when.c_str(), name.c_str());
+  ImGui::TextColored(kMuted, "Felis stopped before they were saved. They are kept in:");
+  const std::string file = ui::fit_text(offer->file.string(), width);
+  ImGui::TextColored(kMuted, "%s", file.c_str());
+  if (file != offer->file.string() && ImGui::IsItemHovered()) {
+    ImGui::SetTooltip("%s", offer->file.c_str());
+  }
+  if (!offer->stale.empty()) ImGui::TextColored(kBad, "%s", offer->stale.c_str());
+  ImGui::Spacing();
+  const std::string where =
+      unsaved ? std::string("Save as gives them a file") : "Save writes them to " + name;
+  ImGui::Text(
+      "Restore shows them as unsaved changes (%s). Discard deletes the recovery file. Later keeps "
+      "it for the next time.",
+      where.c_str());
+  if (wb.recovery_offers() > 1) {
+    ImGui::TextColored(kMuted, "The newest of %zu recovery files: the next is offered after it.",
+                       wb.recovery_offers());
+  }
+  ImGui::PopTextWrapPos();
+  ImGui::Spacing();
+  if (wb.button("Restore", ImVec2(wb.px(110), 0))) {
+    ImGui::CloseCurrentPopup();
+    wb.restore_recovery();
+  }
+  ImGui::SameLine();
+  if (wb.button("Discard", ImVec2(wb.px(110), 0))) {
+    ImGui::CloseCurrentPopup();
+    wb.discard_recovery();  // the next one, if any, asks in the next frame
+  }
+  ImGui::SameLine();
+  if (wb.button("Later", ImVec2(wb.px(110), 0)) || ImGui::IsKeyPressed(keys::kEscape, false)) {
+    ImGui::CloseCurrentPopup();
+    wb.recover_later();
+  }
+  ImGui::EndPopup();
+}
+
 void FilesPanel::draw_path_prompt(Workbench& wb) {
   // Each prompt's title, what it asks, and the hint in its empty box: one row per Prompt.
   struct PromptText {
@@ -247,6 +306,11 @@ void FilesPanel::draw_path_prompt(Workbench& wb) {
       path_buffer_ = export_suggestion_.string();
     } else {
       path_buffer_ = wb.document().path().empty() ? std::string() : wb.document().path().string();
+    }
+    // The window's per-user recovery folder (felis serve's is its root, which the list shows).
+    recovered_.clear();
+    if (prompt_ == Prompt::kOpen && wb.options().window) {
+      recovered_ = recovery_files_in(wb.options().recovery.folder);
     }
     open_path_prompt_ = false;
   }
@@ -275,6 +339,24 @@ void FilesPanel::draw_path_prompt(Workbench& wb) {
     ImGui::TextColored(kMuted, "recent:");
     for (const std::string& recent : wb.recent_files().paths()) {
       if (ImGui::Selectable(ui::fit_text(recent, wb.px(520)).c_str())) path_buffer_ = recent;
+    }
+  }
+  if (prompt_ == Prompt::kOpen && !recovered_.empty()) {
+    // The newest few; opening one restores it (recovery.hpp).
+    constexpr std::size_t kShown = 3;
+    ImGui::TextColored(kMuted, "recovered unsaved work (opening one restores it):");
+    for (std::size_t k = 0; k < std::min(kShown, recovered_.size()); ++k) {
+      const std::string name = recovered_[k].filename().string();
+      if (ImGui::Selectable(ui::fit_text(name, wb.px(520)).c_str())) {
+        path_buffer_ = recovered_[k].string();
+      }
+      wb.name_item("recovered:" + name);
+    }
+    if (recovered_.size() > kShown) {
+      const std::string more = ui::fit_text("… and " + std::to_string(recovered_.size() - kShown) +
+                                                " more in " + wb.options().recovery.folder.string(),
+                                            wb.px(520));
+      ImGui::TextColored(kMuted, "%s", more.c_str());
     }
   }
   const bool ok = wb.button("OK", ImVec2(wb.px(100), 0)) || enter;
