@@ -39,6 +39,11 @@ if(TARGET felis_workbench)
   felis_benchmark(workbench_bench workbench_bench.cpp)
   target_link_libraries(workbench_bench PRIVATE felis_workbench)
   target_compile_definitions(workbench_bench PRIVATE FELIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # The optimiser's rate while the workbench shows it (resting loop against a frame every turn).
+  add_executable(run_rate_bench run_rate_bench.cpp)
+  target_link_libraries(run_rate_bench PRIVATE felis_workbench)
+  target_compile_options(run_rate_bench PRIVATE ${FELIS_WARNINGS})
+  target_compile_definitions(run_rate_bench PRIVATE FELIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 # The scalar pagmo2 PSO process that bench/process_bench.sh times felis against (libpagmo-dev).

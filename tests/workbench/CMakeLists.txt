@@ -36,3 +36,14 @@ add_test(NAME workbench_window_under_xvfb
 # -noreset and RESOURCE_LOCK: see ui_window_under_xvfb (tests/ui/CMakeLists.txt).
 set_tests_properties(workbench_window_under_xvfb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
                                                             RESOURCE_LOCK xvfb)
+
+# `felis gui` itself under Xvfb: a click on a grid over the whole window, then modifiers and
+# shortcuts tapped at 1 ms after each; the process must live (it aborted on the first Ctrl+A).
+if(TARGET felis)
+  add_test(NAME workbench_window_taps
+    COMMAND sh -c "command -v xvfb-run >/dev/null 2>&1 || { echo 'SKIPPED: xvfb-run is missing (install the xvfb package)'; exit 77; }; exec xvfb-run -a -s '-screen 0 1280x800x24 -noreset' sh \"$0\" \"$1\" \"$2\""
+            ${CMAKE_CURRENT_SOURCE_DIR}/window_taps_test.sh $<TARGET_FILE:felis>
+            ${PROJECT_SOURCE_DIR}/sessions/paper.json)
+  set_tests_properties(workbench_window_taps PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600
+                                                        RESOURCE_LOCK xvfb)
+endif()
