@@ -1,5 +1,5 @@
 // How fast the workbench optimises while it is shown (issue 22, item 14): the optimiser's
-// evaluations per second in the background thread, the frames drawn and the process's CPU, for
+// evaluations per second of the wall clock, the frames drawn and the process's CPU, for
 //   - the runner alone (no frame drawn: the engine's own rate in the workbench),
 //   - the window's resting loop (run_window_loop: a run's progress is drawn ten times a second),
 //   - a frame at every turn of the loop (what the window did before it rested).
@@ -60,7 +60,6 @@ Row measure(felis::ui::Renderer& renderer, Mode mode, double seconds) {
     bench.end_frame();
   }
   const std::int64_t evaluations0 = bench.runner().snapshot()->run_evaluations;
-  const double run_seconds0 = bench.runner().snapshot()->run_seconds;
   const std::uint64_t frames0 = bench.frames();
   const double cpu0 = cpu_seconds();
   const auto start = Clock::now();
@@ -83,8 +82,9 @@ Row measure(felis::ui::Renderer& renderer, Mode mode, double seconds) {
   const double wall = std::chrono::duration<double>(Clock::now() - start).count();
   const auto snapshot = bench.runner().snapshot();
   Row row;
-  row.evaluations_per_second = static_cast<double>(snapshot->run_evaluations - evaluations0) /
-                               std::max(1e-9, snapshot->run_seconds - run_seconds0);
+  // Per second of the wall clock: what the person waiting sees (the runner's own rate leaves out
+  // the time it spends publishing its snapshots and waiting for a core).
+  row.evaluations_per_second = static_cast<double>(snapshot->run_evaluations - evaluations0) / wall;
   row.frames_per_second = static_cast<double>(bench.frames() - frames0) / wall;
   row.cpu = (cpu_seconds() - cpu0) / wall;
   bench.send(RunCommandKind::kStop);

@@ -121,7 +121,12 @@ void OptimiserRunner::loop() {
     // What the commands did is shown before an iteration that may take long (running, at once).
     if (active_ && !commands.empty()) publish();
     if (active_) iterate();
-    publish();
+    // A snapshot copies the run's state, whose history grows by an entry an iteration: published
+    // after every iteration, the copies of a long run cost more than its iterations (8 MB each at
+    // the most iterations a session keeps). The UI takes one up at most ten times a second.
+    if (!active_ || !commands.empty() || Clock::now() - last_publish_ >= kPublishInterval) {
+      publish();
+    }
   }
 }
 
@@ -302,7 +307,7 @@ void OptimiserRunner::refresh_best(bool moved) {
   const bool changed =
       best.decision.size() != best_decision_.size() || best.decision != best_decision_;
   best_decision_ = best.decision;
-  best_ = problem_->evaluate(best_decision_);
+  best_evaluated_ = false;  // evaluated when a snapshot is published, not at every iteration
   if (moved && changed) ++best_revision_;
 }
 
@@ -335,6 +340,10 @@ void OptimiserRunner::iterate() {
 }
 
 void OptimiserRunner::publish() {
+  if (!best_evaluated_ && problem_ && best_decision_.size() == problem_->dimension()) {
+    best_ = problem_->evaluate(best_decision_);
+  }
+  best_evaluated_ = true;
   auto next = std::make_shared<RunSnapshot>();
   next->commands_done = taken_;
   next->running = active_;
@@ -355,6 +364,7 @@ void OptimiserRunner::publish() {
     std::lock_guard lock(mutex_);
     snapshot_ = std::move(next);
   }
+  last_publish_ = Clock::now();
   published_.notify_all();
 }
 

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -131,7 +132,8 @@ class OptimiserRunner {
   int done_ = 0;
   std::uint64_t best_revision_ = 0;
   Eigen::VectorXd best_decision_;
-  Evaluation best_;
+  Evaluation best_;  // of best_decision_ once best_evaluated_
+  bool best_evaluated_ = true;
   double seconds_ = 0.0;
   double rate_ = 0.0;
   bool stopped_ = false;
@@ -140,6 +142,10 @@ class OptimiserRunner {
   std::int64_t run_evaluations_ = 0;
   std::string restart_reason_;
   std::string error_;
+  // While a run goes on, a snapshot is published at most this often (and at once when commands
+  // were taken or the run ended).
+  static constexpr std::chrono::milliseconds kPublishInterval{10};
+  std::chrono::steady_clock::time_point last_publish_{};
 
   std::thread thread_;
 };
